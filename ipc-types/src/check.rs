@@ -1,0 +1,179 @@
+//! Validation of received samples: a consumer never acts on a non-finite number or a count
+//! beyond capacity.
+
+use crate::*;
+
+/// No fin of a vehicle of this class deflects beyond 45 degrees: a larger commanded angle is a
+/// corrupt sample, whatever limit the launch file sets.
+pub const FIN_ANGLE_SANITY_LIMIT_RAD: f64 = core::f64::consts::FRAC_PI_4;
+
+/// Why a sample was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SampleError {
+    #[error("field `{0}` is not finite")]
+    NotFinite(&'static str),
+    #[error("count {count} exceeds the capacity {capacity}")]
+    CountTooLarge { count: u32, capacity: usize },
+    #[error("field `{field}` = {value} is out of range")]
+    OutOfRange { field: &'static str, value: f64 },
+}
+
+/// A sample that can check itself.
+pub trait Validate {
+    /// `Ok` when every number is finite and every count within capacity.
+    fn validate(&self) -> Result<(), SampleError>;
+}
+
+fn finite(field: &'static str, values: &[f64]) -> Result<(), SampleError> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(SampleError::NotFinite(field))
+    }
+}
+
+fn within(count: u32) -> Result<usize, SampleError> {
+    if count as usize <= MAX_OBSTACLES {
+        Ok(count as usize)
+    } else {
+        Err(SampleError::CountTooLarge {
+            count,
+            capacity: MAX_OBSTACLES,
+        })
+    }
+}
+
+impl Validate for Header {
+    fn validate(&self) -> Result<(), SampleError> {
+        finite("header.sim_time_s", &[self.sim_time_s])
+    }
+}
+
+impl Validate for NavState {
+    fn validate(&self) -> Result<(), SampleError> {
+        self.header.validate()?;
+        finite("position_m", &self.position_m)?;
+        finite("euler_rad", &self.euler_rad)?;
+        finite("velocity_body_mps", &self.velocity_body_mps)?;
+        finite("velocity_ned_mps", &self.velocity_ned_mps)?;
+        finite("rates_body_radps", &self.rates_body_radps)?;
+        finite(
+            "fins",
+            &[self.rudder_rad, self.stern_rad, self.propeller_radps],
+        )
+    }
+}
+
+impl Validate for Obstacle {
+    fn validate(&self) -> Result<(), SampleError> {
+        finite("obstacle.position_m", &self.position_m)?;
+        finite("obstacle.velocity_mps", &self.velocity_mps)?;
+        finite("obstacle.radius_m", &[self.radius_m])?;
+        if self.radius_m < 0.0 {
+            return Err(SampleError::OutOfRange {
+                field: "obstacle.radius_m",
+                value: self.radius_m,
+            });
+        }
+        Ok(())
+    }
+}
+
+impl Validate for ObstacleTruth {
+    fn validate(&self) -> Result<(), SampleError> {
+        self.header.validate()?;
+        let n = within(self.count)?;
+        self.obstacles[..n].iter().try_for_each(Validate::validate)
+    }
+}
+
+impl Validate for Track {
+    fn validate(&self) -> Result<(), SampleError> {
+        finite("track.position_m", &self.position_m)?;
+        finite("track.velocity_mps", &self.velocity_mps)?;
+        finite("track.radius_m", &[self.radius_m, self.age_s])?;
+        for row in &self.covariance {
+            finite("track.covariance", row)?;
+        }
+        if self.radius_m < 0.0 {
+            return Err(SampleError::OutOfRange {
+                field: "track.radius_m",
+                value: self.radius_m,
+            });
+        }
+        Ok(())
+    }
+}
+
+impl Validate for ObstacleTracks {
+    fn validate(&self) -> Result<(), SampleError> {
+        self.header.validate()?;
+        let n = within(self.count)?;
+        self.tracks[..n].iter().try_for_each(Validate::validate)
+    }
+}
+
+impl Validate for Guidance {
+    fn validate(&self) -> Result<(), SampleError> {
+        self.header.validate()?;
+        within(self.obstacle_count)?;
+        finite("heading_cmd_rad", &[self.heading_cmd_rad])?;
+        finite("pitch_cmd_rad", &[self.pitch_cmd_rad])?;
+        if self.pitch_cmd_rad.abs() > core::f64::consts::FRAC_PI_2 {
+            return Err(SampleError::OutOfRange {
+                field: "pitch_cmd_rad",
+                value: self.pitch_cmd_rad,
+            });
+        }
+        finite("alpha", &self.alpha)?;
+        finite("beta", &self.beta)?;
+        finite("gamma_horizontal", &self.gamma_horizontal)?;
+        finite("gamma_vertical", &self.gamma_vertical)?;
+        finite("obstacle_distance_m", &self.obstacle_distance_m)?;
+        finite("force_attract", &self.force_attract)?;
+        finite("force_track", &self.force_track)?;
+        finite("force_repulse", &self.force_repulse)?;
+        finite("resultant", &self.resultant)?;
+        finite(
+            "cross_track_m",
+            &[self.cross_track_m, self.distance_to_waypoint_m],
+        )
+    }
+}
+
+impl Validate for FinCommand {
+    fn validate(&self) -> Result<(), SampleError> {
+        self.header.validate()?;
+        finite("rudder_cmd_rad", &[self.rudder_cmd_rad])?;
+        finite("stern_cmd_rad", &[self.stern_cmd_rad])?;
+        finite("errors", &[self.heading_error_rad, self.pitch_error_rad])?;
+        for (field, value) in [
+            ("rudder_cmd_rad", self.rudder_cmd_rad),
+            ("stern_cmd_rad", self.stern_cmd_rad),
+        ] {
+            if value.abs() > FIN_ANGLE_SANITY_LIMIT_RAD {
+                return Err(SampleError::OutOfRange { field, value });
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Validate for StageTiming {
+    fn validate(&self) -> Result<(), SampleError> {
+        self.header.validate()
+    }
+}
+
+impl Validate for SupervisorEvent {
+    fn validate(&self) -> Result<(), SampleError> {
+        self.header.validate()?;
+        finite("value", &[self.value])
+    }
+}
+
+impl Validate for RunControl {
+    fn validate(&self) -> Result<(), SampleError> {
+        self.header.validate()
+    }
+}

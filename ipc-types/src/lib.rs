@@ -1,0 +1,590 @@
+//! The vocabulary of the control stack: every sample that crosses a process boundary and every
+//! topic it travels on, defined once.
+//!
+//! Each sample type ([`NavState`], [`ObstacleTruth`], [`ObstacleTracks`], [`Guidance`],
+//! [`FinCommand`], [`StageTiming`], [`SupervisorEvent`], [`RunControl`]) is a fixed-size
+//! `#[repr(C)]` struct that iceoryx2 can share without copying (`ZeroCopySend`, with an explicit
+//! type name so that two builds agree on it). Each implements [`Topic`], which names the one
+//! topic it travels on, the one process that publishes it and the processes that read it. Every
+//! sample starts with a [`Header`] carrying the control cycle `k` and the simulation time.
+//!
+//! Frames and units: positions are metres in a local NED frame (x north, y east, z down; depth is
+//! `z`), angles are radians, Euler angles are zyx (roll, pitch, yaw), body velocities are
+//! surge/sway/heave (m/s) and body rates p/q/r (rad/s). Wall-clock stamps are nanoseconds of
+//! `CLOCK_MONOTONIC`, which every process on one machine shares.
+
+use iceoryx2::prelude::ZeroCopySend;
+use schemars::JsonSchema;
+use serde::Serialize;
+
+mod check;
+pub use check::{SampleError, Validate};
+
+/// Capacity of every obstacle and track array. A world or a tracker with more entries than this
+/// is refused when the launch file is read.
+pub const MAX_OBSTACLES: usize = 16;
+
+/// The processes of a run. The discriminant is what [`StageTiming::process`] and
+/// [`SupervisorEvent::process`] carry.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[repr(u32)]
+pub enum ProcessKind {
+    Supervisor = 0,
+    Plant = 1,
+    Sonar = 2,
+    Planner = 3,
+    Autopilot = 4,
+    Logger = 5,
+}
+
+impl ProcessKind {
+    /// The five processes the supervisor spawns, in start order.
+    pub const CHILDREN: [ProcessKind; 5] = [
+        ProcessKind::Logger,
+        ProcessKind::Plant,
+        ProcessKind::Sonar,
+        ProcessKind::Planner,
+        ProcessKind::Autopilot,
+    ];
+
+    /// Short name used in logs, node names and the timing report.
+    pub const fn name(self) -> &'static str {
+        match self {
+            ProcessKind::Supervisor => "supervisor",
+            ProcessKind::Plant => "plant",
+            ProcessKind::Sonar => "sonar",
+            ProcessKind::Planner => "planner",
+            ProcessKind::Autopilot => "autopilot",
+            ProcessKind::Logger => "logger",
+        }
+    }
+
+    /// File name of the process's executable.
+    pub const fn binary(self) -> &'static str {
+        match self {
+            ProcessKind::Supervisor => "auv-supervisor",
+            ProcessKind::Plant => "auv-plant",
+            ProcessKind::Sonar => "auv-sonar",
+            ProcessKind::Planner => "auv-planner",
+            ProcessKind::Autopilot => "auv-autopilot",
+            ProcessKind::Logger => "auv-logger",
+        }
+    }
+
+    pub fn from_u32(value: u32) -> Option<ProcessKind> {
+        [
+            ProcessKind::Supervisor,
+            ProcessKind::Plant,
+            ProcessKind::Sonar,
+            ProcessKind::Planner,
+            ProcessKind::Autopilot,
+            ProcessKind::Logger,
+        ]
+        .into_iter()
+        .find(|p| *p as u32 == value)
+    }
+}
+
+/// Who publishes a topic.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Publisher {
+    /// This process alone.
+    One(ProcessKind),
+    /// Every child process publishes its own instance of the topic, named
+    /// `NAME/<process name>` (see [`Topic::service_name`]), so each instance still has a single
+    /// publisher.
+    EachChild,
+}
+
+/// A sample type and the one topic it travels on.
+///
+/// The runtime opens services only through this trait, so a topic's name, type, publisher and
+/// readers are stated here and nowhere else.
+pub trait Topic:
+    ZeroCopySend + Copy + Default + core::fmt::Debug + Serialize + JsonSchema + Validate + 'static
+{
+    /// Service name, also the MCAP topic name.
+    const NAME: &'static str;
+    /// Who publishes it.
+    const PUBLISHER: Publisher;
+    /// The processes that subscribe to it.
+    const SUBSCRIBERS: &'static [ProcessKind];
+    /// The header of this sample.
+    fn header(&self) -> &Header;
+    fn header_mut(&mut self) -> &mut Header;
+
+    /// The service name of the instance published by `publisher`: [`Topic::NAME`] for a topic
+    /// with one publisher, `NAME/<process>` for one that every child publishes.
+    fn service_name(publisher: ProcessKind) -> String {
+        match Self::PUBLISHER {
+            Publisher::One(_) => Self::NAME.to_string(),
+            Publisher::EachChild => format!("{}/{}", Self::NAME, publisher.name()),
+        }
+    }
+
+    /// The readers of the instance `publisher` publishes: [`Topic::SUBSCRIBERS`] less the
+    /// publisher itself (a process never reads its own samples back).
+    fn subscribers_of(publisher: ProcessKind) -> Vec<ProcessKind> {
+        Self::SUBSCRIBERS
+            .iter()
+            .copied()
+            .filter(|p| *p != publisher)
+            .collect()
+    }
+
+    /// Every instance of the topic with its publisher.
+    fn instances() -> Vec<(ProcessKind, String)> {
+        match Self::PUBLISHER {
+            Publisher::One(p) => vec![(p, Self::NAME.to_string())],
+            Publisher::EachChild => ProcessKind::CHILDREN
+                .iter()
+                .map(|p| (*p, Self::service_name(*p)))
+                .collect(),
+        }
+    }
+}
+
+/// Starts every sample.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, JsonSchema)]
+#[repr(C)]
+#[type_name("auv.Header.v1")]
+pub struct Header {
+    /// Control cycle `k`, counted from 0 at the start of the mission.
+    pub cycle: u64,
+    /// Simulation time at the start of cycle `k`, s (`k * control_period_s`).
+    pub sim_time_s: f64,
+    /// When the sample was published, ns of CLOCK_MONOTONIC; stamped by the runtime on send.
+    /// The only field that differs between two lockstep runs of one launch file.
+    pub publish_ns: u64,
+}
+
+impl Header {
+    pub const fn new(cycle: u64, sim_time_s: f64) -> Self {
+        Header {
+            cycle,
+            sim_time_s,
+            publish_ns: 0,
+        }
+    }
+}
+
+/// The vehicle's state at the start of cycle `k`, published by the plant.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, JsonSchema)]
+#[repr(C)]
+#[type_name("auv.NavState.v1")]
+pub struct NavState {
+    pub header: Header,
+    /// Position in NED, m.
+    pub position_m: [f64; 3],
+    /// Euler angles (roll phi, pitch theta, yaw psi), rad; pitch positive nose up, yaw from north
+    /// toward east.
+    pub euler_rad: [f64; 3],
+    /// Body-frame velocity (surge u, sway v, heave w), m/s.
+    pub velocity_body_mps: [f64; 3],
+    /// World-frame (NED) velocity, m/s.
+    pub velocity_ned_mps: [f64; 3],
+    /// Body-frame angular rates (p, q, r), rad/s.
+    pub rates_body_radps: [f64; 3],
+    /// Actual rudder angle, rad (the plant's sign convention, see `auv-plant`).
+    pub rudder_rad: f64,
+    /// Actual stern-plane angle, rad.
+    pub stern_rad: f64,
+    /// Propeller speed, rad/s.
+    pub propeller_radps: f64,
+}
+
+/// One sphere of the simulated world.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, JsonSchema)]
+#[repr(C)]
+#[type_name("auv.Obstacle.v1")]
+pub struct Obstacle {
+    /// Identifier from the launch file.
+    pub id: u32,
+    pub _reserved: u32,
+    /// Centre in NED, m.
+    pub position_m: [f64; 3],
+    /// Velocity in NED, m/s.
+    pub velocity_mps: [f64; 3],
+    /// Radius of the obstacle's sphere, m.
+    pub radius_m: f64,
+}
+
+/// Ground truth of every obstacle at the start of cycle `k`, published by the plant. Only the
+/// sonar reads it; the planner never does.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, JsonSchema)]
+#[repr(C)]
+#[type_name("auv.ObstacleTruth.v1")]
+pub struct ObstacleTruth {
+    pub header: Header,
+    /// Number of valid entries at the front of `obstacles`.
+    pub count: u32,
+    pub _reserved: u32,
+    pub obstacles: [Obstacle; MAX_OBSTACLES],
+}
+
+impl ObstacleTruth {
+    /// The valid entries.
+    pub fn active(&self) -> &[Obstacle] {
+        &self.obstacles[..(self.count as usize).min(MAX_OBSTACLES)]
+    }
+}
+
+/// Track status codes of [`Track::status`].
+pub mod track_status {
+    /// Seen but not yet confirmed.
+    pub const TENTATIVE: u32 = 0;
+    /// Confirmed: the planner acts on it.
+    pub const CONFIRMED: u32 = 1;
+    /// Not seen lately; predicted only.
+    pub const COASTING: u32 = 2;
+}
+
+/// One obstacle estimate.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, JsonSchema)]
+#[repr(C)]
+#[type_name("auv.Track.v1")]
+pub struct Track {
+    /// Track identifier, stable while the track lives.
+    pub id: u32,
+    /// One of [`track_status`].
+    pub status: u32,
+    /// Estimated centre in NED, m.
+    pub position_m: [f64; 3],
+    /// Estimated velocity in NED, m/s.
+    pub velocity_mps: [f64; 3],
+    /// Radius of the obstacle's sphere, m.
+    pub radius_m: f64,
+    /// Time since the track was created, s.
+    pub age_s: f64,
+    /// Covariance of (x, y, z, vx, vy, vz), row-major, m^2, m^2/s and m^2/s^2.
+    pub covariance: [[f64; 6]; 6],
+}
+
+/// The obstacle estimates of cycle `k`, published by the sonar; the planner's only view of
+/// obstacles.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, JsonSchema)]
+#[repr(C)]
+#[type_name("auv.ObstacleTracks.v1")]
+pub struct ObstacleTracks {
+    pub header: Header,
+    /// Number of valid entries at the front of `tracks`.
+    pub count: u32,
+    pub _reserved: u32,
+    pub tracks: [Track; MAX_OBSTACLES],
+}
+
+impl ObstacleTracks {
+    /// The valid entries.
+    pub fn active(&self) -> &[Track] {
+        &self.tracks[..(self.count as usize).min(MAX_OBSTACLES)]
+    }
+}
+
+/// Guidance algorithm codes of [`Guidance::algorithm`].
+pub mod algorithm {
+    /// The paper's baseline virtual force field (optionally with a constant track force).
+    pub const VFF: u32 = 0;
+    /// The paper's fuzzy modified virtual force field.
+    pub const MVFF: u32 = 1;
+}
+
+/// Mission status codes of [`Guidance::status`] and [`FinCommand::status`].
+pub mod mission_status {
+    pub const RUNNING: u32 = 0;
+    /// The last waypoint was reached; the plant ends the run on this cycle.
+    pub const COMPLETE: u32 = 1;
+}
+
+/// The planner's output for cycle `k`: the commands and why.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, JsonSchema)]
+#[repr(C)]
+#[type_name("auv.Guidance.v1")]
+pub struct Guidance {
+    pub header: Header,
+    /// One of [`algorithm`].
+    pub algorithm: u32,
+    /// One of [`mission_status`].
+    pub status: u32,
+    /// Index of the waypoint the vehicle is heading for.
+    pub target_waypoint: u32,
+    /// Number of valid entries in `gamma` and `gamma_track_ids`.
+    pub obstacle_count: u32,
+    /// Heading command psi_d, rad.
+    pub heading_cmd_rad: f64,
+    /// Pitch command theta_d, rad, positive nose up.
+    pub pitch_cmd_rad: f64,
+    /// Magnitude alpha of the attractive force F_a, horizontal and vertical plane (the paper
+    /// infers each plane with its own scaling).
+    pub alpha: [f64; 2],
+    /// Magnitude beta of the track-keeping force F_p, horizontal and vertical plane.
+    pub beta: [f64; 2],
+    /// Magnitude gamma of the repulsive force of each obstacle in the avoidance sphere,
+    /// horizontal plane.
+    pub gamma_horizontal: [f64; MAX_OBSTACLES],
+    /// The same, vertical plane.
+    pub gamma_vertical: [f64; MAX_OBSTACLES],
+    /// Track id of each `gamma` entry.
+    pub gamma_track_ids: [u32; MAX_OBSTACLES],
+    /// Distance from the vehicle's centre to each obstacle's centre, m (d_rel).
+    pub obstacle_distance_m: [f64; MAX_OBSTACLES],
+    /// F_a = alpha e_a in NED.
+    pub force_attract: [f64; 3],
+    /// F_p = beta e_p in NED.
+    pub force_track: [f64; 3],
+    /// Sum of the repulsive forces in NED.
+    pub force_repulse: [f64; 3],
+    /// Resultant R in NED.
+    pub resultant: [f64; 3],
+    /// Distance from the vehicle to the current track leg, m.
+    pub cross_track_m: f64,
+    /// Distance from the vehicle to the target waypoint, m.
+    pub distance_to_waypoint_m: f64,
+    /// Inputs the planner discarded this cycle (non-finite tracks).
+    pub rejected_inputs: u32,
+    pub _reserved: u32,
+}
+
+/// The autopilot's fin demand for cycle `k`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, JsonSchema)]
+#[repr(C)]
+#[type_name("auv.FinCommand.v1")]
+pub struct FinCommand {
+    pub header: Header,
+    /// Commanded rudder angle, rad (within the fin limit).
+    pub rudder_cmd_rad: f64,
+    /// Commanded stern-plane angle, rad.
+    pub stern_cmd_rad: f64,
+    /// Heading error the command acts on, rad.
+    pub heading_error_rad: f64,
+    /// Pitch error the command acts on, rad.
+    pub pitch_error_rad: f64,
+    /// The mission status of the guidance it answers, one of [`mission_status`].
+    pub status: u32,
+    pub _reserved: u32,
+}
+
+/// Why the plant ended the run, in [`StageTiming::end_reason`].
+pub mod end_reason {
+    /// The run goes on.
+    pub const NONE: u32 = 0;
+    /// The planner reported the last waypoint reached.
+    pub const MISSION_COMPLETE: u32 = 1;
+    /// The mission's time limit ran out.
+    pub const TIME_LIMIT: u32 = 2;
+}
+
+/// What one process did in cycle `k`, published by every process.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, JsonSchema)]
+#[repr(C)]
+#[type_name("auv.StageTiming.v1")]
+pub struct StageTiming {
+    pub header: Header,
+    /// The [`ProcessKind`] discriminant of the emitting process.
+    pub process: u32,
+    /// One of [`end_reason`]; set by the plant on the last cycle.
+    pub end_reason: u32,
+    /// When the last input of the cycle was received, ns of CLOCK_MONOTONIC.
+    pub input_received_ns: u64,
+    /// When the output was sent, ns of CLOCK_MONOTONIC.
+    pub output_sent_ns: u64,
+    /// Time spent computing (input received to output ready), ns.
+    pub exec_ns: u64,
+    /// When the first input of the cycle was published, ns of CLOCK_MONOTONIC (for transport
+    /// latency: `input_received_ns - input_published_ns`).
+    pub input_published_ns: u64,
+}
+
+/// Supervisor event kinds of [`SupervisorEvent::kind`].
+pub mod event_kind {
+    pub const RUN_STARTED: u32 = 0;
+    pub const MISSION_COMPLETE: u32 = 1;
+    pub const TIME_LIMIT: u32 = 2;
+    pub const PROCESS_EXITED: u32 = 3;
+    pub const RUN_ABORTED: u32 = 4;
+}
+
+/// Length of [`SupervisorEvent::text`].
+pub const EVENT_TEXT_LEN: usize = 96;
+
+/// Something the supervisor saw or did.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend, JsonSchema)]
+#[repr(C)]
+#[type_name("auv.SupervisorEvent.v1")]
+pub struct SupervisorEvent {
+    pub header: Header,
+    /// One of [`event_kind`].
+    pub kind: u32,
+    /// The [`ProcessKind`] it concerns.
+    pub process: u32,
+    /// A number that goes with the event (an exit code, a latency in s...).
+    pub value: f64,
+    /// Human-readable description, UTF-8, zero-padded.
+    #[schemars(with = "String")]
+    pub text: [u8; EVENT_TEXT_LEN],
+}
+
+impl Default for SupervisorEvent {
+    fn default() -> Self {
+        SupervisorEvent {
+            header: Header::default(),
+            kind: 0,
+            process: 0,
+            value: 0.0,
+            text: [0; EVENT_TEXT_LEN],
+        }
+    }
+}
+
+impl SupervisorEvent {
+    /// An event with `text` cut to fit at a character boundary.
+    pub fn new(header: Header, kind: u32, process: ProcessKind, value: f64, text: &str) -> Self {
+        let mut event = SupervisorEvent {
+            header,
+            kind,
+            process: process as u32,
+            value,
+            ..SupervisorEvent::default()
+        };
+        let mut end = text.len().min(EVENT_TEXT_LEN);
+        while !text.is_char_boundary(end) {
+            end -= 1;
+        }
+        event.text[..end].copy_from_slice(&text.as_bytes()[..end]);
+        event
+    }
+
+    /// The text up to its first zero byte, with invalid UTF-8 replaced.
+    pub fn text(&self) -> String {
+        let end = self
+            .text
+            .iter()
+            .position(|b| *b == 0)
+            .unwrap_or(EVENT_TEXT_LEN);
+        String::from_utf8_lossy(&self.text[..end]).into_owned()
+    }
+}
+
+/// Commands of [`RunControl::command`].
+pub mod run_command {
+    /// Every process is connected: the plant publishes cycle 0.
+    pub const START: u32 = 1;
+}
+
+/// The supervisor's orders to the plant.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, JsonSchema)]
+#[repr(C)]
+#[type_name("auv.RunControl.v1")]
+pub struct RunControl {
+    pub header: Header,
+    /// One of [`run_command`].
+    pub command: u32,
+    pub _reserved: u32,
+}
+
+use ProcessKind::{Autopilot, Logger, Planner, Plant, Sonar, Supervisor};
+
+macro_rules! topic {
+    ($ty:ty, $name:literal, $publisher:expr, [$($sub:expr),*]) => {
+        impl Topic for $ty {
+            const NAME: &'static str = $name;
+            const PUBLISHER: Publisher = $publisher;
+            const SUBSCRIBERS: &'static [ProcessKind] = &[$($sub),*];
+            fn header(&self) -> &Header {
+                &self.header
+            }
+            fn header_mut(&mut self) -> &mut Header {
+                &mut self.header
+            }
+        }
+    };
+}
+
+topic!(
+    NavState,
+    "auv/nav_state",
+    Publisher::One(Plant),
+    [Sonar, Planner, Autopilot, Logger, Supervisor]
+);
+topic!(
+    ObstacleTruth,
+    "auv/obstacle_truth",
+    Publisher::One(Plant),
+    [Sonar, Logger, Supervisor]
+);
+topic!(
+    ObstacleTracks,
+    "auv/obstacle_tracks",
+    Publisher::One(Sonar),
+    [Planner, Logger]
+);
+topic!(
+    Guidance,
+    "auv/guidance",
+    Publisher::One(Planner),
+    [Autopilot, Logger, Supervisor]
+);
+topic!(
+    FinCommand,
+    "auv/fin_command",
+    Publisher::One(Autopilot),
+    [Plant, Logger, Supervisor]
+);
+topic!(
+    StageTiming,
+    "auv/stage_timing",
+    Publisher::EachChild,
+    [Logger, Supervisor]
+);
+topic!(
+    SupervisorEvent,
+    "auv/supervisor_event",
+    Publisher::One(Supervisor),
+    [Logger]
+);
+topic!(
+    RunControl,
+    "auv/run_control",
+    Publisher::One(Supervisor),
+    [Plant, Logger]
+);
+
+/// Serialises the valid entries only, so a log holds what the sample means, not the padding.
+impl Serialize for ObstacleTruth {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut s = serializer.serialize_struct("ObstacleTruth", 3)?;
+        s.serialize_field("header", &self.header)?;
+        s.serialize_field("count", &self.count)?;
+        s.serialize_field("obstacles", self.active())?;
+        s.end()
+    }
+}
+
+/// Serialises the valid entries only.
+impl Serialize for ObstacleTracks {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut s = serializer.serialize_struct("ObstacleTracks", 3)?;
+        s.serialize_field("header", &self.header)?;
+        s.serialize_field("count", &self.count)?;
+        s.serialize_field("tracks", self.active())?;
+        s.end()
+    }
+}
+
+/// Serialises the text as a string.
+impl Serialize for SupervisorEvent {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut s = serializer.serialize_struct("SupervisorEvent", 5)?;
+        s.serialize_field("header", &self.header)?;
+        s.serialize_field("kind", &self.kind)?;
+        s.serialize_field("process", &self.process)?;
+        s.serialize_field("value", &self.value)?;
+        s.serialize_field("text", &self.text())?;
+        s.end()
+    }
+}
+
+#[cfg(test)]
+mod tests;

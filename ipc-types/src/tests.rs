@@ -1,0 +1,162 @@
+use super::*;
+use std::collections::BTreeSet;
+
+fn type_name_of<T: ZeroCopySend>() -> &'static str {
+    // SAFETY: `type_name` is unsafe only because a wrong name breaks iceoryx2's type check.
+    unsafe { <T as ZeroCopySend>::type_name() }
+}
+
+/// One row per topic: its type name, size and alignment, pinned so that a layout change is a
+/// deliberate act (a new type-name version), never an accident.
+fn check<T: Topic>(type_name: &str, size: usize, align: usize) {
+    assert_eq!(type_name_of::<T>(), type_name, "{}", T::NAME);
+    assert_eq!(core::mem::size_of::<T>(), size, "size of {}", T::NAME);
+    assert_eq!(
+        core::mem::align_of::<T>(),
+        align,
+        "alignment of {}",
+        T::NAME
+    );
+    let sample = T::default();
+    assert_eq!(sample.validate(), Ok(()), "default {} is valid", T::NAME);
+    let json = serde_json::to_value(sample).expect("serialises");
+    let schema = serde_json::to_value(schemars::schema_for!(T)).expect("schema");
+    let props = schema["properties"]
+        .as_object()
+        .expect("schema has properties");
+    for key in json.as_object().expect("object").keys() {
+        assert!(
+            props.contains_key(key),
+            "{}: `{key}` not in schema",
+            T::NAME
+        );
+    }
+}
+
+#[test]
+fn layouts_and_names_are_pinned() {
+    check::<NavState>("auv.NavState.v1", 168, 8);
+    check::<ObstacleTruth>("auv.ObstacleTruth.v1", 32 + 16 * 64, 8);
+    check::<ObstacleTracks>("auv.ObstacleTracks.v1", 32 + 16 * 360, 8);
+    check::<Guidance>("auv.Guidance.v1", 656, 8);
+    check::<FinCommand>("auv.FinCommand.v1", 64, 8);
+    check::<StageTiming>("auv.StageTiming.v1", 64, 8);
+    check::<SupervisorEvent>("auv.SupervisorEvent.v1", 136, 8);
+    check::<RunControl>("auv.RunControl.v1", 32, 8);
+}
+
+#[test]
+fn every_service_name_is_unique_and_has_one_publisher() {
+    let mut names = BTreeSet::new();
+    let mut all = vec![];
+    all.extend(NavState::instances());
+    all.extend(ObstacleTruth::instances());
+    all.extend(ObstacleTracks::instances());
+    all.extend(Guidance::instances());
+    all.extend(FinCommand::instances());
+    all.extend(StageTiming::instances());
+    all.extend(SupervisorEvent::instances());
+    all.extend(RunControl::instances());
+    for (_, name) in &all {
+        assert!(names.insert(name.clone()), "{name} twice");
+    }
+    assert_eq!(
+        StageTiming::service_name(ProcessKind::Plant),
+        "auv/stage_timing/plant"
+    );
+    assert_eq!(NavState::service_name(ProcessKind::Sonar), "auv/nav_state");
+}
+
+#[test]
+fn planner_never_reads_truth() {
+    assert!(!ObstacleTruth::SUBSCRIBERS.contains(&ProcessKind::Planner));
+    assert!(ObstacleTracks::SUBSCRIBERS.contains(&ProcessKind::Planner));
+}
+
+fn check_invalid<T: Topic>(mutate: impl Fn(&mut T), expected: SampleError) {
+    let mut sample = T::default();
+    mutate(&mut sample);
+    assert_eq!(sample.validate(), Err(expected), "{}", T::NAME);
+}
+
+#[test]
+fn validation_refuses_bad_numbers() {
+    check_invalid::<NavState>(
+        |s| s.position_m[1] = f64::NAN,
+        SampleError::NotFinite("position_m"),
+    );
+    check_invalid::<NavState>(
+        |s| s.header.sim_time_s = f64::INFINITY,
+        SampleError::NotFinite("header.sim_time_s"),
+    );
+    check_invalid::<ObstacleTracks>(
+        |s| s.count = 17,
+        SampleError::CountTooLarge {
+            count: 17,
+            capacity: 16,
+        },
+    );
+    check_invalid::<ObstacleTracks>(
+        |s| {
+            s.count = 2;
+            s.tracks[1].velocity_mps[2] = f64::NEG_INFINITY;
+        },
+        SampleError::NotFinite("track.velocity_mps"),
+    );
+    check_invalid::<ObstacleTruth>(
+        |s| {
+            s.count = 1;
+            s.obstacles[0].radius_m = -1.0;
+        },
+        SampleError::OutOfRange {
+            field: "obstacle.radius_m",
+            value: -1.0,
+        },
+    );
+    check_invalid::<FinCommand>(
+        |s| s.rudder_cmd_rad = 1.0,
+        SampleError::OutOfRange {
+            field: "rudder_cmd_rad",
+            value: 1.0,
+        },
+    );
+    check_invalid::<Guidance>(
+        |s| s.heading_cmd_rad = f64::NAN,
+        SampleError::NotFinite("heading_cmd_rad"),
+    );
+    // Entries beyond the count are not looked at.
+    let mut tracks = ObstacleTracks::default();
+    tracks.tracks[5].position_m[0] = f64::NAN;
+    assert_eq!(tracks.validate(), Ok(()));
+}
+
+#[test]
+fn arrays_serialise_their_valid_entries_only() {
+    let mut truth = ObstacleTruth {
+        count: 2,
+        ..Default::default()
+    };
+    truth.obstacles[1].id = 7;
+    let json = serde_json::to_value(truth).expect("serialises");
+    assert_eq!(json["obstacles"].as_array().map(Vec::len), Some(2));
+    assert_eq!(json["obstacles"][1]["id"], 7);
+}
+
+#[test]
+fn event_text_round_trips_and_is_cut_at_a_char_boundary() {
+    let event = SupervisorEvent::new(
+        Header::new(3, 0.3),
+        event_kind::PROCESS_EXITED,
+        ProcessKind::Sonar,
+        1.0,
+        "sonar exited",
+    );
+    assert_eq!(event.text(), "sonar exited");
+    let long = "é".repeat(EVENT_TEXT_LEN);
+    let cut = SupervisorEvent::new(Header::default(), 0, ProcessKind::Plant, 0.0, &long);
+    assert_eq!(cut.text(), "é".repeat(EVENT_TEXT_LEN / 2));
+    assert_eq!(
+        serde_json::to_value(event).expect("json")["text"],
+        "sonar exited"
+    );
+}

@@ -1,0 +1,43 @@
+//! `auv_logger` is the AUV logger's storage layer: a pure MCAP sink with no IPC and no clock.
+//! [`McapSink`] writes JSON topics ([`McapSink::add_json_topic`], `json` message encoding with a
+//! `jsonschema` schema, see [`json_schema_of`]) into a chunked, compressed (zstd by default,
+//! see [`SinkOptions`] and [`Compression`]), indexed MCAP file with statistics and a summary
+//! section, plus metadata records and attachments, and [`McapSink::finish`] closes it and
+//! returns a [`LogSummary`]. The reading side ([`read_messages`], [`LogFile`],
+//! [`LoggedMessage`]) is for our own tests and tools. Every failure is a [`LogError`].
+//! [`LoggerProcessConfig`] is what the logger process is started with.
+//!
+//! ```
+//! use std::io::Cursor;
+//! use auv_logger::{McapSink, SinkOptions, LogFile, json_schema_of};
+//!
+//! #[derive(serde::Serialize, schemars::JsonSchema)]
+//! struct Depth { depth_m: f64 }
+//!
+//! let mut sink = McapSink::new(Cursor::new(Vec::new()), SinkOptions::default())?;
+//! let depth = sink.add_json_topic("depth", "Depth", &json_schema_of::<Depth>())?;
+//! sink.write_json(depth, 0, 1_000, 1_000, &Depth { depth_m: 2.5 })?;
+//! let (summary, cursor) = sink.finish_into_inner()?;
+//! assert_eq!(summary.message_count, 1);
+//! let messages = LogFile::from_bytes(cursor.into_inner()).messages()?;
+//! assert_eq!(messages[0].json, serde_json::json!({ "depth_m": 2.5 }));
+//! # Ok::<(), auv_logger::LogError>(())
+//! ```
+
+mod error;
+mod process;
+mod read;
+mod schema;
+mod sink;
+
+#[cfg(test)]
+mod tests;
+
+pub use error::LogError;
+pub use process::LoggerProcessConfig;
+pub use read::{
+    read_messages, LogFile, LogSummary, LoggedAttachment, LoggedChannel, LoggedMessage,
+    LoggedMetadata,
+};
+pub use schema::json_schema_of;
+pub use sink::{ChannelId, Compression, McapSink, SinkOptions, MESSAGE_ENCODING, SCHEMA_ENCODING};

@@ -1,0 +1,178 @@
+//! `auv-logger`: the logger process. Subscribes to every topic of `ipc-types`, writes each sample
+//! into one MCAP file ([`auv_logger::McapSink`]) under its topic name, closes a chunk at least
+//! every [`LoggerProcessConfig::flush_interval_s`], and on SIGTERM reads what is still queued
+//! and finishes the file. Its configuration ([`LoggerProcessConfig`]) comes on standard input.
+
+use anyhow::Context;
+use auv_logger::{ChannelId, LoggerProcessConfig, McapSink, SinkOptions};
+use auv_runtime::{monotonic_ns, wait_any, Input, Node, Output, WaitOutcome, Wakeable};
+use ipc_types::{
+    FinCommand, Guidance, Header, NavState, ObstacleTracks, ObstacleTruth, ProcessKind, RunControl,
+    StageTiming, SupervisorEvent, Topic,
+};
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::process::ExitCode;
+use std::time::Duration;
+
+type Sink = McapSink<BufWriter<File>>;
+
+/// One subscribed topic and its channel in the file.
+trait Tap {
+    /// Writes every queued sample; returns the cycles of the navigation samples written.
+    fn drain(&mut self, sink: &mut Sink, nav_cycles: &mut Vec<Header>) -> anyhow::Result<usize>;
+    fn wakeable(&self) -> &dyn Wakeable;
+}
+
+struct TopicTap<T: Topic> {
+    input: Input<T>,
+    channel: ChannelId,
+    sequence: u32,
+}
+
+impl<T: Topic> TopicTap<T> {
+    fn open(node: &Node, sink: &mut Sink, from: ProcessKind) -> anyhow::Result<Box<dyn Tap>> {
+        let input = node.subscriber_of::<T>(from)?;
+        let channel = sink.add_json_topic_for::<T>(input.name())?;
+        Ok(Box::new(TopicTap {
+            input,
+            channel,
+            sequence: 0,
+        }))
+    }
+}
+
+/// Log time of a sample: its simulation time, ns.
+fn log_time_ns(header: &Header) -> u64 {
+    (header.sim_time_s * 1e9).round().max(0.0) as u64
+}
+
+impl<T: Topic> Tap for TopicTap<T> {
+    fn drain(&mut self, sink: &mut Sink, nav_cycles: &mut Vec<Header>) -> anyhow::Result<usize> {
+        let mut result = Ok(());
+        let (channel, sequence) = (self.channel, &mut self.sequence);
+        let count = self.input.receive_each(|sample| {
+            if result.is_err() {
+                return;
+            }
+            let header = sample.header();
+            let time = log_time_ns(header);
+            result = sink.write_json(channel, *sequence, time, time, sample);
+            *sequence = sequence.wrapping_add(1);
+            if T::NAME == NavState::NAME {
+                nav_cycles.push(*header);
+            }
+        })?;
+        result?;
+        Ok(count)
+    }
+
+    fn wakeable(&self) -> &dyn Wakeable {
+        &self.input
+    }
+}
+
+fn open_taps(node: &Node, sink: &mut Sink) -> anyhow::Result<Vec<Box<dyn Tap>>> {
+    let mut taps = vec![
+        TopicTap::<NavState>::open(node, sink, ProcessKind::Plant)?,
+        TopicTap::<ObstacleTruth>::open(node, sink, ProcessKind::Plant)?,
+        TopicTap::<ObstacleTracks>::open(node, sink, ProcessKind::Sonar)?,
+        TopicTap::<Guidance>::open(node, sink, ProcessKind::Planner)?,
+        TopicTap::<FinCommand>::open(node, sink, ProcessKind::Autopilot)?,
+        TopicTap::<SupervisorEvent>::open(node, sink, ProcessKind::Supervisor)?,
+        TopicTap::<RunControl>::open(node, sink, ProcessKind::Supervisor)?,
+    ];
+    // Its own timing samples it writes directly (see `drain_all`).
+    for child in ProcessKind::CHILDREN {
+        if child != ProcessKind::Logger {
+            taps.push(TopicTap::<StageTiming>::open(node, sink, child)?);
+        }
+    }
+    Ok(taps)
+}
+
+/// The logger's own timing: published for the supervisor and written to the file directly.
+struct OwnTiming {
+    output: Output<StageTiming>,
+    channel: ChannelId,
+    sequence: u32,
+}
+
+/// Writes everything queued; for each navigation sample written, one timing sample of the
+/// logger's.
+fn drain_all(
+    taps: &mut [Box<dyn Tap>],
+    sink: &mut Sink,
+    timing: &mut OwnTiming,
+    received_ns: u64,
+) -> anyhow::Result<usize> {
+    let mut nav_cycles = Vec::new();
+    let mut total = 0;
+    for tap in taps.iter_mut() {
+        total += tap.drain(sink, &mut nav_cycles)?;
+    }
+    let sent = monotonic_ns();
+    for header in nav_cycles {
+        let sample = StageTiming {
+            header: Header::new(header.cycle, header.sim_time_s),
+            process: ProcessKind::Logger as u32,
+            input_received_ns: received_ns,
+            output_sent_ns: sent,
+            exec_ns: sent.saturating_sub(received_ns),
+            input_published_ns: header.publish_ns,
+            ..StageTiming::default()
+        };
+        let time = log_time_ns(&sample.header);
+        sink.write_json(timing.channel, timing.sequence, time, time, &sample)?;
+        timing.sequence = timing.sequence.wrapping_add(1);
+        timing.output.publish(&sample)?;
+    }
+    Ok(total)
+}
+
+fn run(node: &Node, config: LoggerProcessConfig) -> anyhow::Result<()> {
+    if !(config.flush_interval_s.is_finite() && config.flush_interval_s > 0.0) {
+        anyhow::bail!(
+            "flush_interval_s must be positive, not {}",
+            config.flush_interval_s
+        );
+    }
+    let flush_ns = (config.flush_interval_s * 1e9) as u64;
+    let mut sink = McapSink::create(&config.path, SinkOptions::default())
+        .with_context(|| format!("creating {}", config.path.display()))?;
+    let metadata: BTreeMap<String, String> = config.metadata.clone();
+    sink.add_metadata("run", metadata)?;
+    let mut taps = open_taps(node, &mut sink)?;
+    let output = node.publisher::<StageTiming>()?;
+    let channel = sink.add_json_topic_for::<StageTiming>(output.name())?;
+    let mut timing = OwnTiming {
+        output,
+        channel,
+        sequence: 0,
+    };
+    let mut last_flush = monotonic_ns();
+    loop {
+        let received = monotonic_ns();
+        drain_all(&mut taps, &mut sink, &mut timing, received)?;
+        let now = monotonic_ns();
+        if now.saturating_sub(last_flush) >= flush_ns {
+            sink.flush()?;
+            last_flush = now;
+        }
+        let wait = Duration::from_nanos(flush_ns.saturating_sub(now - last_flush).max(1));
+        let wakeables: Vec<&dyn Wakeable> = taps.iter().map(|t| t.wakeable()).collect();
+        if wait_any(&wakeables, Some(wait))? == WaitOutcome::Stop {
+            break;
+        }
+    }
+    // Stopped: everything published before the stop is still queued; write it, then close.
+    while drain_all(&mut taps, &mut sink, &mut timing, monotonic_ns())? > 0 {}
+    let summary = sink.finish()?;
+    tracing::info!(messages = summary.message_count, path = %config.path.display(), "log finished");
+    Ok(())
+}
+
+pub fn main() -> ExitCode {
+    auv_runtime::child_main(ProcessKind::Logger, run)
+}

@@ -1,0 +1,44 @@
+//! Where the algorithms differ: the choice of the magnitudes alpha, beta and gamma_i from the
+//! situation. Everything else (geometry, force assembly, commands) is shared.
+
+use crate::config::{Algorithm, VffConfig};
+use crate::forces::{Magnitudes, PlaneMagnitude};
+use crate::geometry::{ObstacleGeometry, TrackGeometry};
+use crate::input::VehicleInput;
+use crate::MAX_OBSTACLES;
+
+/// What an algorithm may look at to choose the magnitudes of one cycle.
+#[derive(Debug, Clone, Copy)]
+pub struct Situation<'a> {
+    /// The vehicle's (finite) state.
+    pub vehicle: &'a VehicleInput,
+    /// The vehicle relative to the current leg.
+    pub track: &'a TrackGeometry,
+    /// The obstacles inside the avoidance onset, at most [`MAX_OBSTACLES`].
+    pub obstacles: &'a [ObstacleGeometry],
+}
+
+impl Algorithm {
+    /// The magnitudes for `situation`; `gamma[i]` belongs to `situation.obstacles[i]`.
+    pub fn magnitudes(&self, situation: &Situation<'_>) -> Magnitudes {
+        match self {
+            Algorithm::Vff(vff) => vff.magnitudes(situation),
+        }
+    }
+}
+
+impl VffConfig {
+    /// Constant magnitudes, the same in both planes: alpha = `attract_magnitude`, beta =
+    /// `track_magnitude`, gamma_i = `repulse_magnitude` for every considered obstacle.
+    pub fn magnitudes(&self, situation: &Situation<'_>) -> Magnitudes {
+        let mut gamma = [PlaneMagnitude::ZERO; MAX_OBSTACLES];
+        for slot in gamma.iter_mut().take(situation.obstacles.len()) {
+            *slot = PlaneMagnitude::uniform(self.repulse_magnitude);
+        }
+        Magnitudes {
+            alpha: PlaneMagnitude::uniform(self.attract_magnitude),
+            beta: PlaneMagnitude::uniform(self.track_magnitude),
+            gamma,
+        }
+    }
+}

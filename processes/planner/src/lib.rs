@@ -1,0 +1,62 @@
+//! The AUV's guidance layer: the virtual force field planner of Kwon, Cho and Joh, "Collision
+//! Avoidance of Moving Obstacles for Underwater Robots". Each control cycle a [`Planner`]
+//! takes the vehicle's state ([`VehicleInput`]) and the tracked obstacles ([`ObstacleInput`],
+//! at most [`MAX_OBSTACLES`]) and returns a [`Guidance`]: the heading and pitch commands for the
+//! autopilot, from the resultant `R = F_a + F_p + sum_i F_ri` (paper Eq. 2, with
+//! `F_a = alpha e_a`, `F_p = beta e_p`, `F_ri = gamma_i e_ri`, Eq. 3), together with the forces,
+//! magnitudes, track and obstacle figures that explain them. [`PlannerConfig`] (validated,
+//! read from the launch file) holds the waypoints, radii, pitch limit and the [`Algorithm`]
+//! that chooses alpha, beta and gamma; today that is [`Algorithm::Vff`] (constant magnitudes,
+//! the paper's baseline), the fuzzy MVFF will be another variant. The geometry
+//! ([`TrackGeometry`], [`ObstacleGeometry`]) and the force assembly ([`assemble_forces`],
+//! [`command_from_resultant`]) are shared by all algorithms.
+//!
+//! Pure computation: no IPC, no clock, no files, no randomness.
+//!
+//! # Frame and signs
+//!
+//! * World frame NED: x north, y east, z down, metres. The paper's z is up; launch files give
+//!   positions in NED already (paper z = -100 m is NED z = 100 m).
+//! * Heading (yaw) psi: 0 north, positive toward east; `heading_cmd_rad = atan2(R_y, R_x)` in
+//!   (-pi, pi].
+//! * Pitch theta: positive nose up (climbing, i.e. z decreasing);
+//!   `pitch_cmd_rad = atan2(-R_z, hypot(R_x, R_y))`, clamped to +-`max_pitch_cmd_deg`.
+//! * Cross-track components are the vehicle's coordinates in the leg's path frame: right
+//!   positive when the vehicle is right of the track, down positive when it is below it (see
+//!   [`geometry`] for the frame).
+//! * Rates: `d_rel_rate_mps` negative while an obstacle closes in.
+//! * Bearings relative to the vehicle: horizontal positive to starboard, vertical positive up.
+//!
+//! # Safety behaviour
+//!
+//! * A non-finite vehicle input repeats the previous output with a flag.
+//! * A non-finite obstacle (or one with a negative radius) is ignored and counted; entries past
+//!   [`MAX_OBSTACLES`] are ignored and counted.
+//! * A zero resultant keeps the previous heading and pitch; one with no horizontal part keeps
+//!   the previous heading.
+//! * An obstacle centred exactly on the vehicle repels along the leg's right-hand normal
+//!   (horizontal, to starboard).
+//! * Once Complete, always Complete, with the last commands.
+
+mod algorithm;
+mod config;
+mod forces;
+pub mod geometry;
+mod input;
+mod planner;
+
+pub use algorithm::Situation;
+pub use config::{Algorithm, PlannerConfig, PlannerConfigError, VffConfig};
+pub use forces::{
+    assemble_forces, command_from_resultant, Command, Forces, Magnitudes, PlaneMagnitude,
+    FORCE_EPSILON,
+};
+pub use geometry::{
+    wrap_angle, Leg, ObstacleGeometry, TrackGeometry, LENGTH_EPSILON_M, SPEED_EPSILON_MPS,
+};
+pub use input::{ObstacleInput, VehicleInput};
+pub use planner::{Guidance, MissionStatus, ObstacleTerm, Planner};
+
+/// The most obstacles the planner reads per cycle: the capacity of the IPC samples. Entries of
+/// the input slice past this are ignored and counted in [`Guidance::obstacles_over_capacity`].
+pub const MAX_OBSTACLES: usize = 16;

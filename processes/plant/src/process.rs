@@ -1,0 +1,78 @@
+//! What the plant process is started with.
+
+use crate::{InitialCondition, Obstacle, PlantConfig, PlantConfigError, World, WorldError};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+/// One obstacle of the world as the launch file gives it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldObstacle {
+    pub id: u32,
+    /// Centre at time 0, NED, m.
+    pub position_m: [f64; 3],
+    /// Constant velocity, NED, m/s.
+    pub velocity_mps: [f64; 3],
+    /// Sphere radius, m.
+    pub radius_m: f64,
+}
+
+/// The plant process's configuration, written by the supervisor to its standard input.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlantProcessConfig {
+    /// Length of one control cycle, s: the plant advances by this per fin command.
+    pub control_period_s: f64,
+    /// The plant ends the run after the cycle that reaches this simulation time, s.
+    pub time_limit_s: f64,
+    pub initial: InitialCondition,
+    pub plant: PlantConfig,
+    pub obstacles: Vec<WorldObstacle>,
+}
+
+/// Why a [`PlantProcessConfig`] was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ProcessConfigError {
+    #[error("control_period_s and time_limit_s must be positive and finite ({0}, {1})")]
+    BadTiming(f64, f64),
+    #[error(transparent)]
+    Plant(#[from] PlantConfigError),
+    #[error(transparent)]
+    World(#[from] WorldError),
+}
+
+impl PlantProcessConfig {
+    /// The number of cycles the run lasts at most.
+    pub fn max_cycles(&self) -> u64 {
+        (self.time_limit_s / self.control_period_s).ceil().max(1.0) as u64
+    }
+
+    /// The world at time 0.
+    pub fn world(&self) -> Result<World, ProcessConfigError> {
+        let obstacles = self
+            .obstacles
+            .iter()
+            .map(|o| Obstacle {
+                id: o.id,
+                position_m: Vector3::from(o.position_m),
+                velocity_mps: Vector3::from(o.velocity_mps),
+                radius_m: o.radius_m,
+            })
+            .collect();
+        Ok(World::new(obstacles)?)
+    }
+
+    pub fn validate(&self) -> Result<(), ProcessConfigError> {
+        let ok = |v: f64| v.is_finite() && v > 0.0;
+        if !(ok(self.control_period_s) && ok(self.time_limit_s)) {
+            return Err(ProcessConfigError::BadTiming(
+                self.control_period_s,
+                self.time_limit_s,
+            ));
+        }
+        self.plant.validate()?;
+        self.initial.validate()?;
+        self.world()?;
+        Ok(())
+    }
+}

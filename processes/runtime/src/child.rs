@@ -1,0 +1,182 @@
+//! Start-up and shut-down shared by every child process.
+
+use crate::node::Node;
+use crate::run::RunId;
+use ipc_types::ProcessKind;
+use serde::de::DeserializeOwned;
+use std::io::Read;
+use std::process::ExitCode;
+
+/// Exit code of a child that failed at run time.
+pub const EXIT_FAILURE: u8 = 1;
+/// Exit code of a child whose arguments or configuration were refused.
+pub const EXIT_CONFIG: u8 = 2;
+
+/// How a child ended, as its `main` reports it.
+pub type ExitStatus = ExitCode;
+
+/// What a child is started with: `--run-id ID [--parent-pid PID]`. Its configuration (the
+/// TOML of its own section of the launch file) comes on standard input.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChildArgs {
+    pub run_id: RunId,
+    /// The supervisor's pid: the child ends when its parent does.
+    pub parent_pid: Option<i32>,
+}
+
+impl ChildArgs {
+    pub fn parse(args: impl IntoIterator<Item = String>) -> Result<ChildArgs, String> {
+        let mut run_id = None;
+        let mut parent_pid = None;
+        let mut args = args.into_iter();
+        while let Some(arg) = args.next() {
+            let mut value = || args.next().ok_or(format!("{arg} needs a value"));
+            match arg.as_str() {
+                "--run-id" => {
+                    run_id = Some(RunId::new(&value()?).map_err(|e| e.to_string())?);
+                }
+                "--parent-pid" => {
+                    let v = value()?;
+                    parent_pid = Some(v.parse().map_err(|_| format!("bad --parent-pid {v}"))?);
+                }
+                other => return Err(format!("unknown argument `{other}`")),
+            }
+        }
+        Ok(ChildArgs {
+            run_id: run_id.ok_or("--run-id is required")?,
+            parent_pid,
+        })
+    }
+}
+
+/// Makes the kernel send SIGTERM to this process when its parent dies, and ends at once if the
+/// parent is already gone.
+fn follow_parent(parent_pid: i32) -> Result<(), String> {
+    // SAFETY: prctl with PR_SET_PDEATHSIG takes a signal number and has no memory effects.
+    let result = unsafe { libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM as libc::c_ulong) };
+    if result != 0 {
+        return Err(format!("prctl: {}", std::io::Error::last_os_error()));
+    }
+    // SAFETY: getppid cannot fail.
+    if unsafe { libc::getppid() } != parent_pid {
+        return Err("the supervisor is gone".to_string());
+    }
+    Ok(())
+}
+
+/// The child's own arguments: after the program name, or after `child NAME` when the `auv`
+/// command runs the process (`auv child plant --run-id ...`).
+fn process_args() -> Vec<String> {
+    let args: Vec<String> = std::env::args().collect();
+    let skip = if args.get(1).map(String::as_str) == Some(MULTI_CALL_COMMAND) {
+        3
+    } else {
+        1
+    };
+    args.into_iter().skip(skip).collect()
+}
+
+/// The `auv` subcommand that runs one process of the stack.
+pub const MULTI_CALL_COMMAND: &str = "child";
+
+/// Names the process (as `ps` and `top` show it) after its role, so the processes of a run can
+/// be told apart even when one executable plays every role.
+fn name_thread(name: &str) {
+    let mut bytes = [0u8; 16];
+    let len = name.len().min(15);
+    bytes[..len].copy_from_slice(&name.as_bytes()[..len]);
+    // SAFETY: PR_SET_NAME reads a NUL-terminated string of at most 16 bytes.
+    unsafe { libc::prctl(libc::PR_SET_NAME, bytes.as_ptr() as libc::c_ulong) };
+}
+
+/// Sets up logging to standard error, filtered by `RUST_LOG` (default: warnings).
+pub fn init_tracing() {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn"));
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .try_init();
+}
+
+/// The `main` of every child: parses the arguments, reads the configuration `C` from standard
+/// input, joins the run and calls `body` until it returns. Maps every failure to a one-line
+/// message on standard error and an exit code ([`EXIT_CONFIG`] or [`EXIT_FAILURE`]).
+pub fn child_main<C: DeserializeOwned>(
+    process: ProcessKind,
+    body: impl FnOnce(&Node, C) -> anyhow::Result<()>,
+) -> ExitCode {
+    init_tracing();
+    let program = process.binary();
+    let fail = |code: u8, message: String| {
+        eprintln!("{program}: {message}");
+        ExitCode::from(code)
+    };
+    name_thread(program);
+    let args = match ChildArgs::parse(process_args()) {
+        Ok(args) => args,
+        Err(e) => {
+            return fail(
+                EXIT_CONFIG,
+                format!("{e} (usage: {program} --run-id ID [--parent-pid PID] < config.toml)"),
+            )
+        }
+    };
+    if let Some(parent) = args.parent_pid {
+        if let Err(e) = follow_parent(parent) {
+            return fail(EXIT_FAILURE, e);
+        }
+    }
+    if let Err(e) = crate::signals::install_stop_handlers() {
+        return fail(EXIT_FAILURE, format!("signal handlers: {e}"));
+    }
+    let mut text = String::new();
+    if let Err(e) = std::io::stdin().read_to_string(&mut text) {
+        return fail(
+            EXIT_CONFIG,
+            format!("reading the configuration from stdin: {e}"),
+        );
+    }
+    let config: C = match toml::from_str(&text) {
+        Ok(c) => c,
+        Err(e) => return fail(EXIT_CONFIG, format!("configuration on stdin: {e}")),
+    };
+    let node = match Node::new(process, &args.run_id) {
+        Ok(n) => n,
+        Err(e) => return fail(EXIT_FAILURE, e.to_string()),
+    };
+    match body(&node, config) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => fail(EXIT_FAILURE, format!("{e:#}")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn check(args: &[&str], expected: Result<(&str, Option<i32>), &str>) {
+        let got = ChildArgs::parse(args.iter().map(|s| s.to_string()));
+        let got = got
+            .as_ref()
+            .map(|a| (a.run_id.as_str(), a.parent_pid))
+            .map_err(String::as_str);
+        assert_eq!(got, expected, "{args:?}");
+    }
+
+    #[test]
+    fn arguments() {
+        check(&["--run-id", "r1"], Ok(("r1", None)));
+        check(
+            &["--run-id", "r1", "--parent-pid", "42"],
+            Ok(("r1", Some(42))),
+        );
+        check(&[], Err("--run-id is required"));
+        check(&["--run-id"], Err("--run-id needs a value"));
+        check(
+            &["--parent-pid", "x", "--run-id", "r"],
+            Err("bad --parent-pid x"),
+        );
+        check(&["--verbose"], Err("unknown argument `--verbose`"));
+    }
+}

@@ -1,0 +1,28 @@
+//! The one crate that knows iceoryx2: everything the processes of a run share.
+//!
+//! A [`RunId`] isolates a run: it derives the iceoryx2 [`iceoryx2::config::Config`] (file prefix
+//! and root folder) so two runs on one machine never see each other, and [`cleanup_run`] removes
+//! whatever a run left in `/dev/shm` and the iceoryx2 root, killed processes included. A
+//! [`Node`] is one process's membership in a run: [`Node::publisher`] opens a topic of
+//! `ipc-types` as its only publisher ([`Output`]), [`Node::subscriber`] as a reader ([`Input`]);
+//! both come with the topic's event service so that readers sleep until a sample arrives.
+//! [`wait_any`] blocks on several inputs at once, [`run_stage`] is the cycle loop of a stage that
+//! combines two inputs of the same cycle into one output, and [`child_main`] is the start-up and
+//! shut-down every child process shares (arguments, configuration on standard input, signals,
+//! exit codes).
+
+mod child;
+mod clock;
+mod node;
+mod run;
+mod signals;
+mod stage;
+
+pub use child::{
+    child_main, init_tracing, ChildArgs, ExitStatus, EXIT_CONFIG, EXIT_FAILURE, MULTI_CALL_COMMAND,
+};
+pub use clock::monotonic_ns;
+pub use node::{wait_any, Input, Node, Output, RuntimeError, Services, WaitOutcome, Wakeable};
+pub use run::{cleanup_run, iceoryx_config, CleanupReport, RunId, RunIdError};
+pub use signals::{install_stop_handlers, request_stop, stop_requested};
+pub use stage::run_stage;

@@ -1,0 +1,400 @@
+//! Topics as ports: the one place where an iceoryx2 service is built.
+
+use crate::run::{iceoryx_config, RunId};
+use crate::signals::stop_requested;
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
+use iceoryx2::service::port_factory::{event, publish_subscribe};
+use ipc_types::{ProcessKind, Topic};
+use std::time::Duration;
+
+type Ipc = iceoryx2::service::ipc::Service;
+/// A topic's data service and its wake-up (event) service.
+type TopicServices<T> = (
+    publish_subscribe::PortFactory<Ipc, T, ()>,
+    event::PortFactory<Ipc>,
+);
+
+/// Readers a topic accepts beyond its declared subscribers: tools that attach to a live run (a
+/// replay, a probe) and a restarted process whose dead predecessor is not yet cleaned up.
+const SPARE_SUBSCRIBERS: usize = 2;
+/// Samples a reader may hold unread before the publisher waits for it. The pipeline stages read
+/// every cycle; the buffer is for the logger, which writes in bursts.
+const SUBSCRIBER_BUFFER: usize = 64;
+/// Nodes that may use one service: the run's six processes, the spares, and slack for a
+/// restarted process's predecessor.
+const MAX_NODES: usize = 12;
+
+#[derive(Debug, thiserror::Error)]
+pub enum RuntimeError {
+    #[error("iceoryx2 set-up failed: {0}")]
+    Setup(String),
+    #[error("topic `{topic}`: {what}")]
+    Topic { topic: String, what: String },
+    #[error("waiting failed: {0}")]
+    Wait(#[source] std::io::Error),
+}
+
+fn topic_error(topic: &str, what: impl std::fmt::Debug) -> RuntimeError {
+    RuntimeError::Topic {
+        topic: topic.to_string(),
+        what: format!("{what:?}"),
+    }
+}
+
+/// One process's membership in a run.
+pub struct Node {
+    node: iceoryx2::node::Node<Ipc>,
+    process: ProcessKind,
+    run: RunId,
+}
+
+impl Node {
+    /// Joins `run` as `process`. Signal handling stays with [`crate::install_stop_handlers`].
+    pub fn new(process: ProcessKind, run: &RunId) -> Result<Node, RuntimeError> {
+        let config = iceoryx_config(run)?;
+        let name = NodeName::new(process.name())
+            .map_err(|e| RuntimeError::Setup(format!("node name: {e:?}")))?;
+        let node = NodeBuilder::new()
+            .name(&name)
+            .config(&config)
+            .signal_handling_mode(SignalHandlingMode::Disabled)
+            .create::<Ipc>()
+            .map_err(|e| RuntimeError::Setup(format!("node {}: {e:?}", process.name())))?;
+        Ok(Node {
+            node,
+            process,
+            run: run.clone(),
+        })
+    }
+
+    pub fn process(&self) -> ProcessKind {
+        self.process
+    }
+
+    pub fn run(&self) -> &RunId {
+        &self.run
+    }
+
+    fn services<T: Topic>(&self, name: &str) -> Result<TopicServices<T>, RuntimeError> {
+        let service_name = ServiceName::new(name).map_err(|e| topic_error(name, e))?;
+        let readers = T::SUBSCRIBERS.len() + SPARE_SUBSCRIBERS;
+        let data = self
+            .node
+            .service_builder(&service_name)
+            .publish_subscribe::<T>()
+            .max_publishers(1)
+            .max_subscribers(readers)
+            .max_nodes(MAX_NODES)
+            .subscriber_max_buffer_size(SUBSCRIBER_BUFFER)
+            .history_size(0)
+            .enable_safe_overflow(false)
+            .open_or_create()
+            .map_err(|e| topic_error(name, e))?;
+        let wake = self
+            .node
+            .service_builder(&service_name)
+            .event()
+            .max_notifiers(1)
+            .max_listeners(readers)
+            .max_nodes(MAX_NODES)
+            .open_or_create()
+            .map_err(|e| topic_error(name, e))?;
+        Ok((data, wake))
+    }
+
+    /// Opens this process's instance of topic `T` as its only publisher. A second publisher on
+    /// the same topic is refused by iceoryx2.
+    pub fn publisher<T: Topic>(&self) -> Result<Output<T>, RuntimeError> {
+        let name = T::service_name(self.process);
+        let (data, wake) = self.services::<T>(&name)?;
+        let publisher = data
+            .publisher_builder()
+            .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
+            .create()
+            .map_err(|e| topic_error(&name, e))?;
+        let notifier = wake
+            .notifier_builder()
+            .create()
+            .map_err(|e| topic_error(&name, e))?;
+        Ok(Output {
+            publisher,
+            notifier,
+            name,
+        })
+    }
+
+    /// Opens topic `T` for reading (the instance published by `T::PUBLISHER`, or by `from` for a
+    /// topic every child publishes).
+    pub fn subscriber<T: Topic>(&self) -> Result<Input<T>, RuntimeError> {
+        let from = match T::PUBLISHER {
+            ipc_types::Publisher::One(p) => p,
+            ipc_types::Publisher::EachChild => {
+                return Err(topic_error(
+                    T::NAME,
+                    "every child publishes it: use subscriber_of",
+                ))
+            }
+        };
+        self.subscriber_of::<T>(from)
+    }
+
+    /// Opens the instance of topic `T` that `from` publishes.
+    pub fn subscriber_of<T: Topic>(&self, from: ProcessKind) -> Result<Input<T>, RuntimeError> {
+        let name = T::service_name(from);
+        let (data, wake) = self.services::<T>(&name)?;
+        let subscriber = data
+            .subscriber_builder()
+            .create()
+            .map_err(|e| topic_error(&name, e))?;
+        let listener = wake
+            .listener_builder()
+            .create()
+            .map_err(|e| topic_error(&name, e))?;
+        Ok(Input {
+            subscriber,
+            listener,
+            name,
+            latest: None,
+            received: 0,
+            rejected: 0,
+        })
+    }
+
+    /// Creates every service of topic `T` and keeps it open, so the settings are fixed before any
+    /// child starts and [`Services::connected`] can count who has joined.
+    pub fn create_topic<T: Topic>(&self, services: &mut Services) -> Result<(), RuntimeError> {
+        for (publisher, name) in T::instances() {
+            let (data, wake) = self.services::<T>(&name)?;
+            let expected_subscribers = T::subscribers_of(publisher).len();
+            services.entries.push(ServiceEntry {
+                name,
+                publisher,
+                expected_subscribers,
+                counts: Box::new(move || {
+                    let dynamic = data.dynamic_config();
+                    let _ = &wake;
+                    (
+                        dynamic.number_of_publishers(),
+                        dynamic.number_of_subscribers(),
+                    )
+                }),
+            });
+        }
+        Ok(())
+    }
+
+    /// Removes the resources that processes of this run left when they died.
+    pub fn cleanup_dead_nodes(&self) -> usize {
+        let state = self.node.try_cleanup_dead_nodes();
+        state.cleanups as usize
+    }
+}
+
+struct ServiceEntry {
+    name: String,
+    publisher: ProcessKind,
+    expected_subscribers: usize,
+    counts: Box<dyn Fn() -> (usize, usize)>,
+}
+
+/// Every service of a run, held open by the supervisor.
+#[derive(Default)]
+pub struct Services {
+    entries: Vec<ServiceEntry>,
+}
+
+impl Services {
+    /// The services whose publisher or subscribers have not all joined yet, with what is
+    /// missing; empty when the run can start.
+    pub fn missing(&self) -> Vec<String> {
+        self.entries
+            .iter()
+            .filter_map(|e| {
+                let (publishers, subscribers) = (e.counts)();
+                (publishers < 1 || subscribers < e.expected_subscribers).then(|| {
+                    format!(
+                        "{} (publisher {}: {publishers}/1, subscribers {subscribers}/{})",
+                        e.name,
+                        e.publisher.name(),
+                        e.expected_subscribers
+                    )
+                })
+            })
+            .collect()
+    }
+}
+
+/// The publishing end of a topic.
+pub struct Output<T: Topic> {
+    publisher: Publisher<Ipc, T, ()>,
+    notifier: Notifier<Ipc>,
+    name: String,
+}
+
+impl<T: Topic> Output<T> {
+    /// Sends a copy of `sample` with its publish stamp set, then wakes the readers.
+    pub fn publish(&self, sample: &T) -> Result<(), RuntimeError> {
+        let mut value = *sample;
+        value.header_mut().publish_ns = crate::clock::monotonic_ns();
+        let slot = self
+            .publisher
+            .loan_uninit()
+            .map_err(|e| topic_error(&self.name, e))?;
+        slot.write_payload(value)
+            .send()
+            .map_err(|e| topic_error(&self.name, e))?;
+        self.notifier
+            .notify()
+            .map_err(|e| topic_error(&self.name, e))?;
+        Ok(())
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+}
+
+/// Something [`wait_any`] can sleep on.
+pub trait Wakeable {
+    /// The file descriptor that becomes readable when a sample was published.
+    fn wake_fd(&self) -> i32;
+}
+
+/// The reading end of a topic. Samples that fail [`ipc_types::Validate`] are counted and dropped.
+pub struct Input<T: Topic> {
+    subscriber: Subscriber<Ipc, T, ()>,
+    listener: Listener<Ipc>,
+    name: String,
+    latest: Option<T>,
+    received: u64,
+    rejected: u64,
+}
+
+impl<T: Topic> Wakeable for Input<T> {
+    fn wake_fd(&self) -> i32 {
+        use iceoryx2::prelude::FileDescriptorBased;
+        // SAFETY: the descriptor is only passed to poll(2); the listener owns and outlives it.
+        unsafe { self.listener.file_descriptor().native_handle() }
+    }
+}
+
+impl<T: Topic> Input<T> {
+    /// Hands every sample that arrived since the last call to `each`, oldest first, and keeps
+    /// the newest as [`Input::latest`]. Returns how many valid samples arrived.
+    pub fn receive_each(&mut self, mut each: impl FnMut(&T)) -> Result<usize, RuntimeError> {
+        // Drain the wake-ups before reading, so a sample that lands after the read leaves its
+        // wake-up pending and the next wait returns at once.
+        self.listener
+            .try_wait(|_| {})
+            .map_err(|e| topic_error(&self.name, e))?;
+        let mut count = 0;
+        while let Some(sample) = self
+            .subscriber
+            .receive()
+            .map_err(|e| topic_error(&self.name, e))?
+        {
+            let value = *sample.payload();
+            drop(sample);
+            match ipc_types::Validate::validate(&value) {
+                Ok(()) => {
+                    self.received += 1;
+                    count += 1;
+                    each(&value);
+                    self.latest = Some(value);
+                }
+                Err(error) => {
+                    self.rejected += 1;
+                    tracing::warn!(topic = %self.name, %error, "sample rejected");
+                }
+            }
+        }
+        Ok(count)
+    }
+
+    /// Reads what arrived, keeping only the newest.
+    pub fn refresh(&mut self) -> Result<usize, RuntimeError> {
+        self.receive_each(|_| {})
+    }
+
+    /// The newest valid sample received.
+    pub fn latest(&self) -> Option<&T> {
+        self.latest.as_ref()
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Valid samples received so far.
+    pub fn received(&self) -> u64 {
+        self.received
+    }
+
+    /// Samples refused by validation so far.
+    pub fn rejected(&self) -> u64 {
+        self.rejected
+    }
+}
+
+/// Why [`wait_any`] returned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WaitOutcome {
+    /// At least one input has a wake-up pending.
+    Woken,
+    /// The timeout passed.
+    Timeout,
+    /// SIGTERM or SIGINT arrived.
+    Stop,
+}
+
+/// Sleeps until one of `inputs` is woken, the timeout passes (`None`: no timeout) or a stop is
+/// requested. Never spins.
+pub fn wait_any(
+    inputs: &[&dyn Wakeable],
+    timeout: Option<Duration>,
+) -> Result<WaitOutcome, RuntimeError> {
+    const MAX_INPUTS: usize = 16;
+    if stop_requested() {
+        return Ok(WaitOutcome::Stop);
+    }
+    if inputs.len() > MAX_INPUTS {
+        return Err(RuntimeError::Setup(format!(
+            "at most {MAX_INPUTS} inputs per wait"
+        )));
+    }
+    let mut fds = [libc::pollfd {
+        fd: -1,
+        events: 0,
+        revents: 0,
+    }; MAX_INPUTS];
+    for (slot, input) in fds.iter_mut().zip(inputs) {
+        slot.fd = input.wake_fd();
+        slot.events = libc::POLLIN;
+    }
+    let timeout_ms = timeout.map_or(-1, |t| t.as_millis().min(i32::MAX as u128) as i32);
+    // SAFETY: `fds` holds `inputs.len()` initialised pollfd entries.
+    let ready = unsafe { libc::poll(fds.as_mut_ptr(), inputs.len() as libc::nfds_t, timeout_ms) };
+    if ready < 0 {
+        let error = std::io::Error::last_os_error();
+        if error.kind() == std::io::ErrorKind::Interrupted {
+            return Ok(if stop_requested() {
+                WaitOutcome::Stop
+            } else {
+                WaitOutcome::Woken
+            });
+        }
+        return Err(RuntimeError::Wait(error));
+    }
+    if stop_requested() {
+        return Ok(WaitOutcome::Stop);
+    }
+    Ok(if ready == 0 {
+        WaitOutcome::Timeout
+    } else {
+        WaitOutcome::Woken
+    })
+}

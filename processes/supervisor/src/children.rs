@@ -1,0 +1,178 @@
+//! The child processes of a run: starting them, watching them, stopping them.
+
+use auv_runtime::{RunId, Wakeable};
+use ipc_types::ProcessKind;
+use std::io::Write;
+use std::os::fd::{AsRawFd, FromRawFd, OwnedFd};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::time::Duration;
+
+/// Where the executables of the child processes are.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Programs {
+    /// One executable plays every role: `PROGRAM child NAME ...` (the `auv` command).
+    MultiCall(PathBuf),
+    /// One executable per process (`auv-plant`, `auv-sonar`, ...) in this folder.
+    Directory(PathBuf),
+}
+
+impl Programs {
+    fn program(&self, process: ProcessKind) -> PathBuf {
+        match self {
+            Programs::MultiCall(program) => program.clone(),
+            Programs::Directory(dir) => dir.join(process.binary()),
+        }
+    }
+
+    fn command(&self, process: ProcessKind) -> Command {
+        let mut command = Command::new(self.program(process));
+        if let Programs::MultiCall(_) = self {
+            command.args([auv_runtime::MULTI_CALL_COMMAND, process.name()]);
+        }
+        command
+    }
+
+    /// The first executable that is missing, if any.
+    pub fn missing(&self) -> Option<PathBuf> {
+        ProcessKind::CHILDREN
+            .iter()
+            .map(|p| self.program(*p))
+            .find(|path| !is_executable(path))
+    }
+}
+
+fn is_executable(path: &Path) -> bool {
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::metadata(path).is_ok_and(|m| m.is_file() && m.permissions().mode() & 0o111 != 0)
+}
+
+/// A running child and a descriptor that becomes readable when it exits.
+pub struct ChildProcess {
+    pub kind: ProcessKind,
+    child: Child,
+    pidfd: OwnedFd,
+    status: Option<ExitStatus>,
+}
+
+impl Wakeable for ChildProcess {
+    fn wake_fd(&self) -> i32 {
+        self.pidfd.as_raw_fd()
+    }
+}
+
+fn pidfd_open(pid: u32) -> std::io::Result<OwnedFd> {
+    // SAFETY: pidfd_open takes a pid and flags and returns a new descriptor or -1.
+    let fd = unsafe { libc::syscall(libc::SYS_pidfd_open, pid as libc::pid_t, 0) };
+    if fd < 0 {
+        return Err(std::io::Error::last_os_error());
+    }
+    // SAFETY: `fd` is a fresh descriptor that nothing else owns.
+    Ok(unsafe { OwnedFd::from_raw_fd(fd as i32) })
+}
+
+impl ChildProcess {
+    /// Starts `kind` in `run` and writes `config` to its standard input.
+    pub fn spawn(
+        programs: &Programs,
+        kind: ProcessKind,
+        run: &RunId,
+        config: &str,
+    ) -> Result<ChildProcess, String> {
+        let mut command = programs.command(kind);
+        command
+            .args(["--run-id", run.as_str()])
+            .args(["--parent-pid", &std::process::id().to_string()])
+            .stdin(Stdio::piped())
+            .stdout(Stdio::null());
+        let mut child = command.spawn().map_err(|e| e.to_string())?;
+        let pidfd = match pidfd_open(child.id()) {
+            Ok(fd) => fd,
+            Err(e) => {
+                let _ = child.kill();
+                let _ = child.wait();
+                return Err(format!("pidfd_open: {e}"));
+            }
+        };
+        let mut process = ChildProcess {
+            kind,
+            child,
+            pidfd,
+            status: None,
+        };
+        let written = match process.child.stdin.take() {
+            Some(mut stdin) => stdin.write_all(config.as_bytes()),
+            None => Ok(()),
+        };
+        if let Err(e) = written {
+            // The child died before reading its configuration; its own message says why.
+            let status = process.wait_for(Duration::from_secs(1));
+            return Err(format!(
+                "it did not take its configuration ({e}); {}",
+                describe(status)
+            ));
+        }
+        Ok(process)
+    }
+
+    pub fn pid(&self) -> u32 {
+        self.child.id()
+    }
+
+    /// The exit status, if the child has exited (reaps it).
+    pub fn exited(&mut self) -> Option<ExitStatus> {
+        if self.status.is_none() {
+            self.status = self.child.try_wait().ok().flatten();
+        }
+        self.status
+    }
+
+    /// Sends `signal` unless the child has already exited.
+    pub fn signal(&mut self, signal: i32) {
+        if self.exited().is_none() {
+            // SAFETY: kill(2) on our own, not yet reaped child.
+            unsafe { libc::kill(self.child.id() as libc::pid_t, signal) };
+        }
+    }
+
+    /// Waits up to `timeout` for the child to exit, without spinning.
+    pub fn wait_for(&mut self, timeout: Duration) -> Option<ExitStatus> {
+        if self.exited().is_none() {
+            let _ = auv_runtime::wait_any(&[&*self], Some(timeout));
+        }
+        self.exited()
+    }
+
+    /// SIGTERM, then SIGKILL after `grace`; returns how it ended.
+    pub fn stop(&mut self, grace: Duration) -> Option<ExitStatus> {
+        self.signal(libc::SIGTERM);
+        if self.wait_for(grace).is_none() {
+            self.signal(libc::SIGKILL);
+            return self.wait_for(grace);
+        }
+        self.exited()
+    }
+}
+
+impl Drop for ChildProcess {
+    /// A child never outlives its supervisor's handle on it.
+    fn drop(&mut self) {
+        if self.exited().is_none() {
+            let _ = self.child.kill();
+            let _ = self.child.wait();
+        }
+    }
+}
+
+/// "exit code 3", "killed by signal 9", "still running".
+pub fn describe(status: Option<ExitStatus>) -> String {
+    use std::os::unix::process::ExitStatusExt;
+    match status {
+        None => "still running".to_string(),
+        Some(s) => match (s.code(), s.signal()) {
+            (Some(code), _) => format!("exit code {code}"),
+            (None, Some(signal)) => format!("killed by signal {signal}"),
+            _ => s.to_string(),
+        },
+    }
+}

@@ -1,0 +1,367 @@
+//! Launch files: the TOML that describes one run, read and validated once.
+//!
+//! Every error names the file, the line and the key. Unknown keys are errors, so a misspelt
+//! tunable never silently falls back to its default.
+
+use auv_autopilot::AutopilotConfig;
+use auv_planner::PlannerConfig;
+use auv_plant::PlantConfig;
+use auv_sonar::SonarConfig;
+use ipc_types::MAX_OBSTACLES;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// A whole launch file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LaunchFile {
+    pub mission: Mission,
+    /// Where and how the vehicle starts.
+    pub vehicle: VehicleStart,
+    /// Vehicle model settings; defaults are the NPS AUV II with the paper's fin limits.
+    #[serde(default)]
+    pub plant: PlantConfig,
+    /// Fin autopilot; defaults are the paper's gains.
+    #[serde(default)]
+    pub autopilot: AutopilotConfig,
+    /// Waypoints and the guidance algorithm.
+    pub planner: PlannerConfig,
+    /// Obstacle sensing; defaults to the ideal sensor.
+    #[serde(default)]
+    pub sonar: SonarConfig,
+    /// The world's obstacles.
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleSpec>,
+    #[serde(default)]
+    pub logger: LogSettings,
+}
+
+/// How time advances.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ClockMode {
+    /// The plant advances when the fin command of the cycle has arrived: as fast as the
+    /// pipeline allows, deterministic, simulation time in the log.
+    Lockstep,
+}
+
+/// The `[mission]` section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mission {
+    /// Name of the run, used in the log file's name.
+    pub name: String,
+    /// Control rate, Hz: every process runs once per period.
+    pub control_rate_hz: f64,
+    /// The run ends unsuccessfully when the last waypoint is not reached by then, s of
+    /// simulation time.
+    pub time_limit_s: f64,
+    #[serde(default = "default_clock")]
+    pub clock: ClockMode,
+}
+
+fn default_clock() -> ClockMode {
+    ClockMode::Lockstep
+}
+
+/// The `[vehicle]` section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleStart {
+    /// Start position, NED, m.
+    pub position_m: [f64; 3],
+    /// Start heading, deg from north toward east.
+    #[serde(default)]
+    pub heading_deg: f64,
+    /// Start pitch, deg, positive nose up.
+    #[serde(default)]
+    pub pitch_deg: f64,
+}
+
+/// One `[[obstacles]]` entry: a sphere moving at constant velocity.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    pub id: u32,
+    /// Centre at time 0, NED, m.
+    pub position_m: [f64; 3],
+    /// Constant velocity, NED, m/s.
+    #[serde(default)]
+    pub velocity_mps: [f64; 3],
+    /// Radius of the obstacle's sphere, m (the paper's obstacle circle: 60 m).
+    pub radius_m: f64,
+}
+
+/// The `[logger]` section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LogSettings {
+    /// Folder of the run's MCAP file, relative to the working directory.
+    #[serde(default = "default_log_dir")]
+    pub dir: PathBuf,
+}
+
+fn default_log_dir() -> PathBuf {
+    PathBuf::from("logs")
+}
+
+impl Default for LogSettings {
+    fn default() -> Self {
+        LogSettings {
+            dir: default_log_dir(),
+        }
+    }
+}
+
+/// Longest mission a launch file may ask for, s of simulation time (a day).
+const MAX_TIME_LIMIT_S: f64 = 86_400.0;
+/// Highest control rate, Hz.
+const MAX_CONTROL_RATE_HZ: f64 = 10_000.0;
+
+/// Why a launch file was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LaunchError {
+    #[error("{}: cannot read: {reason}", file.display())]
+    Unreadable { file: PathBuf, reason: String },
+    #[error("{}:{line}: {}{message}", file.display(), if key.is_empty() { String::new() } else { format!("{key}: ") })]
+    Invalid {
+        file: PathBuf,
+        line: usize,
+        key: String,
+        message: String,
+    },
+}
+
+impl LaunchFile {
+    /// Reads and validates `path`.
+    pub fn load(path: &Path) -> Result<LaunchFile, LaunchError> {
+        let text = std::fs::read_to_string(path).map_err(|e| LaunchError::Unreadable {
+            file: path.to_path_buf(),
+            reason: e.to_string(),
+        })?;
+        LaunchFile::parse(path, &text)
+    }
+
+    /// Parses and validates the text of launch file `path`.
+    pub fn parse(path: &Path, text: &str) -> Result<LaunchFile, LaunchError> {
+        let invalid = |key: String, message: String| {
+            let line = locate(text, &key);
+            LaunchError::Invalid {
+                file: path.to_path_buf(),
+                line,
+                key,
+                message,
+            }
+        };
+        let launch: LaunchFile = toml::from_str(text).map_err(|e| {
+            let (line, key) = match e.span() {
+                Some(span) => (line_of(text, span.start), key_at(text, span.start)),
+                None => (1, String::new()),
+            };
+            LaunchError::Invalid {
+                file: path.to_path_buf(),
+                line,
+                key,
+                message: one_line(e.message()),
+            }
+        })?;
+        launch
+            .validate()
+            .map_err(|(key, message)| invalid(key, message))?;
+        Ok(launch)
+    }
+
+    /// Checks what the types alone cannot; the error is the key path and the reason.
+    fn validate(&self) -> Result<(), (String, String)> {
+        let m = &self.mission;
+        positive_at_most(
+            "mission.control_rate_hz",
+            m.control_rate_hz,
+            MAX_CONTROL_RATE_HZ,
+        )?;
+        positive_at_most("mission.time_limit_s", m.time_limit_s, MAX_TIME_LIMIT_S)?;
+        if m.name.is_empty()
+            || !m
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+        {
+            return Err((
+                "mission.name".into(),
+                "must be letters, digits, '-' or '_' (it names the log file)".into(),
+            ));
+        }
+        for (i, v) in self.vehicle.position_m.iter().enumerate() {
+            finite(&format!("vehicle.position_m[{i}]"), *v)?;
+        }
+        finite("vehicle.heading_deg", self.vehicle.heading_deg)?;
+        finite("vehicle.pitch_deg", self.vehicle.pitch_deg)?;
+        if self.vehicle.pitch_deg.abs() >= 90.0 {
+            return Err((
+                "vehicle.pitch_deg".into(),
+                "must be inside (-90, 90)".into(),
+            ));
+        }
+        self.plant
+            .validate()
+            .map_err(|e| ("plant".to_string(), e.to_string()))?;
+        self.autopilot
+            .validate()
+            .map_err(|e| ("autopilot".to_string(), e.to_string()))?;
+        self.planner
+            .validate()
+            .map_err(|e| ("planner".to_string(), e.to_string()))?;
+        self.sonar
+            .validate()
+            .map_err(|e| ("sonar".to_string(), e.to_string()))?;
+        if self.obstacles.len() > MAX_OBSTACLES {
+            return Err((
+                "obstacles".into(),
+                format!(
+                    "{} obstacles; at most {MAX_OBSTACLES} are supported",
+                    self.obstacles.len()
+                ),
+            ));
+        }
+        for (i, o) in self.obstacles.iter().enumerate() {
+            for (j, v) in o.position_m.iter().enumerate() {
+                finite(&format!("obstacles[{i}].position_m[{j}]"), *v)?;
+            }
+            for (j, v) in o.velocity_mps.iter().enumerate() {
+                finite(&format!("obstacles[{i}].velocity_mps[{j}]"), *v)?;
+            }
+            positive(&format!("obstacles[{i}].radius_m"), o.radius_m)?;
+            if self.obstacles[..i].iter().any(|p| p.id == o.id) {
+                return Err((
+                    format!("obstacles[{i}].id"),
+                    format!("id {} is used twice", o.id),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The control period, s.
+    pub fn control_period_s(&self) -> f64 {
+        1.0 / self.mission.control_rate_hz
+    }
+}
+
+fn finite(key: &str, value: f64) -> Result<(), (String, String)> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err((
+            key.to_string(),
+            format!("must be a finite number, not {value}"),
+        ))
+    }
+}
+
+fn positive(key: &str, value: f64) -> Result<(), (String, String)> {
+    finite(key, value)?;
+    if value <= 0.0 {
+        return Err((key.to_string(), format!("must be positive, not {value}")));
+    }
+    Ok(())
+}
+
+fn positive_at_most(key: &str, value: f64, max: f64) -> Result<(), (String, String)> {
+    finite(key, value)?;
+    if value <= 0.0 || value > max {
+        return Err((
+            key.to_string(),
+            format!("must be in (0, {max}], not {value}"),
+        ));
+    }
+    Ok(())
+}
+
+/// A message on one line: the parser's multi-line hints joined.
+fn one_line(message: &str) -> String {
+    message
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// 1-based line of byte `offset`.
+fn line_of(text: &str, offset: usize) -> usize {
+    text[..offset.min(text.len())].matches('\n').count() + 1
+}
+
+/// The key path (`section.key`) of the line holding byte `offset`: the nearest table header
+/// above it and the key on the line.
+fn key_at(text: &str, offset: usize) -> String {
+    let offset = offset.min(text.len());
+    let line_start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
+    let line = text[line_start..].lines().next().unwrap_or("").trim();
+    if line.starts_with('[') {
+        return line
+            .trim_matches(|c| c == '[' || c == ']')
+            .trim()
+            .to_string();
+    }
+    let section = text[..line_start]
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('['))
+        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_string());
+    let key = line
+        .split_once('=')
+        .map(|(k, _)| k.trim().to_string())
+        .filter(|k| !k.starts_with('['));
+    match (section, key) {
+        (Some(s), Some(k)) => format!("{s}.{k}"),
+        (None, Some(k)) => k,
+        (Some(s), None) => s,
+        (None, None) => String::new(),
+    }
+}
+
+/// The line where key path `key` (`a.b[2].c`, indices and all) is written; the line of the
+/// nearest enclosing key that is written when the key itself is not (a default); 1 when none is.
+fn locate(text: &str, key: &str) -> usize {
+    let Ok(doc) = text.parse::<toml_edit::ImDocument<String>>() else {
+        return 1;
+    };
+    let mut best = 1;
+    let mut item: Option<&toml_edit::Item> = Some(doc.as_item());
+    for part in key.split('.') {
+        let (name, indices) = match part.split_once('[') {
+            Some((n, rest)) => (n, rest),
+            None => (part, ""),
+        };
+        let Some(current) = item else { break };
+        let mut next = current.get(name);
+        if let Some(span) = next.and_then(item_span) {
+            best = line_of(text, span);
+        }
+        for index in indices.split('[').filter(|s| !s.is_empty()) {
+            let Ok(i) = index.trim_end_matches(']').parse::<usize>() else {
+                break;
+            };
+            next = next.and_then(|n| n.get(i));
+            if let Some(span) = next.and_then(item_span) {
+                best = line_of(text, span);
+            }
+        }
+        item = next;
+    }
+    best
+}
+
+fn item_span(item: &toml_edit::Item) -> Option<usize> {
+    match item {
+        toml_edit::Item::Value(v) => v.span().map(|s| s.start),
+        toml_edit::Item::Table(t) => t.span().map(|s| s.start),
+        toml_edit::Item::ArrayOfTables(a) => a.span().map(|s| s.start),
+        toml_edit::Item::None => None,
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,167 @@
+use super::*;
+
+const BASE: &str = r#"[mission]
+name = "t"
+control_rate_hz = 50.0
+time_limit_s = 100.0
+
+[vehicle]
+position_m = [0.0, 0.0, 50.0]
+heading_deg = 0.0
+
+[planner]
+waypoints_m = [[0.0, 0.0, 50.0], [300.0, 0.0, 50.0]]
+acceptance_radius_m = 10.0
+vehicle_radius_m = 20.0
+avoidance_radius_m = 150.0
+max_pitch_cmd_deg = 45.0
+algorithm = { kind = "vff", attract_magnitude = 1.0, track_magnitude = 0.5, repulse_magnitude = 3.0 }
+
+[[obstacles]]
+id = 1
+position_m = [150.0, 0.0, 50.0]
+radius_m = 60.0
+"#;
+
+/// Parses `BASE` with `edit` applied (`(from, to)` text replacements, or text appended when
+/// `from` is empty) and compares the outcome: `Ok(())` or the (line, key, part of the message)
+/// of the error.
+fn check(edits: &[(&str, &str)], expected: Result<(), (usize, &str, &str)>) {
+    let mut text = BASE.to_string();
+    for (from, to) in edits {
+        if from.is_empty() {
+            text.push_str(to);
+        } else {
+            assert!(text.contains(from), "`{from}` not in the base text");
+            text = text.replacen(from, to, 1);
+        }
+    }
+    let got = LaunchFile::parse(Path::new("x.toml"), &text);
+    match (got, expected) {
+        (Ok(_), Ok(())) => {}
+        (
+            Err(LaunchError::Invalid {
+                file,
+                line,
+                key,
+                message,
+            }),
+            Err((l, k, m)),
+        ) => {
+            assert_eq!(file, PathBuf::from("x.toml"));
+            assert_eq!((line, key.as_str()), (l, k), "{edits:?}: {message}");
+            assert!(message.contains(m), "{edits:?}: `{message}` lacks `{m}`");
+        }
+        (got, expected) => panic!("{edits:?}: got {got:?}, expected {expected:?}"),
+    }
+}
+
+#[test]
+fn valid_files_parse() {
+    check(&[], Ok(()));
+    check(
+        &[("", "\n[sonar]\nmodel = \"ideal\"\nrange_m = 200.0\n")],
+        Ok(()),
+    );
+    check(&[("", "\n[plant]\nfin_limit_deg = 20.0\n")], Ok(()));
+}
+
+#[test]
+fn errors_name_line_and_key() {
+    check(
+        &[("time_limit_s = 100.0", "time_limit = 100.0")],
+        Err((4, "mission.time_limit", "unknown field")),
+    );
+    check(
+        &[("control_rate_hz = 50.0", "control_rate_hz = \"fast\"")],
+        Err((3, "mission.control_rate_hz", "invalid type")),
+    );
+    check(
+        &[("control_rate_hz = 50.0", "control_rate_hz = -5.0")],
+        Err((3, "mission.control_rate_hz", "must be in")),
+    );
+    check(
+        &[("control_rate_hz = 50.0", "control_rate_hz = nan")],
+        Err((3, "mission.control_rate_hz", "finite")),
+    );
+    check(
+        &[("time_limit_s = 100.0", "time_limit_s = 1e9")],
+        Err((4, "mission.time_limit_s", "must be in")),
+    );
+    check(
+        &[("name = \"t\"", "name = \"a b\"")],
+        Err((2, "mission.name", "letters")),
+    );
+    check(
+        &[("radius_m = 60.0", "radius_m = 0.0")],
+        Err((21, "obstacles[0].radius_m", "must be positive")),
+    );
+    check(
+        &[(
+            "position_m = [150.0, 0.0, 50.0]",
+            "position_m = [150.0, inf, 50.0]",
+        )],
+        Err((20, "obstacles[0].position_m[1]", "finite")),
+    );
+    check(
+        &[(
+            "",
+            "\n[[obstacles]]\nid = 1\nposition_m = [1.0, 2.0, 3.0]\nradius_m = 5.0\n",
+        )],
+        Err((24, "obstacles[1].id", "used twice")),
+    );
+    check(
+        &[("[vehicle]", "[vehicles]")],
+        Err((6, "vehicles", "unknown field")),
+    );
+    check(
+        &[("heading_deg = 0.0", "heading_deg = 0.0\npitch_deg = 95.0")],
+        Err((9, "vehicle.pitch_deg", "inside")),
+    );
+    check(
+        &[("", "\n[plant]\nfin_limit_deg = 80.0\n")],
+        Err((23, "plant", "fin_limit_deg")),
+    );
+    check(
+        &[("", "\n[sonar]\nmodel = \"ideal\"\nrange_m = -1.0\n")],
+        Err((23, "sonar", "range_m")),
+    );
+    check(
+        &[("[mission]\n", "[mission\n")],
+        Err((1, "mission", "invalid table header")),
+    );
+}
+
+#[test]
+fn capacity_is_enforced() {
+    let extra: String = (2..=17)
+        .map(|i| {
+            format!("\n[[obstacles]]\nid = {i}\nposition_m = [1.0, 2.0, 3.0]\nradius_m = 5.0\n")
+        })
+        .collect();
+    check(&[("", &extra)], Err((18, "obstacles", "at most 16")));
+}
+
+#[test]
+fn missing_sections_are_named() {
+    let without_planner: String = BASE
+        .lines()
+        .filter(|l| {
+            !l.starts_with("waypoints")
+                && !l.starts_with("acceptance")
+                && !l.starts_with("vehicle_radius")
+                && !l.starts_with("avoidance")
+                && !l.starts_with("max_pitch")
+                && !l.starts_with("algorithm")
+                && *l != "[planner]"
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let got = LaunchFile::parse(Path::new("y.toml"), &without_planner);
+    match got {
+        Err(LaunchError::Invalid { message, .. }) => {
+            assert!(message.contains("planner"), "{message}")
+        }
+        other => panic!("{other:?}"),
+    }
+}

@@ -1,0 +1,79 @@
+//! The supervisor: reads a launch file, starts the run's processes, follows the run and stops it.
+//!
+//! [`LaunchFile`] is the validated launch file (errors name file, line and key). [`run`] takes
+//! it to the end of the mission: it creates every iceoryx2 service, starts the five children
+//! ([`Programs`] says where their executables are), waits until each has joined, starts the
+//! plant, feeds every cycle's samples to [`Metrics`], notices a child that dies or a run that
+//! stalls, stops the children in order (logger last to see data, first to be stopped) and
+//! returns a [`RunOutcome`] with the [`Summary`]. Whatever happens, a run leaves no process and
+//! no iceoryx2 file behind.
+
+mod children;
+mod config;
+pub mod launch;
+pub mod metrics;
+mod run;
+
+pub use children::Programs;
+pub use launch::{LaunchError, LaunchFile};
+pub use metrics::{Metrics, MetricsSetup, Summary};
+pub use run::{run, RunEnd, RunError, RunOptions, RunOutcome};
+
+/// Exit code of a run that reached its last waypoint.
+pub const EXIT_COMPLETE: u8 = 0;
+/// Exit code of a run that failed (a process died, the run stalled, set-up failed).
+pub const EXIT_FAILED: u8 = 1;
+/// Exit code of a refused launch file or command line.
+pub const EXIT_USAGE: u8 = 2;
+/// Exit code of a run that ended at its time limit without reaching the last waypoint.
+pub const EXIT_TIME_LIMIT: u8 = 3;
+
+/// Loads `path`, runs it and prints the summary; what both `auv run` and `auv-supervisor` do.
+/// Returns the process exit code.
+pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("auv: {}: cannot read: {e}", path.display());
+            return EXIT_USAGE;
+        }
+    };
+    let launch = match LaunchFile::parse(path, &text) {
+        Ok(l) => l,
+        Err(e) => {
+            eprintln!("auv: {e}");
+            return EXIT_USAGE;
+        }
+    };
+    println!(
+        "auv: running {} ({}): {} Hz, lockstep, time limit {} s",
+        launch.mission.name,
+        path.display(),
+        launch.mission.control_rate_hz,
+        launch.mission.time_limit_s
+    );
+    match run(&launch, path, &text, options) {
+        Ok(outcome) => {
+            let (verdict, code) = match outcome.end {
+                RunEnd::MissionComplete => ("mission complete", EXIT_COMPLETE),
+                RunEnd::TimeLimit => (
+                    "time limit reached before the last waypoint",
+                    EXIT_TIME_LIMIT,
+                ),
+            };
+            let speed = outcome.summary.sim_time_s / outcome.wall_time.as_secs_f64().max(1e-9);
+            println!(
+                "auv: {verdict}: run {} in {:.2} s wall time ({speed:.0}x real time)",
+                outcome.run_id,
+                outcome.wall_time.as_secs_f64()
+            );
+            print!("{}", outcome.summary);
+            println!("  log                  {}", outcome.log_path.display());
+            code
+        }
+        Err(e) => {
+            eprintln!("auv: {}: {e}", path.display());
+            EXIT_FAILED
+        }
+    }
+}

@@ -1,0 +1,424 @@
+//! The run's metrics (DESIGN.md, "Metrics for every run"), computed from the samples alone.
+//!
+//! [`Metrics`] is fed the samples of each cycle in cycle order and yields a [`Summary`]. It reads
+//! samples, not processes, so a log read back gives the same numbers as the live run.
+
+use ipc_types::{FinCommand, Guidance, NavState, ObstacleTruth, MAX_OBSTACLES};
+use nalgebra::Vector3;
+use serde::Serialize;
+
+/// Fixed facts of the run the metrics need.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MetricsSetup {
+    /// The track's waypoints, NED, m.
+    pub waypoints_m: Vec<[f64; 3]>,
+    /// Fin deflection limit, rad.
+    pub fin_limit_rad: f64,
+    /// Radius of the vehicle's circle, m (paper: 20 m): a clearance below it means the
+    /// vehicle's circle met the obstacle's sphere.
+    pub vehicle_radius_m: f64,
+    /// Control period, s.
+    pub period_s: f64,
+}
+
+/// Closest approach to one obstacle.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Clearance {
+    pub obstacle_id: u32,
+    /// Minimum over the run of centre distance minus obstacle radius, m. Negative: the vehicle
+    /// was inside the sphere (a collision in the paper's sense).
+    pub min_clearance_m: f64,
+    /// `min_clearance_m` minus the vehicle's circle radius, m; negative when the circles met.
+    pub margin_m: f64,
+    /// Simulation time of the closest approach, s.
+    pub at_time_s: f64,
+}
+
+/// Error statistics of one series.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+pub struct ErrorStats {
+    pub rms_m: f64,
+    pub max_m: f64,
+    pub samples: u64,
+}
+
+/// Activity of one fin.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+pub struct FinActivity {
+    /// Mean absolute deflection, deg.
+    pub mean_abs_deg: f64,
+    /// Time at the deflection limit, s.
+    pub saturated_s: f64,
+    /// Mean absolute commanded rate of change, deg/s.
+    pub mean_abs_cmd_rate_dps: f64,
+}
+
+/// What a run achieved.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    pub cycles: u64,
+    pub sim_time_s: f64,
+    pub clearances: Vec<Clearance>,
+    /// True when the vehicle entered an obstacle's sphere.
+    pub collision: bool,
+    /// True when the vehicle's circle met an obstacle's sphere.
+    pub circles_met: bool,
+    /// Distance to the track polyline over the whole run.
+    pub cross_track: ErrorStats,
+    /// The same, over cycles where no obstacle was inside the avoidance sphere.
+    pub cross_track_outside_avoidance: ErrorStats,
+    pub path_length_m: f64,
+    /// Simulation time when the planner reported the last waypoint reached, s.
+    pub time_to_last_waypoint_s: Option<f64>,
+    pub rudder: FinActivity,
+    pub stern: FinActivity,
+}
+
+#[derive(Default, Clone, Copy)]
+struct SquareSum {
+    sum_sq: f64,
+    max: f64,
+    n: u64,
+}
+
+impl SquareSum {
+    fn add(&mut self, value: f64) {
+        self.sum_sq += value * value;
+        self.max = self.max.max(value);
+        self.n += 1;
+    }
+    fn stats(&self) -> ErrorStats {
+        ErrorStats {
+            rms_m: if self.n == 0 {
+                0.0
+            } else {
+                (self.sum_sq / self.n as f64).sqrt()
+            },
+            max_m: self.max,
+            samples: self.n,
+        }
+    }
+}
+
+#[derive(Default, Clone, Copy)]
+struct FinSum {
+    abs_sum_rad: f64,
+    saturated_cycles: u64,
+    n: u64,
+    rate_abs_sum_radps: f64,
+    rate_n: u64,
+    last_cmd_rad: Option<f64>,
+}
+
+/// Accumulates a run's metrics.
+pub struct Metrics {
+    setup: MetricsSetup,
+    clearances: Vec<Clearance>,
+    last_position: Option<Vector3<f64>>,
+    path_length_m: f64,
+    cross_track: SquareSum,
+    cross_track_outside: SquareSum,
+    rudder: FinSum,
+    stern: FinSum,
+    cycles: u64,
+    sim_time_s: f64,
+    complete_at_s: Option<f64>,
+}
+
+/// A tolerance for "at the limit": fins are saturated when within this of the limit, rad.
+const SATURATION_TOLERANCE_RAD: f64 = 1e-4;
+
+impl Metrics {
+    pub fn new(setup: MetricsSetup) -> Metrics {
+        Metrics {
+            setup,
+            clearances: Vec::new(),
+            last_position: None,
+            path_length_m: 0.0,
+            cross_track: SquareSum::default(),
+            cross_track_outside: SquareSum::default(),
+            rudder: FinSum::default(),
+            stern: FinSum::default(),
+            cycles: 0,
+            sim_time_s: 0.0,
+            complete_at_s: None,
+        }
+    }
+
+    /// Adds cycle `k`: its navigation state, obstacle truth, guidance and fin command.
+    pub fn observe(
+        &mut self,
+        nav: &NavState,
+        truth: &ObstacleTruth,
+        guidance: &Guidance,
+        fin: &FinCommand,
+    ) {
+        let p = Vector3::from(nav.position_m);
+        if let Some(last) = self.last_position {
+            self.path_length_m += (p - last).norm();
+        }
+        self.last_position = Some(p);
+        let e = distance_to_polyline(&p, &self.setup.waypoints_m);
+        self.cross_track.add(e);
+        if guidance.obstacle_count == 0 {
+            self.cross_track_outside.add(e);
+        }
+        self.cycles = self.cycles.max(nav.header.cycle + 1);
+        self.sim_time_s = self.sim_time_s.max(nav.header.sim_time_s);
+        for o in truth.active().iter().take(MAX_OBSTACLES) {
+            let clearance = (Vector3::from(o.position_m) - p).norm() - o.radius_m;
+            let entry = match self
+                .clearances
+                .iter_mut()
+                .position(|c| c.obstacle_id == o.id)
+            {
+                Some(i) => &mut self.clearances[i],
+                None => {
+                    self.clearances.push(Clearance {
+                        obstacle_id: o.id,
+                        min_clearance_m: f64::INFINITY,
+                        margin_m: f64::INFINITY,
+                        at_time_s: 0.0,
+                    });
+                    let last = self.clearances.len() - 1;
+                    &mut self.clearances[last]
+                }
+            };
+            if clearance < entry.min_clearance_m {
+                entry.min_clearance_m = clearance;
+                entry.margin_m = clearance - self.setup.vehicle_radius_m;
+                entry.at_time_s = truth.header.sim_time_s;
+            }
+        }
+        if guidance.status == ipc_types::mission_status::COMPLETE && self.complete_at_s.is_none() {
+            self.complete_at_s = Some(guidance.header.sim_time_s);
+        }
+        let limit = self.setup.fin_limit_rad - SATURATION_TOLERANCE_RAD;
+        let period = self.setup.period_s;
+        for (sum, angle, cmd) in [
+            (&mut self.rudder, nav.rudder_rad, fin.rudder_cmd_rad),
+            (&mut self.stern, nav.stern_rad, fin.stern_cmd_rad),
+        ] {
+            sum.abs_sum_rad += angle.abs();
+            sum.n += 1;
+            if angle.abs() >= limit {
+                sum.saturated_cycles += 1;
+            }
+            if let Some(last) = sum.last_cmd_rad {
+                sum.rate_abs_sum_radps += (cmd - last).abs() / period;
+                sum.rate_n += 1;
+            }
+            sum.last_cmd_rad = Some(cmd);
+        }
+    }
+
+    pub fn summary(&self) -> Summary {
+        let period = self.setup.period_s;
+        let fin = |s: &FinSum| FinActivity {
+            mean_abs_deg: if s.n == 0 {
+                0.0
+            } else {
+                (s.abs_sum_rad / s.n as f64).to_degrees()
+            },
+            saturated_s: s.saturated_cycles as f64 * period,
+            mean_abs_cmd_rate_dps: if s.rate_n == 0 {
+                0.0
+            } else {
+                (s.rate_abs_sum_radps / s.rate_n as f64).to_degrees()
+            },
+        };
+        let mut clearances = self.clearances.clone();
+        clearances.sort_by_key(|c| c.obstacle_id);
+        Summary {
+            cycles: self.cycles,
+            sim_time_s: self.sim_time_s,
+            collision: clearances.iter().any(|c| c.min_clearance_m < 0.0),
+            circles_met: clearances.iter().any(|c| c.margin_m < 0.0),
+            clearances,
+            cross_track: self.cross_track.stats(),
+            cross_track_outside_avoidance: self.cross_track_outside.stats(),
+            path_length_m: self.path_length_m,
+            time_to_last_waypoint_s: self.complete_at_s,
+            rudder: fin(&self.rudder),
+            stern: fin(&self.stern),
+        }
+    }
+}
+
+/// Distance from `p` to the polyline through `waypoints` (to the point itself when there is
+/// only one).
+pub fn distance_to_polyline(p: &Vector3<f64>, waypoints: &[[f64; 3]]) -> f64 {
+    let points: Vec<Vector3<f64>> = waypoints.iter().map(|w| Vector3::from(*w)).collect();
+    match points.as_slice() {
+        [] => 0.0,
+        [only] => (p - only).norm(),
+        _ => points
+            .windows(2)
+            .map(|leg| {
+                let (a, b) = (leg[0], leg[1]);
+                let ab = b - a;
+                let t = if ab.norm_squared() > 0.0 {
+                    ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                (p - (a + ab * t)).norm()
+            })
+            .fold(f64::INFINITY, f64::min),
+    }
+}
+
+impl std::fmt::Display for Summary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "  cycles               {:>10}  ({:.1} s simulated)",
+            self.cycles, self.sim_time_s
+        )?;
+        match self.time_to_last_waypoint_s {
+            Some(t) => writeln!(f, "  last waypoint        {t:>10.1} s")?,
+            None => writeln!(f, "  last waypoint           not reached")?,
+        }
+        writeln!(f, "  path length          {:>10.1} m", self.path_length_m)?;
+        writeln!(
+            f,
+            "  cross-track error    {:>10.2} m RMS, {:.2} m max (overall)",
+            self.cross_track.rms_m, self.cross_track.max_m
+        )?;
+        writeln!(
+            f,
+            "                       {:>10.2} m RMS, {:.2} m max (outside avoidance, {} cycles)",
+            self.cross_track_outside_avoidance.rms_m,
+            self.cross_track_outside_avoidance.max_m,
+            self.cross_track_outside_avoidance.samples
+        )?;
+        for c in &self.clearances {
+            let flag = if c.min_clearance_m < 0.0 {
+                "  COLLISION: inside the obstacle's sphere"
+            } else if c.margin_m < 0.0 {
+                "  the vehicle's circle met the sphere"
+            } else {
+                ""
+            };
+            writeln!(
+                f,
+                "  obstacle {:<4}        {:>10.1} m clearance, {:.1} m beyond the vehicle circle, at {:.1} s{flag}",
+                c.obstacle_id, c.min_clearance_m, c.margin_m, c.at_time_s
+            )?;
+        }
+        for (name, fin) in [("rudder", &self.rudder), ("stern plane", &self.stern)] {
+            writeln!(
+                f,
+                "  {name:<12}         {:>10.2} deg mean |angle|, {:.1} s saturated, {:.2} deg/s mean |command rate|",
+                fin.mean_abs_deg, fin.saturated_s, fin.mean_abs_cmd_rate_dps
+            )?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ipc_types::{Header, Obstacle};
+
+    fn setup() -> MetricsSetup {
+        MetricsSetup {
+            waypoints_m: vec![[0.0, 0.0, 0.0], [100.0, 0.0, 0.0]],
+            fin_limit_rad: 0.4,
+            vehicle_radius_m: 20.0,
+            period_s: 0.1,
+        }
+    }
+
+    fn nav(cycle: u64, position_m: [f64; 3], rudder_rad: f64) -> NavState {
+        NavState {
+            header: Header::new(cycle, cycle as f64 * 0.1),
+            position_m,
+            rudder_rad,
+            ..NavState::default()
+        }
+    }
+
+    /// Feeds one (position, rudder, obstacle in avoidance?) per cycle with one obstacle of
+    /// radius 10 m at (50, 30, 0), and compares the summary with `expect`.
+    fn check(cycles: &[([f64; 3], f64, bool)], expect: impl Fn(&Summary)) {
+        let mut metrics = Metrics::new(setup());
+        for (k, (p, rudder, avoiding)) in cycles.iter().enumerate() {
+            let n = nav(k as u64, *p, *rudder);
+            let mut truth = ObstacleTruth {
+                header: n.header,
+                count: 1,
+                ..Default::default()
+            };
+            truth.obstacles[0] = Obstacle {
+                id: 9,
+                position_m: [50.0, 30.0, 0.0],
+                radius_m: 10.0,
+                ..Default::default()
+            };
+            let guidance = Guidance {
+                header: n.header,
+                obstacle_count: u32::from(*avoiding),
+                ..Guidance::default()
+            };
+            let fin = FinCommand {
+                header: n.header,
+                rudder_cmd_rad: *rudder,
+                ..Default::default()
+            };
+            metrics.observe(&n, &truth, &guidance, &fin);
+        }
+        expect(&metrics.summary());
+    }
+
+    #[test]
+    fn metrics() {
+        check(
+            &[
+                ([0.0, 3.0, 0.0], 0.0, false),
+                ([10.0, 4.0, 0.0], 0.4, true),
+                ([20.0, 0.0, 0.0], -0.4, false),
+            ],
+            |s| {
+                assert_eq!(s.cycles, 3);
+                assert!((s.path_length_m - (101f64.sqrt() + 116f64.sqrt())).abs() < 1e-12);
+                assert!((s.cross_track.rms_m - ((9.0 + 16.0) / 3.0f64).sqrt()).abs() < 1e-12);
+                assert_eq!(s.cross_track.max_m, 4.0);
+                assert_eq!(s.cross_track_outside_avoidance.samples, 2);
+                assert!((s.cross_track_outside_avoidance.rms_m - (4.5f64).sqrt()).abs() < 1e-12);
+                assert_eq!(s.clearances.len(), 1);
+                let c = &s.clearances[0];
+                assert!((c.min_clearance_m - (900f64 + 900.0).sqrt() + 10.0).abs() < 1e-9);
+                assert!(!s.collision && !s.circles_met);
+                assert!((s.rudder.saturated_s - 0.2).abs() < 1e-12);
+                assert!((s.rudder.mean_abs_deg - (0.8f64 / 3.0).to_degrees()).abs() < 1e-9);
+                assert!((s.rudder.mean_abs_cmd_rate_dps - (6.0f64).to_degrees()).abs() < 1e-9);
+                assert_eq!(s.time_to_last_waypoint_s, None);
+            },
+        );
+        // Passing through the sphere is a collision; brushing the vehicle circle is flagged.
+        check(&[([50.0, 25.0, 0.0], 0.0, true)], |s| {
+            assert!(s.collision && s.circles_met)
+        });
+        check(&[([50.0, 5.0, 0.0], 0.0, true)], |s| {
+            assert!(!s.collision && s.circles_met)
+        });
+    }
+
+    #[test]
+    fn polyline_distance() {
+        let track = [[0.0, 0.0, 0.0], [10.0, 0.0, 0.0], [10.0, 10.0, 0.0]];
+        for (p, d) in [
+            ([5.0, 2.0, 0.0], 2.0),
+            ([-3.0, 4.0, 0.0], 5.0),
+            ([12.0, 5.0, 0.0], 2.0),
+            ([10.0, 13.0, 4.0], 5.0),
+        ] {
+            assert!(
+                (distance_to_polyline(&Vector3::from(p), &track) - d).abs() < 1e-12,
+                "{p:?}"
+            );
+        }
+    }
+}

@@ -1,0 +1,96 @@
+//! `auv`: the command of the AUV control stack.
+//!
+//! `auv run [LAUNCH_FILE]` runs a launch file (default `launch/default.toml`) through the
+//! supervisor and prints the run's summary; `cargo run --release` with no arguments does that
+//! for the default scenario. The same executable also plays every process of a run
+//! (`auv child plant --run-id ...`), so one build gives a complete stack: the modules below are
+//! the processes' own `main.rs` files, compiled into this command as well as into their
+//! separate executables.
+
+use auv_supervisor::{run_and_report, Programs, RunOptions, EXIT_FAILED, EXIT_USAGE};
+use clap::{Parser, Subcommand};
+use ipc_types::ProcessKind;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[path = "../processes/autopilot/src/main.rs"]
+mod autopilot;
+#[path = "../processes/logger/src/main.rs"]
+mod logger;
+#[path = "../processes/planner/src/main.rs"]
+mod planner;
+#[path = "../processes/plant/src/main.rs"]
+mod plant;
+#[path = "../processes/sonar/src/main.rs"]
+mod sonar;
+
+/// The launch file `cargo run` uses when given none.
+const DEFAULT_LAUNCH: &str = "launch/default.toml";
+
+#[derive(Parser)]
+#[command(
+    name = "auv",
+    version,
+    about = "Multi-process AUV control stack with fuzzy obstacle avoidance (MVFF)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a launch file to the end of its mission and print the summary.
+    Run {
+        /// The launch file (TOML); default: launch/default.toml.
+        launch: Option<PathBuf>,
+    },
+}
+
+/// The default launch file: in the working directory, else in the source tree this was built
+/// from.
+fn default_launch() -> PathBuf {
+    let here = PathBuf::from(DEFAULT_LAUNCH);
+    if here.exists() {
+        return here;
+    }
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(DEFAULT_LAUNCH)
+}
+
+fn child(name: &str) -> ExitCode {
+    match ProcessKind::CHILDREN.iter().find(|p| p.name() == name) {
+        Some(ProcessKind::Plant) => plant::main(),
+        Some(ProcessKind::Sonar) => sonar::main(),
+        Some(ProcessKind::Planner) => planner::main(),
+        Some(ProcessKind::Autopilot) => autopilot::main(),
+        Some(ProcessKind::Logger) => logger::main(),
+        _ => {
+            eprintln!("auv: unknown process `{name}`");
+            ExitCode::from(EXIT_USAGE)
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().collect();
+    if args.get(1).map(String::as_str) == Some(auv_runtime::MULTI_CALL_COMMAND) {
+        return child(args.get(2).map(String::as_str).unwrap_or(""));
+    }
+    let cli = Cli::parse();
+    auv_runtime::init_tracing();
+    let launch = match cli.command {
+        None | Some(Command::Run { launch: None }) => default_launch(),
+        Some(Command::Run { launch: Some(path) }) => path,
+    };
+    let exe = match std::env::current_exe() {
+        Ok(exe) => exe,
+        Err(e) => {
+            eprintln!("auv: cannot find its own executable: {e}");
+            return ExitCode::from(EXIT_FAILED);
+        }
+    };
+    ExitCode::from(run_and_report(
+        &launch,
+        &RunOptions::new(Programs::MultiCall(exe)),
+    ))
+}

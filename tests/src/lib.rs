@@ -1,0 +1,162 @@
+//! Helpers of the multi-process tests in `tests/tests/`: a [`Scratch`] folder per test (removed
+//! afterwards), [`run_auv`] to run the real `auv` command on a launch file and capture what it
+//! said ([`RunResult`]), [`topic_samples`] to read a run's MCAP back per topic, and
+//! [`leftovers`] to list what a run left in `/dev/shm` and the iceoryx2 root.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::atomic::{AtomicU32, Ordering};
+
+/// A fresh folder below the system's temporary folder, removed on drop.
+pub struct Scratch {
+    pub path: PathBuf,
+}
+
+impl Scratch {
+    pub fn new(name: &str) -> Scratch {
+        static COUNTER: AtomicU32 = AtomicU32::new(0);
+        let n = COUNTER.fetch_add(1, Ordering::SeqCst);
+        let path = std::env::temp_dir()
+            .join("auv-tests")
+            .join(format!("{name}-{}-{n}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&path);
+        std::fs::create_dir_all(&path).expect("scratch folder");
+        Scratch { path }
+    }
+
+    /// Writes `text` to `name` inside the folder.
+    pub fn write(&self, name: &str, text: &str) -> PathBuf {
+        let path = self.path.join(name);
+        std::fs::write(&path, text).expect("write");
+        path
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.path);
+    }
+}
+
+/// What one `auv run` did.
+#[derive(Debug)]
+pub struct RunResult {
+    pub code: Option<i32>,
+    pub stdout: String,
+    pub stderr: String,
+    /// From the summary line `run ID in ...`.
+    pub run_id: Option<String>,
+    /// From the summary line `log PATH`.
+    pub log: Option<PathBuf>,
+}
+
+/// Runs `auv run LAUNCH` with `cwd` as the working directory (so `logs/` lands there).
+pub fn run_auv(auv: &Path, launch: &Path, cwd: &Path) -> RunResult {
+    let output = Command::new(auv)
+        .arg("run")
+        .arg(launch)
+        .current_dir(cwd)
+        .output()
+        .expect("auv runs");
+    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+    let run_id = stdout
+        .split_whitespace()
+        .skip_while(|w| *w != "run")
+        .nth(1)
+        .map(str::to_string);
+    let log = stdout
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("log "))
+        .map(|p| cwd.join(p.trim()));
+    RunResult {
+        code: output.status.code(),
+        stdout,
+        stderr,
+        run_id,
+        log,
+    }
+}
+
+/// Every message of the log, grouped by topic in file order, as JSON.
+pub fn topic_samples(log: &Path) -> std::collections::BTreeMap<String, Vec<Value>> {
+    let mut topics = std::collections::BTreeMap::<String, Vec<Value>>::new();
+    for m in auv_logger::read_messages(log).expect("log reads") {
+        topics.entry(m.topic).or_default().push(m.json);
+    }
+    topics
+}
+
+/// The cycle numbers of a topic's samples.
+pub fn cycles(samples: &[Value]) -> Vec<u64> {
+    samples
+        .iter()
+        .map(|s| s["header"]["cycle"].as_u64().expect("cycle"))
+        .collect()
+}
+
+/// The samples with the one field that differs between runs (the publish stamp) removed.
+pub fn without_stamps(samples: &[Value]) -> Vec<Value> {
+    samples
+        .iter()
+        .map(|s| {
+            let mut s = s.clone();
+            if let Some(h) = s.get_mut("header").and_then(Value::as_object_mut) {
+                h.remove("publish_ns");
+            }
+            s
+        })
+        .collect()
+}
+
+/// What run `run_id` left behind: files in `/dev/shm` with its prefix and its iceoryx2 folder.
+pub fn leftovers(run_id: &str) -> Vec<PathBuf> {
+    let prefix = format!("auv_{run_id}_");
+    let mut found: Vec<PathBuf> = std::fs::read_dir("/dev/shm")
+        .map(|d| {
+            d.flatten()
+                .filter(|e| e.file_name().to_string_lossy().starts_with(&prefix))
+                .map(|e| e.path())
+                .collect()
+        })
+        .unwrap_or_default();
+    let root = Path::new("/tmp/iceoryx2/auv").join(run_id);
+    if root.exists() {
+        found.push(root);
+    }
+    found
+}
+
+/// Runs the independent strict MCAP reader (`tests/python/check_mcap.py`) on `log`. Returns
+/// `None` when Python's `mcap` package is missing and `AUV_REQUIRE_PYTHON_MCAP` is not set;
+/// panics when it is set and the package is missing.
+pub fn python_check(log: &Path, topics: &[&str]) -> Option<String> {
+    let has_mcap = Command::new("python3")
+        .args(["-c", "import mcap"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if !has_mcap {
+        assert!(
+            std::env::var_os("AUV_REQUIRE_PYTHON_MCAP").is_none(),
+            "AUV_REQUIRE_PYTHON_MCAP is set but Python's mcap package is missing"
+        );
+        eprintln!("note: Python's mcap package is missing; the strict reader check is skipped");
+        return None;
+    }
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("python/check_mcap.py");
+    let mut command = Command::new("python3");
+    command.arg(script);
+    for t in topics {
+        command.args(["--expect-topic", t]);
+    }
+    let output = command.arg(log).output().expect("python runs");
+    assert!(
+        output.status.success(),
+        "strict reader refused {}: {}{}",
+        log.display(),
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr)
+    );
+    Some(String::from_utf8_lossy(&output.stdout).into_owned())
+}

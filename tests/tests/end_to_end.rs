@@ -1,0 +1,147 @@
+//! The whole stack as real processes: `auv run` on short scenarios, checked from the outside
+//! (exit code, summary, the MCAP read back, what is left on the machine).
+
+use auv_tests::{cycles, leftovers, python_check, run_auv, topic_samples, without_stamps, Scratch};
+use std::path::Path;
+
+const AUV: &str = env!("CARGO_BIN_EXE_auv");
+
+/// A straight 120 m leg at 30 m depth with one static obstacle beside it.
+const SHORT: &str = r#"
+[mission]
+name = "short"
+control_rate_hz = 20.0
+time_limit_s = 120.0
+
+[vehicle]
+position_m = [0.0, 0.0, 30.0]
+heading_deg = 0.0
+
+[planner]
+waypoints_m = [[0.0, 0.0, 30.0], [120.0, 0.0, 30.0]]
+acceptance_radius_m = 10.0
+vehicle_radius_m = 5.0
+avoidance_radius_m = 60.0
+max_pitch_cmd_deg = 30.0
+algorithm = { kind = "vff", attract_magnitude = 1.0, track_magnitude = 0.5, repulse_magnitude = 2.0 }
+
+[[obstacles]]
+id = 1
+position_m = [60.0, 45.0, 30.0]
+velocity_mps = [0.0, 0.5, 0.0]
+radius_m = 10.0
+"#;
+
+/// Every topic of a run, and who publishes the per-process ones.
+const PIPELINE_TOPICS: [&str; 5] = [
+    "auv/nav_state",
+    "auv/obstacle_truth",
+    "auv/obstacle_tracks",
+    "auv/guidance",
+    "auv/fin_command",
+];
+const TIMING_TOPICS: [&str; 4] = [
+    "auv/stage_timing/plant",
+    "auv/stage_timing/sonar",
+    "auv/stage_timing/planner",
+    "auv/stage_timing/autopilot",
+];
+
+#[test]
+fn a_run_is_complete_consistent_and_deterministic() {
+    let scratch = Scratch::new("e2e");
+    let launch = scratch.write("short.toml", SHORT);
+    let first = run_auv(Path::new(AUV), &launch, &scratch.path);
+    assert_eq!(first.code, Some(0), "{}\n{}", first.stdout, first.stderr);
+    assert!(
+        first.stdout.contains("mission complete"),
+        "{}",
+        first.stdout
+    );
+    let run_id = first.run_id.clone().expect("run id in the summary");
+    assert_eq!(leftovers(&run_id), Vec::<std::path::PathBuf>::new());
+    let log = first.log.clone().expect("log path in the summary");
+    let topics = topic_samples(&log);
+
+    // One sample per cycle on every pipeline topic, cycles 0..n consecutive.
+    let n = topics["auv/nav_state"].len();
+    assert!(n > 100, "only {n} cycles");
+    let expected: Vec<u64> = (0..n as u64).collect();
+    for topic in PIPELINE_TOPICS.iter().chain(&TIMING_TOPICS) {
+        assert_eq!(cycles(&topics[*topic]), expected, "{topic}");
+    }
+    // The vehicle reached the last waypoint (within the acceptance radius).
+    let last = topics["auv/nav_state"].last().expect("samples");
+    let p: Vec<f64> = last["position_m"]
+        .as_array()
+        .expect("array")
+        .iter()
+        .map(|v| v.as_f64().expect("number"))
+        .collect();
+    let d = ((p[0] - 120.0).powi(2) + p[1].powi(2) + (p[2] - 30.0).powi(2)).sqrt();
+    assert!(d <= 10.0 + 0.5, "ended {d:.2} m from the waypoint");
+    assert_eq!(
+        topics["auv/guidance"].last().expect("guidance")["status"],
+        1
+    );
+    // The supervisor's events bracket the run.
+    let events: Vec<&str> = topics["auv/supervisor_event"]
+        .iter()
+        .map(|e| e["text"].as_str().expect("text"))
+        .collect();
+    assert_eq!(events.len(), 2, "{events:?}");
+    assert!(events[1] == "mission complete", "{events:?}");
+
+    let mut expect: Vec<&str> = PIPELINE_TOPICS.to_vec();
+    expect.extend(TIMING_TOPICS);
+    if let Some(report) = python_check(&log, &expect) {
+        assert!(report.contains("messages on"), "{report}");
+    }
+
+    // Lockstep is deterministic: a second run gives the same samples, stamps aside.
+    let second = run_auv(Path::new(AUV), &launch, &scratch.path);
+    assert_eq!(second.code, Some(0), "{}\n{}", second.stdout, second.stderr);
+    let again = topic_samples(&second.log.expect("log"));
+    for topic in PIPELINE_TOPICS {
+        assert!(
+            without_stamps(&topics[topic]) == without_stamps(&again[topic]),
+            "{topic} differs between two runs"
+        );
+    }
+    assert_ne!(second.run_id, first.run_id);
+}
+
+/// `auv run` on a bad launch: (file content or None for a missing file, expected text in the
+/// one-line message).
+fn check_refused(content: Option<&str>, message: &str) {
+    let scratch = Scratch::new("refused");
+    let launch = match content {
+        Some(text) => scratch.write("bad.toml", text),
+        None => scratch.path.join("missing.toml"),
+    };
+    let result = run_auv(Path::new(AUV), &launch, &scratch.path);
+    assert_eq!(result.code, Some(2), "{}\n{}", result.stdout, result.stderr);
+    let lines: Vec<&str> = result.stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "{}", result.stderr);
+    assert!(lines[0].contains(message), "{}", lines[0]);
+    assert!(
+        lines[0].contains(&launch.display().to_string()),
+        "{}",
+        lines[0]
+    );
+    assert!(!scratch.path.join("logs").exists(), "no run started");
+}
+
+#[test]
+fn bad_launch_files_are_refused_before_anything_starts() {
+    check_refused(None, "cannot read");
+    check_refused(Some("[mission\nname = 1"), "bad.toml:1");
+    check_refused(
+        Some(&SHORT.replace("time_limit_s = 120.0", "time_limit_s = -1.0")),
+        "mission.time_limit_s",
+    );
+    check_refused(
+        Some(&SHORT.replace("radius_m = 10.0", "radius_m = 10.0\ncolour = \"red\"")),
+        "unknown field `colour`",
+    );
+}
