@@ -26,3 +26,6 @@ pub use node::{wait_any, Input, Node, Output, RuntimeError, Services, WaitOutcom
 pub use run::{cleanup_run, iceoryx_config, CleanupReport, RunId, RunIdError};
 pub use signals::{install_stop_handlers, request_stop, stop_requested};
 pub use stage::run_stage;
+
+#[cfg(test)]
+mod tests;

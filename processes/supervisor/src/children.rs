@@ -2,10 +2,11 @@
 
 use auv_runtime::{RunId, Wakeable};
 use ipc_types::ProcessKind;
-use std::io::Write;
+use std::io::{BufRead, Write};
 use std::os::fd::{AsRawFd, FromRawFd, OwnedFd};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
+use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 /// Where the executables of the child processes are.
@@ -53,6 +54,9 @@ pub struct ChildProcess {
     child: Child,
     pidfd: OwnedFd,
     status: Option<ExitStatus>,
+    /// The last line the child wrote to standard error (its own account of a failure).
+    last_words: Arc<Mutex<String>>,
+    forwarder: Option<std::thread::JoinHandle<()>>,
 }
 
 impl Wakeable for ChildProcess {
@@ -84,8 +88,14 @@ impl ChildProcess {
             .args(["--run-id", run.as_str()])
             .args(["--parent-pid", &std::process::id().to_string()])
             .stdin(Stdio::piped())
-            .stdout(Stdio::null());
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped());
         let mut child = command.spawn().map_err(|e| e.to_string())?;
+        let last_words = Arc::new(Mutex::new(String::new()));
+        let forwarder = child.stderr.take().map(|stderr| {
+            let last = Arc::clone(&last_words);
+            std::thread::spawn(move || forward_lines(stderr, &last))
+        });
         let pidfd = match pidfd_open(child.id()) {
             Ok(fd) => fd,
             Err(e) => {
@@ -99,6 +109,8 @@ impl ChildProcess {
             child,
             pidfd,
             status: None,
+            last_words,
+            forwarder,
         };
         let written = match process.child.stdin.take() {
             Some(mut stdin) => stdin.write_all(config.as_bytes()),
@@ -109,7 +121,7 @@ impl ChildProcess {
             let status = process.wait_for(Duration::from_secs(1));
             return Err(format!(
                 "it did not take its configuration ({e}); {}",
-                describe(status)
+                process.describe_end(status)
             ));
         }
         Ok(process)
@@ -143,6 +155,26 @@ impl ChildProcess {
         self.exited()
     }
 
+    /// How the child ended, with its last line of standard error when it failed: "exit code 2:
+    /// auv-sonar: configuration on stdin: ...".
+    pub fn describe_end(&mut self, status: Option<ExitStatus>) -> String {
+        if status.is_some_and(|s| !s.success()) {
+            // The child is gone, so its standard error is closed: the forwarder ends.
+            if let Some(forwarder) = self.forwarder.take() {
+                let _ = forwarder.join();
+            }
+        }
+        let last = self
+            .last_words
+            .lock()
+            .map(|l| l.clone())
+            .unwrap_or_default();
+        match (status, last.is_empty()) {
+            (Some(s), false) if !s.success() => format!("{}: {last}", describe(status)),
+            _ => describe(status),
+        }
+    }
+
     /// SIGTERM, then SIGKILL after `grace`; returns how it ended.
     pub fn stop(&mut self, grace: Duration) -> Option<ExitStatus> {
         self.signal(libc::SIGTERM);
@@ -160,6 +192,17 @@ impl Drop for ChildProcess {
         if self.exited().is_none() {
             let _ = self.child.kill();
             let _ = self.child.wait();
+        }
+    }
+}
+
+/// Copies a child's standard error to ours, line by line, remembering the last line.
+fn forward_lines(stderr: std::process::ChildStderr, last: &Mutex<String>) {
+    for line in std::io::BufReader::new(stderr).lines() {
+        let Ok(line) = line else { break };
+        eprintln!("{line}");
+        if let Ok(mut l) = last.lock() {
+            *l = line;
         }
     }
 }

@@ -234,7 +234,13 @@ pub fn run(
     stop_all(&mut children, options.stop_grace);
     match logger.flatten() {
         Some(status) if status.success() => {}
-        other => return Err(RunError::LoggerFailed(describe(other))),
+        other => {
+            let why = children
+                .iter_mut()
+                .find(|c| c.kind == ProcessKind::Logger)
+                .map_or_else(|| describe(other), |c| c.describe_end(other));
+            return Err(RunError::LoggerFailed(why));
+        }
     }
     Ok(RunOutcome {
         run_id,
@@ -276,7 +282,7 @@ fn check_children(children: &mut [ChildProcess]) -> Result<(), RunError> {
         if let Some(status) = child.exited() {
             return Err(RunError::ChildExited {
                 process: child.kind.name(),
-                status: describe(Some(status)),
+                status: child.describe_end(Some(status)),
             });
         }
     }
