@@ -401,6 +401,16 @@ pub mod event_kind {
     pub const TIME_LIMIT: u32 = 2;
     pub const PROCESS_EXITED: u32 = 3;
     pub const RUN_ABORTED: u32 = 4;
+    /// A stage's budget or the end-to-end deadline was missed; `value` is the time taken, s.
+    pub const DEADLINE_MISS: u32 = 5;
+    /// A process was started again after it died; `value` is its restart count.
+    pub const PROCESS_RESTARTED: u32 = 6;
+    /// A process reported no timing for too long.
+    pub const PROCESS_HUNG: u32 = 7;
+    /// A process published a sample that failed validation.
+    pub const INVALID_OUTPUT: u32 = 8;
+    /// A fault from the launch file's fault plan was injected.
+    pub const FAULT_INJECTED: u32 = 9;
 }
 
 /// Length of [`SupervisorEvent::text`].

@@ -29,6 +29,7 @@ pub fn run_stage<A: Topic, B: Topic, O: Topic>(
             if hx.cycle == hy.cycle && fresh {
                 let received = monotonic_ns();
                 let sample = step(x, y);
+                let ready = monotonic_ns();
                 output.publish(&sample)?;
                 let sent = monotonic_ns();
                 timing.publish(&StageTiming {
@@ -36,7 +37,7 @@ pub fn run_stage<A: Topic, B: Topic, O: Topic>(
                     process: node.process() as u32,
                     input_received_ns: received,
                     output_sent_ns: sent,
-                    exec_ns: sent.saturating_sub(received),
+                    exec_ns: ready.saturating_sub(received),
                     input_published_ns: hx.publish_ns.max(hy.publish_ns),
                     ..StageTiming::default()
                 })?;

@@ -34,7 +34,93 @@ pub struct LaunchFile {
     pub obstacles: Vec<ObstacleSpec>,
     #[serde(default)]
     pub logger: LogSettings,
+    #[serde(default)]
+    pub deadlines: DeadlineSettings,
 }
+
+/// The `[deadlines]` section: what a cycle may cost. Every value is optional; the defaults are
+/// fractions of the control period.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DeadlineSettings {
+    /// From the navigation state published to the fin command received by the plant, s.
+    /// Default: half the control period.
+    pub end_to_end_s: Option<f64>,
+    /// Execution budget of the plant per cycle, s. Default: a quarter of the period.
+    pub plant_s: Option<f64>,
+    /// Execution budget of the sonar, s. Default: a tenth of the period.
+    pub sonar_s: Option<f64>,
+    /// Execution budget of the planner, s. Default: a tenth of the period.
+    pub planner_s: Option<f64>,
+    /// Execution budget of the autopilot, s. Default: a tenth of the period.
+    pub autopilot_s: Option<f64>,
+    /// Execution budget of the logger per batch, s. Default: the whole period.
+    pub logger_s: Option<f64>,
+    /// A process that reports no timing sample for this many control periods while the run
+    /// waits for it is hung.
+    pub hang_periods: u32,
+}
+
+/// Default share of the control period for the end-to-end deadline and each stage budget.
+const DEFAULT_END_TO_END_SHARE: f64 = 0.5;
+const DEFAULT_PLANT_SHARE: f64 = 0.25;
+const DEFAULT_STAGE_SHARE: f64 = 0.1;
+const DEFAULT_LOGGER_SHARE: f64 = 1.0;
+const DEFAULT_HANG_PERIODS: u32 = 10;
+
+impl Default for DeadlineSettings {
+    fn default() -> Self {
+        DeadlineSettings {
+            end_to_end_s: None,
+            plant_s: None,
+            sonar_s: None,
+            planner_s: None,
+            autopilot_s: None,
+            logger_s: None,
+            hang_periods: DEFAULT_HANG_PERIODS,
+        }
+    }
+}
+
+impl DeadlineSettings {
+    /// The budgets for a run with control period `period_s`.
+    pub fn budgets(&self, period_s: f64) -> crate::timing::Budgets {
+        let ns = |v: Option<f64>, share: f64| (v.unwrap_or(share * period_s) * 1e9).round() as u64;
+        let mut stage_ns = std::collections::BTreeMap::new();
+        stage_ns.insert("plant", ns(self.plant_s, DEFAULT_PLANT_SHARE));
+        stage_ns.insert("sonar", ns(self.sonar_s, DEFAULT_STAGE_SHARE));
+        stage_ns.insert("planner", ns(self.planner_s, DEFAULT_STAGE_SHARE));
+        stage_ns.insert("autopilot", ns(self.autopilot_s, DEFAULT_STAGE_SHARE));
+        stage_ns.insert("logger", ns(self.logger_s, DEFAULT_LOGGER_SHARE));
+        crate::timing::Budgets {
+            end_to_end_ns: ns(self.end_to_end_s, DEFAULT_END_TO_END_SHARE),
+            stage_ns,
+            period_ns: (period_s * 1e9).round() as u64,
+        }
+    }
+
+    fn validate(&self) -> Result<(), (String, String)> {
+        for (key, value) in [
+            ("deadlines.end_to_end_s", self.end_to_end_s),
+            ("deadlines.plant_s", self.plant_s),
+            ("deadlines.sonar_s", self.sonar_s),
+            ("deadlines.planner_s", self.planner_s),
+            ("deadlines.autopilot_s", self.autopilot_s),
+            ("deadlines.logger_s", self.logger_s),
+        ] {
+            if let Some(v) = value {
+                positive_at_most(key, v, MAX_DEADLINE_S)?;
+            }
+        }
+        if self.hang_periods == 0 {
+            return Err(("deadlines.hang_periods".into(), "must be at least 1".into()));
+        }
+        Ok(())
+    }
+}
+
+/// Longest deadline or budget a launch file may set, s.
+const MAX_DEADLINE_S: f64 = 60.0;
 
 /// How time advances.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -202,6 +288,7 @@ impl LaunchFile {
                 "must be inside (-90, 90)".into(),
             ));
         }
+        self.deadlines.validate()?;
         self.plant
             .validate()
             .map_err(|e| ("plant".to_string(), e.to_string()))?;

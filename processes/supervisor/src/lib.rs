@@ -13,11 +13,13 @@ mod config;
 pub mod launch;
 pub mod metrics;
 mod run;
+pub mod timing;
 
 pub use children::Programs;
 pub use launch::{LaunchError, LaunchFile};
 pub use metrics::{Metrics, MetricsSetup, Summary};
 pub use run::{run, RunEnd, RunError, RunOptions, RunOutcome};
+pub use timing::{Budgets, TimingReport, TimingSummary};
 
 /// Exit code of a run that reached its last waypoint.
 pub const EXIT_COMPLETE: u8 = 0;
@@ -68,7 +70,16 @@ pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
                 outcome.wall_time.as_secs_f64()
             );
             print!("{}", outcome.summary);
+            print!("{}", outcome.timing);
             println!("  log                  {}", outcome.log_path.display());
+            let report = outcome.log_path.with_extension("timing.json");
+            match serde_json::to_string_pretty(&outcome.timing) {
+                Ok(json) => match std::fs::write(&report, json) {
+                    Ok(()) => println!("  timing report        {}", report.display()),
+                    Err(e) => eprintln!("auv: writing {}: {e}", report.display()),
+                },
+                Err(e) => eprintln!("auv: timing report: {e}"),
+            }
             code
         }
         Err(e) => {

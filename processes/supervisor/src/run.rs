@@ -4,8 +4,10 @@ use crate::children::{describe, ChildProcess, Programs};
 use crate::config::child_configs;
 use crate::launch::LaunchFile;
 use crate::metrics::{Metrics, MetricsSetup, Summary};
+use crate::timing::{TimingReport, TimingSummary};
 use auv_runtime::{
-    cleanup_run, wait_any, Input, Node, RunId, RuntimeError, Services, WaitOutcome, Wakeable,
+    cleanup_run, wait_any, Input, Node, Output, RunId, RuntimeError, Services, WaitOutcome,
+    Wakeable,
 };
 use ipc_types::{
     end_reason, event_kind, run_command, FinCommand, Guidance, Header, NavState, ObstacleTracks,
@@ -61,6 +63,8 @@ pub struct RunOutcome {
     pub wall_time: Duration,
     /// Cycles each child reported.
     pub cycles_per_process: BTreeMap<&'static str, u64>,
+    /// Execution times, latencies and deadline misses.
+    pub timing: TimingSummary,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -154,7 +158,7 @@ pub fn run(
     node.create_topic::<RunControl>(&mut services)?;
     let control = node.publisher::<RunControl>()?;
     let events = node.publisher::<SupervisorEvent>()?;
-    let mut watch = Watch {
+    let watch = Watch {
         nav: node.subscriber()?,
         truth: node.subscriber()?,
         guidance: node.subscriber()?,
@@ -194,25 +198,32 @@ pub fn run(
         ..RunControl::default()
     })?;
 
-    let mut metrics = Metrics::new(MetricsSetup {
+    let metrics = Metrics::new(MetricsSetup {
         waypoints_m: launch.planner.waypoints_m.clone(),
         fin_limit_rad: launch.plant.fin_limit_deg.to_radians(),
         vehicle_radius_m: launch.planner.vehicle_radius_m,
         period_s: launch.control_period_s(),
     });
-    let monitored = monitor(
-        &mut watch,
-        &mut children,
-        &mut metrics,
-        options.stall_timeout,
-    );
-    let (end, last, cycles_per_process) = match monitored {
-        Ok(v) => v,
+    let timing = TimingReport::new(launch.deadlines.budgets(launch.control_period_s()));
+    let mut monitor = Monitor {
+        watch,
+        events: &events,
+        metrics,
+        timing,
+        pending: BTreeMap::new(),
+        next_cycle: 0,
+        last_header: Header::default(),
+        end: None,
+        answered: BTreeMap::new(),
+    };
+    let end = match monitor.follow(&mut children, options.stall_timeout) {
+        Ok(end) => end,
         Err(e) => {
             stop_all(&mut children, options.stop_grace);
             return Err(e);
         }
     };
+    let last = monitor.last_header;
     let wall_time = start.elapsed();
     let (kind, text) = match end {
         RunEnd::MissionComplete => (event_kind::MISSION_COMPLETE, "mission complete"),
@@ -245,10 +256,11 @@ pub fn run(
     Ok(RunOutcome {
         run_id,
         end,
-        summary: metrics.summary(),
+        summary: monitor.metrics.summary(),
         log_path,
         wall_time,
-        cycles_per_process,
+        cycles_per_process: monitor.answered.clone(),
+        timing: monitor.timing.summary(),
     })
 }
 
@@ -289,86 +301,130 @@ fn check_children(children: &mut [ChildProcess]) -> Result<(), RunError> {
     Ok(())
 }
 
-/// Follows the run until the plant reports its last cycle and every stage has answered it.
-fn monitor(
-    watch: &mut Watch,
-    children: &mut [ChildProcess],
-    metrics: &mut Metrics,
-    stall_timeout: Duration,
-) -> Result<(RunEnd, Header, BTreeMap<&'static str, u64>), RunError> {
-    /// Longest sleep between checks of the children.
-    const TICK: Duration = Duration::from_millis(100);
-    let mut pending: BTreeMap<u64, CycleSamples> = BTreeMap::new();
-    let mut next_cycle = 0u64;
-    let mut last_header = Header::default();
-    let mut end: Option<(u64, u32)> = None;
-    let mut answered: BTreeMap<&'static str, u64> = BTreeMap::new();
-    let mut last_progress = Instant::now();
-    loop {
-        watch
-            .nav
-            .receive_each(|s| pending.entry(s.header.cycle).or_default().nav = Some(*s))?;
-        watch
+/// The supervisor's state while a run goes on.
+struct Monitor<'a> {
+    watch: Watch,
+    events: &'a Output<SupervisorEvent>,
+    metrics: Metrics,
+    timing: TimingReport,
+    /// Samples of cycles not yet complete.
+    pending: BTreeMap<u64, CycleSamples>,
+    /// The next cycle to hand to the metrics.
+    next_cycle: u64,
+    last_header: Header,
+    /// The plant's last cycle and why it ended there.
+    end: Option<(u64, u32)>,
+    /// Cycles each process has reported.
+    answered: BTreeMap<&'static str, u64>,
+}
+
+impl Monitor<'_> {
+    /// Follows the run until the plant reports its last cycle and every stage has answered it.
+    fn follow(
+        &mut self,
+        children: &mut [ChildProcess],
+        stall_timeout: Duration,
+    ) -> Result<RunEnd, RunError> {
+        /// Longest sleep between checks of the children.
+        const TICK: Duration = Duration::from_millis(100);
+        let mut last_progress = Instant::now();
+        loop {
+            if self.drain()? {
+                last_progress = Instant::now();
+            }
+            if let Some(end) = self.finished() {
+                return Ok(end);
+            }
+            check_children(children)?;
+            if last_progress.elapsed() > stall_timeout {
+                return Err(RunError::Stall(
+                    stall_timeout,
+                    self.next_cycle.saturating_sub(1),
+                ));
+            }
+            let w = &self.watch;
+            let mut wakeables: Vec<&dyn Wakeable> = vec![&w.nav, &w.truth, &w.guidance, &w.fin];
+            wakeables.extend(w.timing.iter().map(|t| t as &dyn Wakeable));
+            wakeables.extend(children.iter().map(|c| c as &dyn Wakeable));
+            if wait_any(&wakeables, Some(TICK))? == WaitOutcome::Stop {
+                return Err(RunError::Interrupted);
+            }
+        }
+    }
+
+    /// Reads everything queued; true when a cycle was completed.
+    fn drain(&mut self) -> Result<bool, RunError> {
+        let (pending, timing) = (&mut self.pending, &mut self.timing);
+        let mut misses = Vec::new();
+        self.watch.nav.receive_each(|s| {
+            misses.extend(timing.observe_nav(s.header.cycle, s.header.publish_ns));
+            pending.entry(s.header.cycle).or_default().nav = Some(*s);
+        })?;
+        self.watch
             .truth
             .receive_each(|s| pending.entry(s.header.cycle).or_default().truth = Some(*s))?;
-        watch
+        self.watch
             .guidance
             .receive_each(|s| pending.entry(s.header.cycle).or_default().guidance = Some(*s))?;
-        watch
+        self.watch
             .fin
             .receive_each(|s| pending.entry(s.header.cycle).or_default().fin = Some(*s))?;
-        for input in &mut watch.timing {
+        let (answered, end) = (&mut self.answered, &mut self.end);
+        for input in &mut self.watch.timing {
             input.receive_each(|t| {
+                misses.extend(timing.observe_stage(t));
                 if let Some(kind) = ProcessKind::from_u32(t.process) {
                     let count = answered.entry(kind.name()).or_default();
                     *count = (*count).max(t.header.cycle + 1);
                     if kind == ProcessKind::Plant && t.end_reason != end_reason::NONE {
-                        end = Some((t.header.cycle, t.end_reason));
+                        *end = Some((t.header.cycle, t.end_reason));
                     }
                 }
             })?;
         }
+        for miss in misses {
+            self.events.publish(&SupervisorEvent::new(
+                Header::new(miss.cycle, 0.0),
+                event_kind::DEADLINE_MISS,
+                miss.process,
+                miss.took_ns as f64 / 1e9,
+                &miss.to_string(),
+            ))?;
+        }
+        let mut progressed = false;
         while let Some(CycleSamples {
             nav: Some(nav),
             truth: Some(truth),
             guidance: Some(guidance),
             fin: Some(fin),
-        }) = pending.get(&next_cycle)
+        }) = self.pending.get(&self.next_cycle)
         {
-            metrics.observe(nav, truth, guidance, fin);
-            last_header = nav.header;
-            pending.remove(&next_cycle);
-            next_cycle += 1;
-            last_progress = Instant::now();
+            self.metrics.observe(nav, truth, guidance, fin);
+            self.last_header = nav.header;
+            self.pending.remove(&self.next_cycle);
+            self.next_cycle += 1;
+            progressed = true;
         }
-        if let Some((last, reason)) = end {
-            let stages_done = [
-                ProcessKind::Sonar,
-                ProcessKind::Planner,
-                ProcessKind::Autopilot,
-            ]
-            .iter()
-            .all(|p| answered.get(p.name()).is_some_and(|n| *n > last));
-            if next_cycle > last && stages_done {
-                let run_end = if reason == end_reason::MISSION_COMPLETE {
-                    RunEnd::MissionComplete
-                } else {
-                    RunEnd::TimeLimit
-                };
-                return Ok((run_end, last_header, answered));
-            }
-        }
-        check_children(children)?;
-        if last_progress.elapsed() > stall_timeout {
-            return Err(RunError::Stall(stall_timeout, next_cycle.saturating_sub(1)));
-        }
-        let mut wakeables: Vec<&dyn Wakeable> =
-            vec![&watch.nav, &watch.truth, &watch.guidance, &watch.fin];
-        wakeables.extend(watch.timing.iter().map(|t| t as &dyn Wakeable));
-        wakeables.extend(children.iter().map(|c| c as &dyn Wakeable));
-        if wait_any(&wakeables, Some(TICK))? == WaitOutcome::Stop {
-            return Err(RunError::Interrupted);
-        }
+        Ok(progressed)
+    }
+
+    /// How the run ended, once the plant has reported its last cycle and every stage answered it.
+    fn finished(&self) -> Option<RunEnd> {
+        let (last, reason) = self.end?;
+        let stages_done = [
+            ProcessKind::Sonar,
+            ProcessKind::Planner,
+            ProcessKind::Autopilot,
+        ]
+        .iter()
+        .all(|p| self.answered.get(p.name()).is_some_and(|n| *n > last));
+        (self.next_cycle > last && stages_done).then_some(
+            if reason == end_reason::MISSION_COMPLETE {
+                RunEnd::MissionComplete
+            } else {
+                RunEnd::TimeLimit
+            },
+        )
     }
 }
 

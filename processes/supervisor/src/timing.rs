@@ -1,0 +1,412 @@
+//! Deadlines and the timing report: what every cycle cost, per stage, per hop and end to end.
+//!
+//! [`TimingReport`] is fed the [`StageTiming`] sample of every process and cycle and the
+//! publish stamp of every navigation sample; it checks each against the [`Budgets`] as it
+//! arrives (a [`Miss`]) and summarises the run as [`TimingSummary`]: distributions of execution
+//! time, input-to-output latency, transport latency per hop and end-to-end latency, misses per
+//! stage, and the share of the control period each process used.
+
+use ipc_types::{ProcessKind, StageTiming};
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// The processes that report timing, in pipeline order.
+pub const TIMED: [ProcessKind; 5] = [
+    ProcessKind::Plant,
+    ProcessKind::Sonar,
+    ProcessKind::Planner,
+    ProcessKind::Autopilot,
+    ProcessKind::Logger,
+];
+
+/// The deadlines a run is held to, ns.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Budgets {
+    /// Navigation state published to fin command received by the plant.
+    pub end_to_end_ns: u64,
+    /// Longest execution time of each process per cycle.
+    pub stage_ns: BTreeMap<&'static str, u64>,
+    pub period_ns: u64,
+}
+
+/// One deadline miss.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Miss {
+    pub cycle: u64,
+    pub process: ProcessKind,
+    /// True for the end-to-end deadline, false for the stage's own budget.
+    pub end_to_end: bool,
+    pub took_ns: u64,
+    pub budget_ns: u64,
+}
+
+impl std::fmt::Display for Miss {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let what = if self.end_to_end {
+            "end-to-end deadline"
+        } else {
+            "budget"
+        };
+        write!(
+            f,
+            "cycle {}: {} {what} missed: {:.1} us > {:.1} us",
+            self.cycle,
+            self.process.name(),
+            self.took_ns as f64 / 1e3,
+            self.budget_ns as f64 / 1e3
+        )
+    }
+}
+
+/// A latency distribution, microseconds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+pub struct Distribution {
+    pub samples: usize,
+    pub p50_us: f64,
+    pub p99_us: f64,
+    pub p999_us: f64,
+    pub max_us: f64,
+    pub mean_us: f64,
+}
+
+impl Distribution {
+    fn of(values: &mut [u64]) -> Distribution {
+        if values.is_empty() {
+            return Distribution::default();
+        }
+        values.sort_unstable();
+        let at = |q: f64| {
+            let i = ((values.len() as f64 * q).ceil() as usize).clamp(1, values.len()) - 1;
+            values[i] as f64 / 1e3
+        };
+        Distribution {
+            samples: values.len(),
+            p50_us: at(0.5),
+            p99_us: at(0.99),
+            p999_us: at(0.999),
+            max_us: values[values.len() - 1] as f64 / 1e3,
+            mean_us: values.iter().map(|v| *v as f64).sum::<f64>() / values.len() as f64 / 1e3,
+        }
+    }
+}
+
+/// The timing of one process over the run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StageSummary {
+    pub process: &'static str,
+    /// Input received to output ready.
+    pub execution: Distribution,
+    /// Newest input published to output sent.
+    pub input_to_output: Distribution,
+    /// Newest input published to input received: the hop into this process.
+    pub transport: Distribution,
+    pub budget_us: f64,
+    pub misses: u64,
+    /// Mean execution time as a share of the control period.
+    pub period_share: f64,
+}
+
+/// The timing of a whole run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TimingSummary {
+    pub period_us: f64,
+    pub stages: Vec<StageSummary>,
+    /// Navigation state published to fin command received by the plant.
+    pub end_to_end: Distribution,
+    pub end_to_end_deadline_us: f64,
+    pub end_to_end_misses: u64,
+    pub restarts: BTreeMap<&'static str, u32>,
+}
+
+#[derive(Default)]
+struct StageSeries {
+    execution: Vec<u64>,
+    input_to_output: Vec<u64>,
+    transport: Vec<u64>,
+    misses: u64,
+}
+
+/// Collects a run's timing.
+pub struct TimingReport {
+    budgets: Budgets,
+    stages: BTreeMap<&'static str, StageSeries>,
+    /// Publish stamps of navigation samples whose plant timing has not arrived, by cycle.
+    nav_published: BTreeMap<u64, u64>,
+    /// Plant fin-received stamps whose navigation sample has not arrived, by cycle.
+    fin_received: BTreeMap<u64, u64>,
+    end_to_end: Vec<u64>,
+    end_to_end_misses: u64,
+    restarts: BTreeMap<&'static str, u32>,
+}
+
+impl TimingReport {
+    pub fn new(budgets: Budgets) -> TimingReport {
+        TimingReport {
+            budgets,
+            stages: BTreeMap::new(),
+            nav_published: BTreeMap::new(),
+            fin_received: BTreeMap::new(),
+            end_to_end: Vec::new(),
+            end_to_end_misses: 0,
+            restarts: BTreeMap::new(),
+        }
+    }
+
+    /// Adds one timing sample; returns the misses it reveals.
+    pub fn observe_stage(&mut self, t: &StageTiming) -> Vec<Miss> {
+        let mut misses = Vec::new();
+        let Some(process) = ProcessKind::from_u32(t.process) else {
+            return misses;
+        };
+        let budget = self
+            .budgets
+            .stage_ns
+            .get(process.name())
+            .copied()
+            .unwrap_or(u64::MAX);
+        let series = self.stages.entry(process.name()).or_default();
+        series.execution.push(t.exec_ns);
+        if t.input_published_ns > 0 {
+            series
+                .input_to_output
+                .push(t.output_sent_ns.saturating_sub(t.input_published_ns));
+            series
+                .transport
+                .push(t.input_received_ns.saturating_sub(t.input_published_ns));
+        }
+        if t.exec_ns > budget {
+            series.misses += 1;
+            misses.push(Miss {
+                cycle: t.header.cycle,
+                process,
+                end_to_end: false,
+                took_ns: t.exec_ns,
+                budget_ns: budget,
+            });
+        }
+        if process == ProcessKind::Plant && t.input_received_ns > 0 {
+            let cycle = t.header.cycle;
+            match self.nav_published.remove(&cycle) {
+                Some(published) => {
+                    misses.extend(self.end_to_end_of(cycle, published, t.input_received_ns))
+                }
+                None => {
+                    self.fin_received.insert(cycle, t.input_received_ns);
+                }
+            }
+        }
+        misses
+    }
+
+    /// Adds the publish stamp of the navigation sample of `cycle`.
+    pub fn observe_nav(&mut self, cycle: u64, published_ns: u64) -> Vec<Miss> {
+        match self.fin_received.remove(&cycle) {
+            Some(received) => self
+                .end_to_end_of(cycle, published_ns, received)
+                .into_iter()
+                .collect(),
+            None => {
+                self.nav_published.insert(cycle, published_ns);
+                Vec::new()
+            }
+        }
+    }
+
+    fn end_to_end_of(&mut self, cycle: u64, published: u64, received: u64) -> Option<Miss> {
+        let took = received.saturating_sub(published);
+        self.end_to_end.push(took);
+        (took > self.budgets.end_to_end_ns).then(|| {
+            self.end_to_end_misses += 1;
+            Miss {
+                cycle,
+                process: ProcessKind::Plant,
+                end_to_end: true,
+                took_ns: took,
+                budget_ns: self.budgets.end_to_end_ns,
+            }
+        })
+    }
+
+    /// Counts a restart of `process`.
+    pub fn restarted(&mut self, process: ProcessKind) {
+        *self.restarts.entry(process.name()).or_default() += 1;
+    }
+
+    pub fn summary(&mut self) -> TimingSummary {
+        let period = self.budgets.period_ns as f64;
+        let stages = TIMED
+            .iter()
+            .filter_map(|p| {
+                let s = self.stages.get_mut(p.name())?;
+                let execution = Distribution::of(&mut s.execution);
+                Some(StageSummary {
+                    process: p.name(),
+                    period_share: execution.mean_us * 1e3 / period,
+                    execution,
+                    input_to_output: Distribution::of(&mut s.input_to_output),
+                    transport: Distribution::of(&mut s.transport),
+                    budget_us: self
+                        .budgets
+                        .stage_ns
+                        .get(p.name())
+                        .map_or(f64::INFINITY, |b| *b as f64 / 1e3),
+                    misses: s.misses,
+                })
+            })
+            .collect();
+        TimingSummary {
+            period_us: period / 1e3,
+            stages,
+            end_to_end: Distribution::of(&mut self.end_to_end),
+            end_to_end_deadline_us: self.budgets.end_to_end_ns as f64 / 1e3,
+            end_to_end_misses: self.end_to_end_misses,
+            restarts: self.restarts.clone(),
+        }
+    }
+}
+
+impl std::fmt::Display for TimingSummary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "  timing (us)     {:>9} {:>9} {:>9} {:>9}   {:>9} {:>9}   {:>9} {:>7} {:>7}",
+            "exec p50", "p99", "p99.9", "max", "in->out", "hop p99", "budget", "misses", "period"
+        )?;
+        for s in &self.stages {
+            writeln!(
+                f,
+                "  {:<14} {:>9.1} {:>9.1} {:>9.1} {:>9.1}   {:>9.1} {:>9.1}   {:>9.1} {:>7} {:>6.1}%",
+                s.process,
+                s.execution.p50_us,
+                s.execution.p99_us,
+                s.execution.p999_us,
+                s.execution.max_us,
+                s.input_to_output.p99_us,
+                s.transport.p99_us,
+                s.budget_us,
+                s.misses,
+                s.period_share * 100.0
+            )?;
+        }
+        let e = &self.end_to_end;
+        writeln!(
+            f,
+            "  {:<14} {:>9.1} {:>9.1} {:>9.1} {:>9.1}   {:>9} {:>9}   {:>9.1} {:>7}",
+            "end to end",
+            e.p50_us,
+            e.p99_us,
+            e.p999_us,
+            e.max_us,
+            "",
+            "",
+            self.end_to_end_deadline_us,
+            self.end_to_end_misses
+        )?;
+        for (process, count) in &self.restarts {
+            writeln!(f, "  restarts        {process}: {count}")?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ipc_types::Header;
+
+    fn budgets() -> Budgets {
+        let mut stage_ns = BTreeMap::new();
+        for p in TIMED {
+            stage_ns.insert(p.name(), 1_000);
+        }
+        Budgets {
+            end_to_end_ns: 5_000,
+            stage_ns,
+            period_ns: 20_000,
+        }
+    }
+
+    fn timing(
+        process: ProcessKind,
+        cycle: u64,
+        published: u64,
+        received: u64,
+        exec: u64,
+    ) -> StageTiming {
+        StageTiming {
+            header: Header::new(cycle, 0.0),
+            process: process as u32,
+            input_published_ns: published,
+            input_received_ns: received,
+            output_sent_ns: received + exec,
+            exec_ns: exec,
+            ..StageTiming::default()
+        }
+    }
+
+    /// Feeds (stage timings, nav publish stamps) and compares (stage misses, end-to-end misses,
+    /// end-to-end samples).
+    fn check(stages: &[StageTiming], navs: &[(u64, u64)], expected: (usize, u64, usize)) {
+        let mut report = TimingReport::new(budgets());
+        let mut stage_misses = 0;
+        for t in stages {
+            stage_misses += report
+                .observe_stage(t)
+                .iter()
+                .filter(|m| !m.end_to_end)
+                .count();
+        }
+        for (cycle, published) in navs {
+            report.observe_nav(*cycle, *published);
+        }
+        let summary = report.summary();
+        assert_eq!(
+            (
+                stage_misses,
+                summary.end_to_end_misses,
+                summary.end_to_end.samples
+            ),
+            expected
+        );
+    }
+
+    #[test]
+    fn misses_and_end_to_end() {
+        use ProcessKind::*;
+        // Within budgets: no miss; end to end 4 us.
+        check(
+            &[
+                timing(Sonar, 0, 100, 200, 500),
+                timing(Plant, 0, 3_000, 4_100, 100),
+            ],
+            &[(0, 100)],
+            (0, 0, 1),
+        );
+        // A slow planner and a late fin command.
+        check(
+            &[
+                timing(Planner, 0, 0, 10, 1_500),
+                timing(Plant, 0, 3_000, 9_000, 100),
+            ],
+            &[(0, 100)],
+            (1, 1, 1),
+        );
+        // Navigation stamps arriving first work the same.
+        let mut report = TimingReport::new(budgets());
+        assert!(report.observe_nav(7, 1_000).is_empty());
+        let misses = report.observe_stage(&timing(Plant, 7, 0, 7_000, 10));
+        assert_eq!(misses.len(), 1);
+        assert!(misses[0].end_to_end && misses[0].took_ns == 6_000);
+    }
+
+    #[test]
+    fn percentiles() {
+        let mut values: Vec<u64> = (1..=1000).map(|v| v * 1000).collect();
+        let d = Distribution::of(&mut values);
+        assert_eq!(
+            (d.p50_us, d.p99_us, d.p999_us, d.max_us),
+            (500.0, 990.0, 999.0, 1000.0)
+        );
+        assert_eq!(Distribution::of(&mut []).samples, 0);
+    }
+}
