@@ -392,6 +392,18 @@ pub struct StageTiming {
     /// When the first input of the cycle was published, ns of CLOCK_MONOTONIC (for transport
     /// latency: `input_received_ns - input_published_ns`).
     pub input_published_ns: u64,
+    /// Bits of [`timing_flags`].
+    pub flags: u32,
+    pub _reserved: u32,
+}
+
+/// Bits of [`StageTiming::flags`].
+pub mod timing_flags {
+    /// The plant's fin command of this cycle missed its deadline; the plant applied the last
+    /// good command.
+    pub const FIN_MISSED: u32 = 1;
+    /// No good fin command for longer than the hold timeout: the plant centred the fins.
+    pub const FINS_CENTRED: u32 = 2;
 }
 
 /// Supervisor event kinds of [`SupervisorEvent::kind`].

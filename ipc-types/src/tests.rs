@@ -40,7 +40,7 @@ fn layouts_and_names_are_pinned() {
     check::<ObstacleTracks>("auv.ObstacleTracks.v1", 32 + 16 * 360, 8);
     check::<Guidance>("auv.Guidance.v1", 656, 8);
     check::<FinCommand>("auv.FinCommand.v1", 64, 8);
-    check::<StageTiming>("auv.StageTiming.v1", 64, 8);
+    check::<StageTiming>("auv.StageTiming.v1", 72, 8);
     check::<SupervisorEvent>("auv.SupervisorEvent.v1", 136, 8);
     check::<RunControl>("auv.RunControl.v1", 32, 8);
 }

@@ -145,3 +145,51 @@ fn bad_launch_files_are_refused_before_anything_starts() {
         "unknown field `colour`",
     );
 }
+
+#[test]
+fn a_real_time_run_is_paced_by_the_wall_clock_and_reports_its_timing() {
+    let scratch = Scratch::new("realtime");
+    let text = SHORT
+        .replace(
+            "time_limit_s = 120.0",
+            "time_limit_s = 1.5\nclock = \"realtime\"",
+        )
+        .replace("name = \"short\"", "name = \"rt\"");
+    let launch = scratch.write("rt.toml", &text);
+    let started = std::time::Instant::now();
+    let result = run_auv(Path::new(AUV), &launch, &scratch.path);
+    let wall = started.elapsed().as_secs_f64();
+    // The time limit ends it (exit 3) after 1.5 s of simulated and of wall time.
+    assert_eq!(result.code, Some(3), "{}\n{}", result.stdout, result.stderr);
+    assert!(result.stdout.contains("real time"), "{}", result.stdout);
+    assert!(wall >= 1.5, "a real-time run of 1.5 s took {wall:.2} s");
+    let log = result.log.expect("log");
+    let topics = topic_samples(&log);
+    let n = topics["auv/nav_state"].len();
+    assert_eq!(n, 30, "20 Hz for 1.5 s");
+    assert_eq!(
+        cycles(&topics["auv/nav_state"]),
+        (0..n as u64).collect::<Vec<_>>()
+    );
+    let report: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(log.with_extension("timing.json")).expect("timing report"),
+    )
+    .expect("json");
+    let stages: Vec<&str> = report["stages"]
+        .as_array()
+        .expect("stages")
+        .iter()
+        .map(|s| s["process"].as_str().expect("name"))
+        .collect();
+    assert_eq!(stages, ["plant", "sonar", "planner", "autopilot", "logger"]);
+    let e2e = report["end_to_end"]["samples"].as_u64().expect("samples")
+        + report["end_to_end_misses"].as_u64().expect("misses");
+    assert!(
+        e2e >= n as u64,
+        "every cycle has an end-to-end figure or a miss: {e2e} of {n}"
+    );
+    assert_eq!(
+        leftovers(result.run_id.as_deref().expect("run id")),
+        Vec::<std::path::PathBuf>::new()
+    );
+}

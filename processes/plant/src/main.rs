@@ -1,16 +1,19 @@
-//! `auv-plant`: the plant process, the clock of a lockstep run. It waits for the supervisor's
-//! start, then each cycle `k` publishes [`NavState`] and [`ObstacleTruth`], waits for the
+//! `auv-plant`: the plant process, the clock of a run. It waits for the supervisor's start,
+//! then each cycle `k` publishes [`NavState`] and [`ObstacleTruth`], waits for the
 //! [`FinCommand`] of cycle `k`, advances [`auv_plant::Plant`] and the [`auv_plant::World`] by
-//! one control period and reports its [`StageTiming`]. It ends the run (the timing sample's
+//! one control period and reports its [`StageTiming`]. In lockstep it waits for the fin command
+//! however long it takes; in real time it publishes at absolute ticks of the wall clock and
+//! waits at most the end-to-end deadline, then applies the last good command (and centred fins
+//! once that is older than the hold timeout), flagging the cycle. It ends the run (the timing sample's
 //! `end_reason`) when the fin command says the mission is complete or the time limit is
 //! reached, then waits for SIGTERM. Its configuration
 //! ([`auv_plant::PlantProcessConfig`]) comes on standard input.
 
-use auv_plant::{FinDemand, Plant, PlantProcessConfig, VehicleState, World};
-use auv_runtime::{monotonic_ns, wait_any, Input, WaitOutcome};
+use auv_plant::{ClockMode, FinDemand, Plant, PlantProcessConfig, VehicleState, World};
+use auv_runtime::{monotonic_ns, sleep_until, wait_any, wait_any_until, Input, WaitOutcome};
 use ipc_types::{
-    end_reason, mission_status, run_command, FinCommand, Header, NavState, Obstacle, ObstacleTruth,
-    ProcessKind, RunControl, StageTiming, Topic, MAX_OBSTACLES,
+    end_reason, mission_status, run_command, timing_flags, FinCommand, Header, NavState, Obstacle,
+    ObstacleTruth, ProcessKind, RunControl, StageTiming, Topic, MAX_OBSTACLES,
 };
 use std::process::ExitCode;
 
@@ -46,18 +49,84 @@ fn truth_sample(header: Header, world: &World) -> ObstacleTruth {
     truth
 }
 
-/// Sleeps until `input` holds a sample that `accept` takes; `None` on SIGTERM/SIGINT.
+/// How a wait for a sample ended.
+enum Waited<T> {
+    Got(T),
+    TimedOut,
+    Stopped,
+}
+
+impl<T> Waited<T> {
+    fn is_none(&self) -> bool {
+        !matches!(self, Waited::Got(_))
+    }
+}
+
+/// Sleeps until `input` holds a sample that `accept` takes, until `deadline_ns` (ns of
+/// CLOCK_MONOTONIC; `None`: no deadline), or until SIGTERM/SIGINT.
 fn wait_for<T: Topic>(
     input: &mut Input<T>,
     accept: impl Fn(&T) -> bool,
-) -> anyhow::Result<Option<T>> {
+    deadline_ns: Option<u64>,
+) -> anyhow::Result<Waited<T>> {
     loop {
         input.refresh()?;
         if let Some(sample) = input.latest().filter(|s| accept(s)) {
-            return Ok(Some(*sample));
+            return Ok(Waited::Got(*sample));
         }
-        if wait_any(&[&*input], None)? == WaitOutcome::Stop {
-            return Ok(None);
+        let outcome = match deadline_ns {
+            None => wait_any(&[&*input], None)?,
+            Some(deadline) => wait_any_until(&[&*input], deadline)?,
+        };
+        match outcome {
+            WaitOutcome::Stop => return Ok(Waited::Stopped),
+            WaitOutcome::Timeout => {
+                input.refresh()?;
+                return Ok(match input.latest().filter(|s| accept(s)) {
+                    Some(sample) => Waited::Got(*sample),
+                    None => Waited::TimedOut,
+                });
+            }
+            WaitOutcome::Woken => {}
+        }
+    }
+}
+
+/// What the plant applies in a cycle: the fin command of the cycle, or, when it missed its
+/// deadline, the last good one, or centred fins once that is older than the hold timeout.
+struct FinHold {
+    last_good: FinDemand,
+    last_good_cycle: Option<u64>,
+    hold_cycles: u64,
+}
+
+impl FinHold {
+    fn new(hold_timeout_s: f64, period_s: f64) -> FinHold {
+        FinHold {
+            last_good: FinDemand::default(),
+            last_good_cycle: None,
+            hold_cycles: (hold_timeout_s / period_s).ceil() as u64,
+        }
+    }
+
+    /// The demand for cycle `k` and the timing flags that say how it was chosen.
+    fn demand(&mut self, k: u64, fin: Option<&FinCommand>) -> (FinDemand, u32) {
+        if let Some(f) = fin {
+            self.last_good = FinDemand {
+                rudder_rad: f.rudder_cmd_rad,
+                stern_rad: f.stern_cmd_rad,
+            };
+            self.last_good_cycle = Some(k);
+            return (self.last_good, 0);
+        }
+        let since = self.last_good_cycle.map_or(u64::MAX, |c| k - c);
+        if since > self.hold_cycles {
+            (
+                FinDemand::default(),
+                timing_flags::FIN_MISSED | timing_flags::FINS_CENTRED,
+            )
+        } else {
+            (self.last_good, timing_flags::FIN_MISSED)
         }
     }
 }
@@ -71,34 +140,44 @@ fn run(node: &auv_runtime::Node, config: PlantProcessConfig) -> anyhow::Result<(
     let timing = node.publisher::<StageTiming>()?;
     let mut control = node.subscriber::<RunControl>()?;
     let mut fins = node.subscriber::<FinCommand>()?;
-    if wait_for(&mut control, |c| c.command == run_command::START)?.is_none() {
+    if wait_for(&mut control, |c| c.command == run_command::START, None)?.is_none() {
         return Ok(());
     }
     let period = config.control_period_s;
+    let period_ns = (period * 1e9).round() as u64;
+    let deadline_ns = (config.fin_deadline_s * 1e9).round() as u64;
+    let mut hold = FinHold::new(config.fin_hold_timeout_s, period);
+    let start_ns = monotonic_ns();
     let max_cycles = config.max_cycles();
     for k in 0..max_cycles {
         let header = Header::new(k, k as f64 * period);
+        let tick_ns = start_ns + k * period_ns;
+        if config.clock == ClockMode::Realtime && !sleep_until(tick_ns) {
+            return Ok(());
+        }
         nav_out.publish(&nav_sample(header, plant.state()))?;
         truth_out.publish(&truth_sample(header, &world))?;
-        let Some(fin) = wait_for(&mut fins, |f| f.header.cycle == k)? else {
-            return Ok(());
+        let until = match config.clock {
+            ClockMode::Lockstep => None,
+            ClockMode::Realtime => Some(tick_ns + deadline_ns),
         };
-        let received = monotonic_ns();
-        let end = if fin.status == mission_status::COMPLETE {
+        let fin = match wait_for(&mut fins, |f| f.header.cycle == k, until)? {
+            Waited::Got(f) => Some(f),
+            Waited::TimedOut => None,
+            Waited::Stopped => return Ok(()),
+        };
+        let received = fin.map_or(0, |_| monotonic_ns());
+        let (demand, flags) = hold.demand(k, fin.as_ref());
+        let end = if fin.is_some_and(|f| f.status == mission_status::COMPLETE) {
             end_reason::MISSION_COMPLETE
         } else if k + 1 == max_cycles {
             end_reason::TIME_LIMIT
         } else {
             end_reason::NONE
         };
+        let started = monotonic_ns();
         if end == end_reason::NONE {
-            plant.step(
-                FinDemand {
-                    rudder_rad: fin.rudder_cmd_rad,
-                    stern_rad: fin.stern_cmd_rad,
-                },
-                period,
-            )?;
+            plant.step(demand, period)?;
             world.step(period)?;
         }
         let done = monotonic_ns();
@@ -108,8 +187,10 @@ fn run(node: &auv_runtime::Node, config: PlantProcessConfig) -> anyhow::Result<(
             end_reason: end,
             input_received_ns: received,
             output_sent_ns: done,
-            exec_ns: done.saturating_sub(received),
-            input_published_ns: fin.header.publish_ns,
+            exec_ns: done.saturating_sub(started),
+            input_published_ns: fin.map_or(0, |f| f.header.publish_ns),
+            flags,
+            ..StageTiming::default()
         })?;
         if end != end_reason::NONE {
             break;

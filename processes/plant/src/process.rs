@@ -17,6 +17,18 @@ pub struct WorldObstacle {
     pub radius_m: f64,
 }
 
+/// How time advances in a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ClockMode {
+    /// The plant advances when the fin command of the cycle has arrived: as fast as the
+    /// pipeline allows, deterministic, simulation time in the log.
+    Lockstep,
+    /// The plant ticks on the wall clock at the control rate, at absolute times (no drift);
+    /// a fin command later than the end-to-end deadline is replaced by the last good one.
+    Realtime,
+}
+
 /// The plant process's configuration, written by the supervisor to its standard input.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -28,12 +40,18 @@ pub struct PlantProcessConfig {
     pub initial: InitialCondition,
     pub plant: PlantConfig,
     pub obstacles: Vec<WorldObstacle>,
+    pub clock: ClockMode,
+    /// Real time: how long after publishing the navigation state of a cycle the plant waits
+    /// for its fin command, s (the end-to-end deadline).
+    pub fin_deadline_s: f64,
+    /// Real time: after this long without a good fin command the plant centres the fins, s.
+    pub fin_hold_timeout_s: f64,
 }
 
 /// Why a [`PlantProcessConfig`] was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ProcessConfigError {
-    #[error("control_period_s and time_limit_s must be positive and finite ({0}, {1})")]
+    #[error("control period, time limit, fin deadline and hold timeout must be positive and finite ({0}, {1})")]
     BadTiming(f64, f64),
     #[error(transparent)]
     Plant(#[from] PlantConfigError),

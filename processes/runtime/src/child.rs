@@ -99,8 +99,27 @@ pub fn init_tracing() {
         .try_init();
 }
 
+/// Splits a child's configuration into its optional `[os]` table and the rest, the process's
+/// own configuration `C`.
+fn parse_config<C: DeserializeOwned>(text: &str) -> Result<(C, crate::OsOptions), String> {
+    let mut table: toml::Table = toml::from_str(text).map_err(|e| e.to_string())?;
+    let os = match table.remove(OS_TABLE) {
+        Some(value) => value
+            .try_into()
+            .map_err(|e: toml::de::Error| format!("[{OS_TABLE}]: {e}"))?,
+        None => crate::OsOptions::default(),
+    };
+    let config = toml::Value::Table(table)
+        .try_into()
+        .map_err(|e: toml::de::Error| e.to_string())?;
+    Ok((config, os))
+}
+
+/// The table of a child's configuration that holds its [`crate::OsOptions`].
+pub const OS_TABLE: &str = "os";
+
 /// The `main` of every child: parses the arguments, reads the configuration `C` from standard
-/// input, joins the run and calls `body` until it returns. Maps every failure to a one-line
+/// input, applies its `[os]` table, joins the run and calls `body` until it returns. Maps every failure to a one-line
 /// message on standard error and an exit code ([`EXIT_CONFIG`] or [`EXIT_FAILURE`]).
 pub fn child_main<C: DeserializeOwned>(
     process: ProcessKind,
@@ -137,10 +156,18 @@ pub fn child_main<C: DeserializeOwned>(
             format!("reading the configuration from stdin: {e}"),
         );
     }
-    let config: C = match toml::from_str(&text) {
+    let (config, os): (C, crate::OsOptions) = match parse_config(&text) {
         Ok(c) => c,
         Err(e) => return fail(EXIT_CONFIG, format!("configuration on stdin: {e}")),
     };
+    match os.validate().and_then(|()| os.apply()) {
+        Ok(warnings) => {
+            for warning in warnings {
+                eprintln!("{program}: warning: {warning}");
+            }
+        }
+        Err(e) => return fail(EXIT_CONFIG, e),
+    }
     let node = match Node::new(process, &args.run_id) {
         Ok(n) => n,
         Err(e) => return fail(EXIT_FAILURE, e.to_string()),

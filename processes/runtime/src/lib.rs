@@ -9,20 +9,26 @@
 //! [`wait_any`] blocks on several inputs at once, [`run_stage`] is the cycle loop of a stage that
 //! combines two inputs of the same cycle into one output, and [`child_main`] is the start-up and
 //! shut-down every child process shares (arguments, configuration on standard input, signals,
-//! exit codes).
+//! exit codes, and the [`OsOptions`] of its `[os]` table: CPU affinity, SCHED_FIFO, locked
+//! memory).
 
 mod child;
 mod clock;
 mod node;
+mod os;
 mod run;
 mod signals;
 mod stage;
 
 pub use child::{
     child_main, init_tracing, ChildArgs, ExitStatus, EXIT_CONFIG, EXIT_FAILURE, MULTI_CALL_COMMAND,
+    OS_TABLE,
 };
-pub use clock::monotonic_ns;
-pub use node::{wait_any, Input, Node, Output, RuntimeError, Services, WaitOutcome, Wakeable};
+pub use clock::{monotonic_ns, sleep_until};
+pub use node::{
+    wait_any, wait_any_until, Input, Node, Output, RuntimeError, Services, WaitOutcome, Wakeable,
+};
+pub use os::{available_cpus, OsOptions, MAX_FIFO_PRIORITY};
 pub use run::{cleanup_run, iceoryx_config, CleanupReport, RunId, RunIdError};
 pub use signals::{install_stop_handlers, request_stop, stop_requested};
 pub use stage::run_stage;

@@ -351,8 +351,8 @@ pub enum WaitOutcome {
     Stop,
 }
 
-/// Sleeps until one of `inputs` is woken, the timeout passes (`None`: no timeout) or a stop is
-/// requested. Never spins.
+/// Sleeps until one of `inputs` is woken, the timeout passes (`None`: no timeout; nanosecond
+/// resolution) or a stop is requested. Never spins.
 pub fn wait_any(
     inputs: &[&dyn Wakeable],
     timeout: Option<Duration>,
@@ -375,9 +375,23 @@ pub fn wait_any(
         slot.fd = input.wake_fd();
         slot.events = libc::POLLIN;
     }
-    let timeout_ms = timeout.map_or(-1, |t| t.as_millis().min(i32::MAX as u128) as i32);
-    // SAFETY: `fds` holds `inputs.len()` initialised pollfd entries.
-    let ready = unsafe { libc::poll(fds.as_mut_ptr(), inputs.len() as libc::nfds_t, timeout_ms) };
+    let timespec = timeout.map(|t| libc::timespec {
+        tv_sec: t.as_secs().min(i64::MAX as u64) as libc::time_t,
+        tv_nsec: t.subsec_nanos() as libc::c_long,
+    });
+    let timeout_ptr = timespec
+        .as_ref()
+        .map_or(core::ptr::null(), |t| t as *const libc::timespec);
+    // SAFETY: `fds` holds `inputs.len()` initialised pollfd entries; `timeout_ptr` is null or
+    // points to a timespec that outlives the call; a null signal mask keeps the current one.
+    let ready = unsafe {
+        libc::ppoll(
+            fds.as_mut_ptr(),
+            inputs.len() as libc::nfds_t,
+            timeout_ptr,
+            core::ptr::null(),
+        )
+    };
     if ready < 0 {
         let error = std::io::Error::last_os_error();
         if error.kind() == std::io::ErrorKind::Interrupted {
@@ -397,4 +411,20 @@ pub fn wait_any(
     } else {
         WaitOutcome::Woken
     })
+}
+
+/// [`wait_any`] with an absolute deadline in ns of CLOCK_MONOTONIC.
+pub fn wait_any_until(
+    inputs: &[&dyn Wakeable],
+    deadline_ns: u64,
+) -> Result<WaitOutcome, RuntimeError> {
+    let now = crate::clock::monotonic_ns();
+    if now >= deadline_ns {
+        return Ok(if stop_requested() {
+            WaitOutcome::Stop
+        } else {
+            WaitOutcome::Timeout
+        });
+    }
+    wait_any(inputs, Some(Duration::from_nanos(deadline_ns - now)))
 }

@@ -3,7 +3,7 @@
 use crate::launch::LaunchFile;
 use auv_autopilot::AutopilotProcessConfig;
 use auv_logger::LoggerProcessConfig;
-use auv_plant::{InitialCondition, PlantProcessConfig, WorldObstacle};
+use auv_plant::{ClockMode, InitialCondition, PlantProcessConfig, WorldObstacle};
 use auv_runtime::RunId;
 use ipc_types::ProcessKind;
 use std::collections::BTreeMap;
@@ -38,6 +38,9 @@ pub fn child_configs(
                 radius_m: o.radius_m,
             })
             .collect(),
+        clock: launch.mission.clock,
+        fin_deadline_s: launch.deadlines.budgets(period_s).end_to_end_ns as f64 / 1e9,
+        fin_hold_timeout_s: launch.deadlines.fin_hold_timeout_s,
     };
     let autopilot = AutopilotProcessConfig {
         control_period_s: period_s,
@@ -46,10 +49,16 @@ pub fn child_configs(
     let mut metadata = BTreeMap::new();
     metadata.insert("run_id".to_string(), run.to_string());
     metadata.insert("mission".to_string(), launch.mission.name.clone());
-    metadata.insert("clock".to_string(), "lockstep".to_string());
+    let clock = match launch.mission.clock {
+        ClockMode::Lockstep => "lockstep",
+        ClockMode::Realtime => "realtime",
+    };
+    metadata.insert("clock".to_string(), clock.to_string());
     metadata.insert(
         "time".to_string(),
-        "log and publish times are simulation time since the start of the mission".to_string(),
+        "log and publish times are simulation time since the start of the mission; in real time \
+         it runs with the wall clock, which header.publish_ns stamps (CLOCK_MONOTONIC)"
+            .to_string(),
     );
     metadata.insert("launch_file".to_string(), launch_path.display().to_string());
     metadata.insert("launch_text".to_string(), launch_text.to_string());

@@ -36,6 +36,35 @@ pub struct LaunchFile {
     pub logger: LogSettings,
     #[serde(default)]
     pub deadlines: DeadlineSettings,
+    #[serde(default)]
+    pub realtime: RealtimeSettings,
+}
+
+/// The `[realtime]` section: operating-system settings for onboard deployment, per process
+/// (`[realtime.plant]`, `[realtime.sonar]`, ...). Each has `cpus` (affinity), `priority`
+/// (SCHED_FIFO, 1 to 99; refused without the privilege, with a warning) and `lock_memory`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RealtimeSettings {
+    pub plant: auv_runtime::OsOptions,
+    pub sonar: auv_runtime::OsOptions,
+    pub planner: auv_runtime::OsOptions,
+    pub autopilot: auv_runtime::OsOptions,
+    pub logger: auv_runtime::OsOptions,
+}
+
+impl RealtimeSettings {
+    /// The settings of `process`.
+    pub fn of(&self, process: ipc_types::ProcessKind) -> &auv_runtime::OsOptions {
+        use ipc_types::ProcessKind as P;
+        match process {
+            P::Plant => &self.plant,
+            P::Sonar => &self.sonar,
+            P::Planner => &self.planner,
+            P::Autopilot => &self.autopilot,
+            P::Logger | P::Supervisor => &self.logger,
+        }
+    }
 }
 
 /// The `[deadlines]` section: what a cycle may cost. Every value is optional; the defaults are
@@ -59,6 +88,8 @@ pub struct DeadlineSettings {
     /// A process that reports no timing sample for this many control periods while the run
     /// waits for it is hung.
     pub hang_periods: u32,
+    /// Real time: after this long without a good fin command the plant centres the fins, s.
+    pub fin_hold_timeout_s: f64,
 }
 
 /// Default share of the control period for the end-to-end deadline and each stage budget.
@@ -67,6 +98,9 @@ const DEFAULT_PLANT_SHARE: f64 = 0.25;
 const DEFAULT_STAGE_SHARE: f64 = 0.1;
 const DEFAULT_LOGGER_SHARE: f64 = 1.0;
 const DEFAULT_HANG_PERIODS: u32 = 10;
+/// How long the plant holds the last good fin command before it centres the fins, s: long
+/// enough to ride out a restart of the autopilot, short enough that a stale turn ends soon.
+const DEFAULT_FIN_HOLD_TIMEOUT_S: f64 = 2.0;
 
 impl Default for DeadlineSettings {
     fn default() -> Self {
@@ -78,6 +112,7 @@ impl Default for DeadlineSettings {
             autopilot_s: None,
             logger_s: None,
             hang_periods: DEFAULT_HANG_PERIODS,
+            fin_hold_timeout_s: DEFAULT_FIN_HOLD_TIMEOUT_S,
         }
     }
 }
@@ -112,6 +147,11 @@ impl DeadlineSettings {
                 positive_at_most(key, v, MAX_DEADLINE_S)?;
             }
         }
+        positive_at_most(
+            "deadlines.fin_hold_timeout_s",
+            self.fin_hold_timeout_s,
+            MAX_DEADLINE_S,
+        )?;
         if self.hang_periods == 0 {
             return Err(("deadlines.hang_periods".into(), "must be at least 1".into()));
         }
@@ -122,14 +162,7 @@ impl DeadlineSettings {
 /// Longest deadline or budget a launch file may set, s.
 const MAX_DEADLINE_S: f64 = 60.0;
 
-/// How time advances.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ClockMode {
-    /// The plant advances when the fin command of the cycle has arrived: as fast as the
-    /// pipeline allows, deterministic, simulation time in the log.
-    Lockstep,
-}
+pub use auv_plant::ClockMode;
 
 /// The `[mission]` section.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -289,6 +322,12 @@ impl LaunchFile {
             ));
         }
         self.deadlines.validate()?;
+        for process in ipc_types::ProcessKind::CHILDREN {
+            self.realtime
+                .of(process)
+                .validate()
+                .map_err(|e| (format!("realtime.{}", process.name()), e))?;
+        }
         self.plant
             .validate()
             .map_err(|e| ("plant".to_string(), e.to_string()))?;

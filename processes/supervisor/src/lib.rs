@@ -48,10 +48,14 @@ pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
         }
     };
     println!(
-        "auv: running {} ({}): {} Hz, lockstep, time limit {} s",
+        "auv: running {} ({}): {} Hz, {}, time limit {} s",
         launch.mission.name,
         path.display(),
         launch.mission.control_rate_hz,
+        match launch.mission.clock {
+            launch::ClockMode::Lockstep => "lockstep",
+            launch::ClockMode::Realtime => "real time",
+        },
         launch.mission.time_limit_s
     );
     match run(&launch, path, &text, options) {

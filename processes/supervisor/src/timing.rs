@@ -184,7 +184,17 @@ impl TimingReport {
                 budget_ns: budget,
             });
         }
-        if process == ProcessKind::Plant && t.input_received_ns > 0 {
+        if process == ProcessKind::Plant && t.flags & ipc_types::timing_flags::FIN_MISSED != 0 {
+            self.nav_published.remove(&t.header.cycle);
+            self.end_to_end_misses += 1;
+            misses.push(Miss {
+                cycle: t.header.cycle,
+                process,
+                end_to_end: true,
+                took_ns: u64::MAX,
+                budget_ns: self.budgets.end_to_end_ns,
+            });
+        } else if process == ProcessKind::Plant && t.input_received_ns > 0 {
             let cycle = t.header.cycle;
             match self.nav_published.remove(&cycle) {
                 Some(published) => {

@@ -1,0 +1,159 @@
+//! Operating-system settings of a process for onboard deployment: CPU affinity, real-time
+//! scheduling and locked memory.
+
+use serde::{Deserialize, Serialize};
+
+/// The `[os]` table a child may find in its configuration.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OsOptions {
+    /// CPUs the process may run on; empty: any.
+    pub cpus: Vec<usize>,
+    /// SCHED_FIFO priority (1 to 99); `None`: the normal scheduler.
+    pub priority: Option<i32>,
+    /// Lock all current and future memory into RAM (no page faults on the control path).
+    pub lock_memory: bool,
+}
+
+/// Highest SCHED_FIFO priority Linux accepts.
+pub const MAX_FIFO_PRIORITY: i32 = 99;
+
+impl OsOptions {
+    /// Checks the values without applying them.
+    pub fn validate(&self) -> Result<(), String> {
+        let cpus = available_cpus();
+        if let Some(cpu) = self.cpus.iter().find(|c| **c >= cpus) {
+            return Err(format!(
+                "cpu {cpu} does not exist (this machine has {cpus})"
+            ));
+        }
+        if let Some(p) = self
+            .priority
+            .filter(|p| !(1..=MAX_FIFO_PRIORITY).contains(p))
+        {
+            return Err(format!("priority {p} is outside 1..={MAX_FIFO_PRIORITY}"));
+        }
+        Ok(())
+    }
+
+    /// Applies the settings to the calling process. What the system refuses (SCHED_FIFO or
+    /// mlockall without the privilege) is returned as warnings and the process goes on with
+    /// normal settings; an affinity that cannot be set is an error.
+    pub fn apply(&self) -> Result<Vec<String>, String> {
+        let mut warnings = Vec::new();
+        if !self.cpus.is_empty() {
+            // SAFETY: a zeroed cpu_set_t is empty; CPU_SET writes inside it for valid indices,
+            // which `validate` checked.
+            let result = unsafe {
+                let mut set: libc::cpu_set_t = core::mem::zeroed();
+                for cpu in &self.cpus {
+                    libc::CPU_SET(*cpu, &mut set);
+                }
+                libc::sched_setaffinity(0, core::mem::size_of::<libc::cpu_set_t>(), &set)
+            };
+            if result != 0 {
+                return Err(format!(
+                    "CPU affinity {:?}: {}",
+                    self.cpus,
+                    std::io::Error::last_os_error()
+                ));
+            }
+        }
+        if let Some(priority) = self.priority {
+            let param = libc::sched_param {
+                sched_priority: priority,
+            };
+            // SAFETY: sched_setscheduler on the calling process with a valid parameter.
+            if unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) } != 0 {
+                warnings.push(format!(
+                    "SCHED_FIFO priority {priority} refused ({}); running at normal priority",
+                    std::io::Error::last_os_error()
+                ));
+            }
+        }
+        if self.lock_memory {
+            // SAFETY: mlockall takes flags only.
+            if unsafe { libc::mlockall(libc::MCL_CURRENT | libc::MCL_FUTURE) } != 0 {
+                warnings.push(format!(
+                    "locking memory refused ({}); memory may be paged",
+                    std::io::Error::last_os_error()
+                ));
+            }
+        }
+        Ok(warnings)
+    }
+}
+
+/// The number of CPUs the system has configured.
+pub fn available_cpus() -> usize {
+    // SAFETY: sysconf takes a name and returns a number.
+    let n = unsafe { libc::sysconf(libc::_SC_NPROCESSORS_CONF) };
+    usize::try_from(n).unwrap_or(1).max(1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn check(options: OsOptions, valid: bool) {
+        assert_eq!(options.validate().is_ok(), valid, "{options:?}");
+    }
+
+    #[test]
+    fn validation() {
+        check(OsOptions::default(), true);
+        check(
+            OsOptions {
+                cpus: vec![0],
+                priority: Some(50),
+                lock_memory: true,
+            },
+            true,
+        );
+        check(
+            OsOptions {
+                cpus: vec![4096],
+                ..OsOptions::default()
+            },
+            false,
+        );
+        check(
+            OsOptions {
+                priority: Some(0),
+                ..OsOptions::default()
+            },
+            false,
+        );
+        check(
+            OsOptions {
+                priority: Some(100),
+                ..OsOptions::default()
+            },
+            false,
+        );
+    }
+
+    #[test]
+    fn affinity_applies_and_refusals_are_warnings() {
+        // Pinning to CPU 0 works anywhere; SCHED_FIFO either works or is reported.
+        let warnings = OsOptions {
+            cpus: vec![0],
+            priority: Some(1),
+            lock_memory: false,
+        }
+        .apply()
+        .expect("affinity to cpu 0");
+        assert!(warnings.len() <= 1, "{warnings:?}");
+        // Back to normal so the other tests run as before.
+        let param = libc::sched_param { sched_priority: 0 };
+        // SAFETY: as above.
+        unsafe { libc::sched_setscheduler(0, libc::SCHED_OTHER, &param) };
+        let all: Vec<usize> = (0..available_cpus()).collect();
+        OsOptions {
+            cpus: all,
+            ..OsOptions::default()
+        }
+        .apply()
+        .expect("all cpus");
+    }
+}
