@@ -371,6 +371,8 @@ pub mod end_reason {
     pub const MISSION_COMPLETE: u32 = 1;
     /// The mission's time limit ran out.
     pub const TIME_LIMIT: u32 = 2;
+    /// The supervisor aborted the mission; the vehicle is in its safe state.
+    pub const ABORTED: u32 = 3;
 }
 
 /// What one process did in cycle `k`, published by every process.
@@ -404,6 +406,10 @@ pub mod timing_flags {
     pub const FIN_MISSED: u32 = 1;
     /// No good fin command for longer than the hold timeout: the plant centred the fins.
     pub const FINS_CENTRED: u32 = 2;
+    /// A stage's second input of this cycle was missing or invalid; it used the last good one.
+    pub const INPUT_HELD: u32 = 4;
+    /// The plant applied its safe state (the mission was aborted).
+    pub const SAFE_STATE: u32 = 8;
 }
 
 /// Supervisor event kinds of [`SupervisorEvent::kind`].
@@ -486,21 +492,23 @@ impl SupervisorEvent {
     }
 }
 
-/// Commands of [`RunControl::command`].
-pub mod run_command {
-    /// Every process is connected: the plant publishes cycle 0.
-    pub const START: u32 = 1;
-}
-
-/// The supervisor's orders to the plant.
+/// The supervisor's orders to the children. Each sample carries the whole state, so a process
+/// that joins late (a restart) learns everything from the newest one.
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, JsonSchema)]
 #[repr(C)]
-#[type_name("auv.RunControl.v1")]
+#[type_name("auv.RunControl.v2")]
 pub struct RunControl {
     pub header: Header,
-    /// One of [`run_command`].
-    pub command: u32,
-    pub _reserved: u32,
+    /// 1 once every process has joined: the plant may publish cycle 0.
+    pub started: u32,
+    /// 1 when the mission is aborted: the plant puts the vehicle in its safe state and ends.
+    pub aborted: u32,
+    /// The last cycle the plant may publish (lockstep fault injection parks the run at a
+    /// cycle); `u64::MAX`: no limit.
+    pub run_until_cycle: u64,
+    /// Raised each time a process joined late: every publisher connects to the newcomer and
+    /// hands it its newest sample.
+    pub reconnect_epoch: u64,
 }
 
 use ProcessKind::{Autopilot, Logger, Planner, Plant, Sonar, Supervisor};
@@ -567,7 +575,7 @@ topic!(
     RunControl,
     "auv/run_control",
     Publisher::One(Supervisor),
-    [Plant, Logger]
+    [Plant, Sonar, Planner, Autopilot, Logger]
 );
 
 /// Serialises the valid entries only, so a log holds what the sample means, not the padding.

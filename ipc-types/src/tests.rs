@@ -42,7 +42,7 @@ fn layouts_and_names_are_pinned() {
     check::<FinCommand>("auv.FinCommand.v1", 64, 8);
     check::<StageTiming>("auv.StageTiming.v1", 72, 8);
     check::<SupervisorEvent>("auv.SupervisorEvent.v1", 136, 8);
-    check::<RunControl>("auv.RunControl.v1", 32, 8);
+    check::<RunControl>("auv.RunControl.v2", 48, 8);
 }
 
 #[test]

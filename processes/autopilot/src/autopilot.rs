@@ -115,6 +115,12 @@ impl Autopilot {
         })
     }
 
+    /// Starts both loops from the fins' present angles (a bumpless start after a restart).
+    pub fn start_from_fins(&mut self, rudder_rad: f64, stern_rad: f64) {
+        self.rudder.start_from(rudder_rad);
+        self.stern.start_from(stern_rad);
+    }
+
     /// The configuration in use.
     pub fn config(&self) -> &AutopilotConfig {
         &self.config

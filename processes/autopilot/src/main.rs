@@ -17,7 +17,12 @@ fn run(node: &auv_runtime::Node, config: AutopilotProcessConfig) -> anyhow::Resu
     }
     let mut autopilot = Autopilot::new(config.autopilot)?;
     let mut last = AutopilotOutput::default();
+    let mut first = true;
     auv_runtime::run_stage::<NavState, Guidance, FinCommand>(node, |nav, guidance| {
+        if std::mem::take(&mut first) {
+            // Whether at the start or after a restart: go on from where the fins stand.
+            autopilot.start_from_fins(nav.rudder_rad, nav.stern_rad);
+        }
         let input = AutopilotInput::from_body_rates(
             guidance.heading_cmd_rad,
             guidance.pitch_cmd_rad,

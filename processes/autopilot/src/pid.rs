@@ -79,6 +79,15 @@ impl Pid {
     }
 
     /// Back to rest: zero integral, zero output.
+    /// Starts the loop from `output_rad` (clamped to the limit) as its last output, so the first
+    /// command moves from there at most at the rate limit: a bumpless start from where the fin
+    /// stands, after a restart.
+    pub fn start_from(&mut self, output_rad: f64) {
+        if output_rad.is_finite() {
+            self.output_rad = output_rad.clamp(-self.limit_rad, self.limit_rad);
+        }
+    }
+
     pub fn reset(&mut self) {
         self.integral_rad = 0.0;
         self.output_rad = 0.0;

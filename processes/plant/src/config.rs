@@ -129,6 +129,9 @@ impl Default for PlantConfig {
 /// Why a [`PlantConfig`] or an [`InitialCondition`] was refused.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum PlantConfigError {
+    /// A state to resume from holds a non-finite number.
+    #[error("the state to resume from is not finite")]
+    ResumeNotFinite,
     #[error("plant config `{field}` is {value}, not a finite number")]
     NotFinite { field: &'static str, value: f64 },
     #[error("plant config `{field}` is {value}, must be positive")]

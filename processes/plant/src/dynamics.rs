@@ -295,6 +295,11 @@ pub(crate) struct Commands {
 }
 
 impl Model {
+    /// Changes the surge speed the speed loop holds, m/s (0 stops the vehicle).
+    pub(crate) fn set_surge_ref(&mut self, speed_mps: f64) {
+        self.surge_ref_mps = speed_mps;
+    }
+
     pub(crate) fn new(config: &crate::PlantConfig) -> Option<Model> {
         let inertia = inertia_tensor();
         let mass_inverse = mass_matrix(&inertia).try_inverse()?;

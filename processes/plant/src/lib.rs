@@ -78,7 +78,7 @@ pub use config::{
     PlantConfigError, FIN_HARDWARE_LIMIT_DEG, MAX_RK4_SUBSTEP_S, MIN_SUBSTEPS_PER_TIME_CONSTANT,
 };
 pub use plant::{wrap_angle_rad, FinDemand, Plant, StepError, VehicleState};
-pub use process::{ClockMode, PlantProcessConfig, ProcessConfigError, WorldObstacle};
+pub use process::{ClockMode, PlantProcessConfig, ProcessConfigError, ResumePoint, WorldObstacle};
 pub use world::{Obstacle, World, WorldError, WORLD_MAX_STEP_S};
 
 #[cfg(test)]

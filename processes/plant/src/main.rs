@@ -10,9 +10,11 @@
 //! ([`auv_plant::PlantProcessConfig`]) comes on standard input.
 
 use auv_plant::{ClockMode, FinDemand, Plant, PlantProcessConfig, VehicleState, World};
-use auv_runtime::{monotonic_ns, sleep_until, wait_any, wait_any_until, Input, WaitOutcome};
+use auv_runtime::{
+    monotonic_ns, sleep_until, wait_any, wait_any_until, Control, Input, Output, WaitOutcome,
+};
 use ipc_types::{
-    end_reason, mission_status, run_command, timing_flags, FinCommand, Header, NavState, Obstacle,
+    end_reason, mission_status, timing_flags, FinCommand, Header, NavState, Obstacle,
     ObstacleTruth, ProcessKind, RunControl, StageTiming, Topic, MAX_OBSTACLES,
 };
 use std::process::ExitCode;
@@ -49,47 +51,12 @@ fn truth_sample(header: Header, world: &World) -> ObstacleTruth {
     truth
 }
 
-/// How a wait for a sample ended.
+/// How a wait for the fin command ended.
 enum Waited<T> {
     Got(T),
     TimedOut,
     Stopped,
-}
-
-impl<T> Waited<T> {
-    fn is_none(&self) -> bool {
-        !matches!(self, Waited::Got(_))
-    }
-}
-
-/// Sleeps until `input` holds a sample that `accept` takes, until `deadline_ns` (ns of
-/// CLOCK_MONOTONIC; `None`: no deadline), or until SIGTERM/SIGINT.
-fn wait_for<T: Topic>(
-    input: &mut Input<T>,
-    accept: impl Fn(&T) -> bool,
-    deadline_ns: Option<u64>,
-) -> anyhow::Result<Waited<T>> {
-    loop {
-        input.refresh()?;
-        if let Some(sample) = input.latest().filter(|s| accept(s)) {
-            return Ok(Waited::Got(*sample));
-        }
-        let outcome = match deadline_ns {
-            None => wait_any(&[&*input], None)?,
-            Some(deadline) => wait_any_until(&[&*input], deadline)?,
-        };
-        match outcome {
-            WaitOutcome::Stop => return Ok(Waited::Stopped),
-            WaitOutcome::Timeout => {
-                input.refresh()?;
-                return Ok(match input.latest().filter(|s| accept(s)) {
-                    Some(sample) => Waited::Got(*sample),
-                    None => Waited::TimedOut,
-                });
-            }
-            WaitOutcome::Woken => {}
-        }
-    }
+    Aborted,
 }
 
 /// What the plant applies in a cycle: the fin command of the cycle, or, when it missed its
@@ -131,27 +98,59 @@ impl FinHold {
     }
 }
 
+/// The safe state of an aborted mission: rudder amidships, stern plane to full rise (negative
+/// in the NPS AUV II convention: nose up), propeller push off.
+fn safe_demand(fin_limit_rad: f64) -> FinDemand {
+    FinDemand {
+        rudder_rad: 0.0,
+        stern_rad: -fin_limit_rad,
+    }
+}
+
 fn run(node: &auv_runtime::Node, config: PlantProcessConfig) -> anyhow::Result<()> {
     config.validate()?;
-    let mut plant = Plant::new(config.plant.clone(), config.initial)?;
+    let period = config.control_period_s;
+    let first = config.resume.as_ref().map_or(0, |r| r.cycle);
+    let mut plant = match &config.resume {
+        Some(resume) => Plant::resume(config.plant.clone(), &resume.state(first as f64 * period))?,
+        None => Plant::new(config.plant.clone(), config.initial)?,
+    };
     let mut world = config.world()?;
+    world.set_time(first as f64 * period)?;
     let nav_out = node.publisher::<NavState>()?;
     let truth_out = node.publisher::<ObstacleTruth>()?;
     let timing = node.publisher::<StageTiming>()?;
-    let mut control = node.subscriber::<RunControl>()?;
+    let mut control = Control::open(node)?;
     let mut fins = node.subscriber::<FinCommand>()?;
-    if wait_for(&mut control, |c| c.command == run_command::START, None)?.is_none() {
-        return Ok(());
-    }
-    let period = config.control_period_s;
     let period_ns = (period * 1e9).round() as u64;
     let deadline_ns = (config.fin_deadline_s * 1e9).round() as u64;
+    let fin_limit_rad = config.plant.fin_limit_deg.to_radians();
     let mut hold = FinHold::new(config.fin_hold_timeout_s, period);
-    let start_ns = monotonic_ns();
     let max_cycles = config.max_cycles();
-    for k in 0..max_cycles {
+    let mut start_ns: Option<u64> = None;
+    for k in first..max_cycles {
+        // Wait until the supervisor lets cycle k go (started, and not parked before it).
+        let Some(order) = wait_order(&mut control, &[&nav_out, &truth_out, &timing], |c| {
+            c.aborted != 0 || (c.started != 0 && c.run_until_cycle >= k)
+        })?
+        else {
+            return Ok(());
+        };
         let header = Header::new(k, k as f64 * period);
-        let tick_ns = start_ns + k * period_ns;
+        if order.aborted != 0 {
+            safe_state(
+                &mut plant,
+                &mut world,
+                header,
+                &nav_out,
+                &timing,
+                fin_limit_rad,
+                period,
+            )?;
+            break;
+        }
+        let start = *start_ns.get_or_insert_with(|| monotonic_ns() - (k - first) * period_ns);
+        let tick_ns = start + (k - first) * period_ns;
         if config.clock == ClockMode::Realtime && !sleep_until(tick_ns) {
             return Ok(());
         }
@@ -161,10 +160,28 @@ fn run(node: &auv_runtime::Node, config: PlantProcessConfig) -> anyhow::Result<(
             ClockMode::Lockstep => None,
             ClockMode::Realtime => Some(tick_ns + deadline_ns),
         };
-        let fin = match wait_for(&mut fins, |f| f.header.cycle == k, until)? {
+        let fin = match wait_fin(
+            &mut fins,
+            &mut control,
+            &[&nav_out, &truth_out, &timing],
+            k,
+            until,
+        )? {
             Waited::Got(f) => Some(f),
             Waited::TimedOut => None,
             Waited::Stopped => return Ok(()),
+            Waited::Aborted => {
+                safe_state(
+                    &mut plant,
+                    &mut world,
+                    header,
+                    &nav_out,
+                    &timing,
+                    fin_limit_rad,
+                    period,
+                )?;
+                break;
+            }
         };
         let received = fin.map_or(0, |_| monotonic_ns());
         let (demand, flags) = hold.demand(k, fin.as_ref());
@@ -197,10 +214,116 @@ fn run(node: &auv_runtime::Node, config: PlantProcessConfig) -> anyhow::Result<(
         }
     }
     // The run is over; stay until the supervisor has collected everything and says stop.
-    while wait_any(&[&control], None)? != WaitOutcome::Stop {
-        control.refresh()?;
+    loop {
+        if control.refresh()? {
+            reconnect(&[&nav_out, &truth_out, &timing])?;
+        }
+        if wait_any(&[control.input()], None)? == WaitOutcome::Stop {
+            return Ok(());
+        }
     }
+}
+
+/// Applies the safe state for one cycle, publishes where it leaves the vehicle and reports the
+/// end of the run.
+fn safe_state(
+    plant: &mut Plant,
+    world: &mut World,
+    header: Header,
+    nav_out: &Output<NavState>,
+    timing: &Output<StageTiming>,
+    fin_limit_rad: f64,
+    period: f64,
+) -> anyhow::Result<()> {
+    plant.set_speed_reference(0.0)?;
+    plant.step(safe_demand(fin_limit_rad), period)?;
+    world.step(period)?;
+    let next = Header::new(header.cycle + 1, header.sim_time_s + period);
+    nav_out.publish(&nav_sample(next, plant.state()))?;
+    timing.publish(&StageTiming {
+        header: next,
+        process: ProcessKind::Plant as u32,
+        end_reason: end_reason::ABORTED,
+        flags: timing_flags::SAFE_STATE,
+        ..StageTiming::default()
+    })?;
     Ok(())
+}
+
+/// Anything that publishes: connected to late joiners on the supervisor's word.
+trait Reconnect {
+    fn reconnect(&self) -> anyhow::Result<()>;
+}
+
+impl<T: Topic> Reconnect for Output<T> {
+    fn reconnect(&self) -> anyhow::Result<()> {
+        Ok(self.update_connections()?)
+    }
+}
+
+fn reconnect(outputs: &[&dyn Reconnect]) -> anyhow::Result<()> {
+    outputs.iter().try_for_each(|o| o.reconnect())
+}
+
+/// Waits for an order of the supervisor that `accept` takes; `None` on SIGTERM/SIGINT.
+fn wait_order(
+    control: &mut Control,
+    outputs: &[&dyn Reconnect],
+    accept: impl Fn(&RunControl) -> bool,
+) -> anyhow::Result<Option<RunControl>> {
+    loop {
+        if control.refresh()? {
+            reconnect(outputs)?;
+        }
+        if let Some(order) = control.latest().filter(|c| accept(c)) {
+            return Ok(Some(*order));
+        }
+        if wait_any(&[control.input()], None)? == WaitOutcome::Stop {
+            return Ok(None);
+        }
+    }
+}
+
+/// Waits for the fin command of cycle `k`, until `deadline_ns` (ns of CLOCK_MONOTONIC; `None`:
+/// no deadline), an abort, or SIGTERM/SIGINT. Connects the publishers to late joiners meanwhile.
+fn wait_fin(
+    fins: &mut Input<FinCommand>,
+    control: &mut Control,
+    outputs: &[&dyn Reconnect],
+    k: u64,
+    deadline_ns: Option<u64>,
+) -> anyhow::Result<Waited<FinCommand>> {
+    loop {
+        if control.refresh()? {
+            reconnect(outputs)?;
+        }
+        if control.latest().is_some_and(|c| c.aborted != 0) {
+            return Ok(Waited::Aborted);
+        }
+        fins.refresh()?;
+        if let Some(fin) = fins.latest().filter(|f| f.header.cycle == k) {
+            return Ok(Waited::Got(*fin));
+        }
+        if fins.rejected_cycle() == Some(k) {
+            return Ok(Waited::TimedOut);
+        }
+        let inputs: [&dyn auv_runtime::Wakeable; 2] = [&*fins, control.input()];
+        let outcome = match deadline_ns {
+            None => wait_any(&inputs, None)?,
+            Some(deadline) => wait_any_until(&inputs, deadline)?,
+        };
+        match outcome {
+            WaitOutcome::Stop => return Ok(Waited::Stopped),
+            WaitOutcome::Timeout => {
+                fins.refresh()?;
+                return Ok(match fins.latest().filter(|f| f.header.cycle == k) {
+                    Some(fin) => Waited::Got(*fin),
+                    None => Waited::TimedOut,
+                });
+            }
+            WaitOutcome::Woken => {}
+        }
+    }
 }
 
 pub fn main() -> ExitCode {

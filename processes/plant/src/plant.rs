@@ -160,6 +160,62 @@ impl Plant {
         })
     }
 
+    /// A plant that goes on from `state` (a restart from the last published navigation state).
+    /// The speed loop's integral, which the state does not carry, starts again from zero.
+    pub fn resume(config: PlantConfig, state: &VehicleState) -> Result<Plant, PlantConfigError> {
+        config.validate()?;
+        let finite = state
+            .position_m
+            .iter()
+            .chain(state.euler_rad.iter())
+            .chain(state.velocity_body_mps.iter())
+            .chain(state.rates_body_radps.iter())
+            .chain(
+                [
+                    state.rudder_rad,
+                    state.stern_rad,
+                    state.propeller_radps,
+                    state.time_s,
+                ]
+                .iter(),
+            )
+            .all(|v| v.is_finite());
+        if !finite {
+            return Err(PlantConfigError::ResumeNotFinite);
+        }
+        let model = Model::new(&config).ok_or(PlantConfigError::SingularMassMatrix)?;
+        let mut x = StateVector::zeros();
+        for i in 0..3 {
+            x[idx::U + i] = state.velocity_body_mps[i];
+            x[idx::P + i] = state.rates_body_radps[i];
+            x[idx::X + i] = state.position_m[i];
+        }
+        x[idx::PHI] = state.euler_rad[0];
+        x[idx::THETA] = state.euler_rad[1];
+        x[idx::PSI] = wrap_angle_rad(state.euler_rad[2]);
+        x[idx::RUDDER] = state.rudder_rad;
+        x[idx::STERN] = state.stern_rad;
+        x[idx::SHAFT] = state.propeller_radps;
+        let fin_limit_rad = config.fin_limit_deg.to_radians();
+        Ok(Plant {
+            config,
+            model,
+            fin_limit_rad,
+            state: VehicleState::from_vector(&x, state.time_s),
+            x,
+        })
+    }
+
+    /// Changes the surge speed the propeller's speed loop holds, m/s; 0 stops the propeller's
+    /// push (the safe state of an aborted mission). Not negative, finite.
+    pub fn set_speed_reference(&mut self, speed_mps: f64) -> Result<(), PlantConfigError> {
+        if !(speed_mps.is_finite() && speed_mps >= 0.0) {
+            return Err(PlantConfigError::InitialSpeedNegative { value: speed_mps });
+        }
+        self.model.set_surge_ref(speed_mps);
+        Ok(())
+    }
+
     /// The state after the last step.
     pub fn state(&self) -> &VehicleState {
         &self.state

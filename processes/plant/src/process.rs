@@ -46,6 +46,39 @@ pub struct PlantProcessConfig {
     pub fin_deadline_s: f64,
     /// Real time: after this long without a good fin command the plant centres the fins, s.
     pub fin_hold_timeout_s: f64,
+    /// Set when the plant is restarted: where the run stands.
+    pub resume: Option<ResumePoint>,
+}
+
+/// Where a restarted plant goes on: the cycle it publishes first and the vehicle's state at the
+/// start of that cycle (from the last navigation state the supervisor saw).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResumePoint {
+    pub cycle: u64,
+    pub position_m: [f64; 3],
+    pub euler_rad: [f64; 3],
+    pub velocity_body_mps: [f64; 3],
+    pub rates_body_radps: [f64; 3],
+    pub rudder_rad: f64,
+    pub stern_rad: f64,
+    pub propeller_radps: f64,
+}
+
+impl ResumePoint {
+    /// The vehicle state of the resume point at simulation time `time_s`.
+    pub fn state(&self, time_s: f64) -> crate::VehicleState {
+        crate::VehicleState {
+            time_s,
+            position_m: Vector3::from(self.position_m),
+            euler_rad: Vector3::from(self.euler_rad),
+            velocity_body_mps: Vector3::from(self.velocity_body_mps),
+            rates_body_radps: Vector3::from(self.rates_body_radps),
+            rudder_rad: self.rudder_rad,
+            stern_rad: self.stern_rad,
+            propeller_radps: self.propeller_radps,
+        }
+    }
 }
 
 /// Why a [`PlantProcessConfig`] was refused.

@@ -102,6 +102,18 @@ impl World {
     }
 
     /// Time since the start, s.
+    /// Moves the world to time `t_s` (obstacles move analytically, so any time is exact).
+    pub fn set_time(&mut self, t_s: f64) -> Result<(), StepError> {
+        if !(t_s.is_finite() && t_s >= 0.0) {
+            return Err(StepError::DtNotFinite(t_s));
+        }
+        self.time_s = t_s;
+        for (now, start) in self.current.iter_mut().zip(&self.initial) {
+            *now = start.at(t_s);
+        }
+        Ok(())
+    }
+
     pub fn time_s(&self) -> f64 {
         self.time_s
     }

@@ -101,13 +101,13 @@ pub fn init_tracing() {
 
 /// Splits a child's configuration into its optional `[os]` table and the rest, the process's
 /// own configuration `C`.
-fn parse_config<C: DeserializeOwned>(text: &str) -> Result<(C, crate::OsOptions), String> {
+fn parse_config<C: DeserializeOwned>(text: &str) -> Result<(C, crate::ProcessSettings), String> {
     let mut table: toml::Table = toml::from_str(text).map_err(|e| e.to_string())?;
-    let os = match table.remove(OS_TABLE) {
+    let os = match table.remove(PROCESS_TABLE) {
         Some(value) => value
             .try_into()
-            .map_err(|e: toml::de::Error| format!("[{OS_TABLE}]: {e}"))?,
-        None => crate::OsOptions::default(),
+            .map_err(|e: toml::de::Error| format!("[{PROCESS_TABLE}]: {e}"))?,
+        None => crate::ProcessSettings::default(),
     };
     let config = toml::Value::Table(table)
         .try_into()
@@ -115,11 +115,11 @@ fn parse_config<C: DeserializeOwned>(text: &str) -> Result<(C, crate::OsOptions)
     Ok((config, os))
 }
 
-/// The table of a child's configuration that holds its [`crate::OsOptions`].
-pub const OS_TABLE: &str = "os";
+/// The table of a child's configuration that holds its [`crate::ProcessSettings`].
+pub const PROCESS_TABLE: &str = "process";
 
 /// The `main` of every child: parses the arguments, reads the configuration `C` from standard
-/// input, applies its `[os]` table, joins the run and calls `body` until it returns. Maps every failure to a one-line
+/// input, applies its `[process]` table ([`crate::ProcessSettings`]), joins the run and calls `body` until it returns. Maps every failure to a one-line
 /// message on standard error and an exit code ([`EXIT_CONFIG`] or [`EXIT_FAILURE`]).
 pub fn child_main<C: DeserializeOwned>(
     process: ProcessKind,
@@ -156,11 +156,11 @@ pub fn child_main<C: DeserializeOwned>(
             format!("reading the configuration from stdin: {e}"),
         );
     }
-    let (config, os): (C, crate::OsOptions) = match parse_config(&text) {
+    let (config, settings): (C, crate::ProcessSettings) = match parse_config(&text) {
         Ok(c) => c,
         Err(e) => return fail(EXIT_CONFIG, format!("configuration on stdin: {e}")),
     };
-    match os.validate().and_then(|()| os.apply()) {
+    match settings.validate().and_then(|()| settings.os.apply()) {
         Ok(warnings) => {
             for warning in warnings {
                 eprintln!("{program}: warning: {warning}");
@@ -168,7 +168,7 @@ pub fn child_main<C: DeserializeOwned>(
         }
         Err(e) => return fail(EXIT_CONFIG, e),
     }
-    let node = match Node::new(process, &args.run_id) {
+    let node = match Node::with_settings(process, &args.run_id, settings) {
         Ok(n) => n,
         Err(e) => return fail(EXIT_FAILURE, e.to_string()),
     };

@@ -9,20 +9,21 @@
 //! [`wait_any`] blocks on several inputs at once, [`run_stage`] is the cycle loop of a stage that
 //! combines two inputs of the same cycle into one output, and [`child_main`] is the start-up and
 //! shut-down every child process shares (arguments, configuration on standard input, signals,
-//! exit codes, and the [`OsOptions`] of its `[os]` table: CPU affinity, SCHED_FIFO, locked
-//! memory).
+//! exit codes, and the [`ProcessSettings`] of its `[process]` table: CPU affinity, SCHED_FIFO,
+//! locked memory, input timeout, delivery policy).
 
 mod child;
 mod clock;
 mod node;
 mod os;
 mod run;
+mod settings;
 mod signals;
 mod stage;
 
 pub use child::{
     child_main, init_tracing, ChildArgs, ExitStatus, EXIT_CONFIG, EXIT_FAILURE, MULTI_CALL_COMMAND,
-    OS_TABLE,
+    PROCESS_TABLE,
 };
 pub use clock::{monotonic_ns, sleep_until};
 pub use node::{
@@ -30,8 +31,9 @@ pub use node::{
 };
 pub use os::{available_cpus, OsOptions, MAX_FIFO_PRIORITY};
 pub use run::{cleanup_run, iceoryx_config, CleanupReport, RunId, RunIdError};
+pub use settings::ProcessSettings;
 pub use signals::{install_stop_handlers, request_stop, stop_requested};
-pub use stage::run_stage;
+pub use stage::{run_stage, Control};
 
 #[cfg(test)]
 mod tests;

@@ -24,6 +24,8 @@ const SPARE_SUBSCRIBERS: usize = 2;
 /// Samples a reader may hold unread before the publisher waits for it. The pipeline stages read
 /// every cycle; the buffer is for the logger, which writes in bursts.
 const SUBSCRIBER_BUFFER: usize = 64;
+/// Samples a late reader receives on joining.
+const HISTORY: usize = 1;
 /// Nodes that may use one service: the run's six processes, the spares, and slack for a
 /// restarted process's predecessor.
 const MAX_NODES: usize = 12;
@@ -50,11 +52,21 @@ pub struct Node {
     node: iceoryx2::node::Node<Ipc>,
     process: ProcessKind,
     run: RunId,
+    settings: crate::ProcessSettings,
 }
 
 impl Node {
-    /// Joins `run` as `process`. Signal handling stays with [`crate::install_stop_handlers`].
+    /// Joins `run` as `process` with default [`crate::ProcessSettings`].
     pub fn new(process: ProcessKind, run: &RunId) -> Result<Node, RuntimeError> {
+        Node::with_settings(process, run, crate::ProcessSettings::default())
+    }
+
+    /// Joins `run` as `process`. Signal handling stays with [`crate::install_stop_handlers`].
+    pub fn with_settings(
+        process: ProcessKind,
+        run: &RunId,
+        settings: crate::ProcessSettings,
+    ) -> Result<Node, RuntimeError> {
         let config = iceoryx_config(run)?;
         let name = NodeName::new(process.name())
             .map_err(|e| RuntimeError::Setup(format!("node name: {e:?}")))?;
@@ -68,6 +80,7 @@ impl Node {
             node,
             process,
             run: run.clone(),
+            settings,
         })
     }
 
@@ -77,6 +90,10 @@ impl Node {
 
     pub fn run(&self) -> &RunId {
         &self.run
+    }
+
+    pub fn settings(&self) -> &crate::ProcessSettings {
+        &self.settings
     }
 
     fn services<T: Topic>(&self, name: &str) -> Result<TopicServices<T>, RuntimeError> {
@@ -90,7 +107,9 @@ impl Node {
             .max_subscribers(readers)
             .max_nodes(MAX_NODES)
             .subscriber_max_buffer_size(SUBSCRIBER_BUFFER)
-            .history_size(0)
+            // The newest sample waits for a reader that joins late: a restarted process picks
+            // up the cycle in progress.
+            .history_size(HISTORY)
             .enable_safe_overflow(false)
             .open_or_create()
             .map_err(|e| topic_error(name, e))?;
@@ -111,11 +130,22 @@ impl Node {
     pub fn publisher<T: Topic>(&self) -> Result<Output<T>, RuntimeError> {
         let name = T::service_name(self.process);
         let (data, wake) = self.services::<T>(&name)?;
-        let publisher = data
-            .publisher_builder()
-            .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
-            .create()
-            .map_err(|e| topic_error(&name, e))?;
+        let give_up = self.settings.delivery_give_up();
+        let builder = data.publisher_builder();
+        let builder = if give_up.is_zero() {
+            builder.backpressure_strategy(BackpressureStrategy::DiscardData)
+        } else {
+            builder
+                .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
+                .set_backpressure_handler(move |info: &iceoryx2::port::BackpressureInfo| {
+                    if info.elapsed_time > give_up {
+                        iceoryx2::port::BackpressureAction::DiscardData
+                    } else {
+                        iceoryx2::port::BackpressureAction::Retry
+                    }
+                })
+        };
+        let publisher = builder.create().map_err(|e| topic_error(&name, e))?;
         let notifier = wake
             .notifier_builder()
             .create()
@@ -161,6 +191,7 @@ impl Node {
             latest: None,
             received: 0,
             rejected: 0,
+            rejected_cycle: None,
         })
     }
 
@@ -256,6 +287,19 @@ impl<T: Topic> Output<T> {
     pub fn name(&self) -> &str {
         &self.name
     }
+
+    /// Connects readers that joined since the last publish, hands them the newest sample and
+    /// wakes them (a history sample comes with no wake-up of its own).
+    pub fn update_connections(&self) -> Result<(), RuntimeError> {
+        use iceoryx2::port::update_connections::UpdateConnections;
+        self.publisher
+            .update_connections()
+            .map_err(|e| topic_error(&self.name, e))?;
+        self.notifier
+            .notify()
+            .map_err(|e| topic_error(&self.name, e))?;
+        Ok(())
+    }
 }
 
 /// Something [`wait_any`] can sleep on.
@@ -272,6 +316,7 @@ pub struct Input<T: Topic> {
     latest: Option<T>,
     received: u64,
     rejected: u64,
+    rejected_cycle: Option<u64>,
 }
 
 impl<T: Topic> Wakeable for Input<T> {
@@ -308,6 +353,9 @@ impl<T: Topic> Input<T> {
                 }
                 Err(error) => {
                     self.rejected += 1;
+                    if ipc_types::Validate::validate(value.header()).is_ok() {
+                        self.rejected_cycle = Some(value.header().cycle);
+                    }
                     tracing::warn!(topic = %self.name, %error, "sample rejected");
                 }
             }
@@ -337,6 +385,11 @@ impl<T: Topic> Input<T> {
     /// Samples refused by validation so far.
     pub fn rejected(&self) -> u64 {
         self.rejected
+    }
+
+    /// The cycle of the newest refused sample whose header was readable.
+    pub fn rejected_cycle(&self) -> Option<u64> {
+        self.rejected_cycle
     }
 }
 

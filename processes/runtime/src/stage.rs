@@ -1,52 +1,134 @@
 //! The cycle loop of a pipeline stage.
 
 use crate::clock::monotonic_ns;
-use crate::node::{wait_any, Node, RuntimeError, WaitOutcome};
-use ipc_types::{Header, StageTiming, Topic};
+use crate::node::{wait_any, Input, Node, Output, RuntimeError, WaitOutcome};
+use ipc_types::{timing_flags, Header, RunControl, StageTiming, Topic};
+use std::time::Duration;
 
-/// Runs a stage that turns inputs `A` and `B` of one cycle into output `O`, until SIGTERM or
-/// SIGINT.
+/// Follows [`RunControl`] for a process: connects its publishers to late joiners.
+pub struct Control {
+    input: Input<RunControl>,
+    epoch: u64,
+}
+
+impl Control {
+    pub fn open(node: &Node) -> Result<Control, RuntimeError> {
+        Ok(Control {
+            input: node.subscriber::<RunControl>()?,
+            epoch: 0,
+        })
+    }
+
+    /// Reads the newest order; true when a process joined since the last call (the caller then
+    /// updates its publishers' connections).
+    pub fn refresh(&mut self) -> Result<bool, RuntimeError> {
+        self.input.refresh()?;
+        let epoch = self.input.latest().map_or(0, |c| c.reconnect_epoch);
+        let changed = epoch != self.epoch;
+        self.epoch = epoch;
+        Ok(changed)
+    }
+
+    /// The newest order, if any.
+    pub fn latest(&self) -> Option<&RunControl> {
+        self.input.latest()
+    }
+
+    pub fn input(&self) -> &Input<RunControl> {
+        &self.input
+    }
+}
+
+/// Runs a stage that turns input `A` (the cycle's clock: the navigation state) and input `B`
+/// (the upstream stage's output) of one cycle into output `O`, until SIGTERM or SIGINT.
 ///
-/// Each cycle `k` is computed once, as soon as both inputs of cycle `k` are there; when a newer
-/// cycle arrives before an older one was complete (a late stage in real time), the older one is
-/// skipped. Every computed cycle publishes `O` and then this process's [`StageTiming`]. The
-/// process sleeps between cycles.
+/// Cycle `k` is computed once, as soon as `A(k)` and `B(k)` are there. When `B(k)` is refused
+/// by validation, or has not come [`crate::ProcessSettings::input_timeout_s`] after `A(k)`, the
+/// stage uses the last good `B` and flags the cycle ([`timing_flags::INPUT_HELD`]): it holds
+/// its input rather than stop the vehicle's control. When `A(k + 1)` arrives before cycle `k`
+/// was computed (a late stage in real time), cycle `k` is skipped. Every computed cycle
+/// publishes `O` and then this process's [`StageTiming`]. The process sleeps between cycles.
 pub fn run_stage<A: Topic, B: Topic, O: Topic>(
     node: &Node,
     mut step: impl FnMut(&A, &B) -> O,
 ) -> Result<(), RuntimeError> {
     let mut a = node.subscriber::<A>()?;
     let mut b = node.subscriber::<B>()?;
+    let mut control = Control::open(node)?;
     let output = node.publisher::<O>()?;
     let timing = node.publisher::<StageTiming>()?;
+    let timeout = node.settings().input_timeout();
     let mut last_done: Option<u64> = None;
+    // When A of the cycle in waiting arrived, ns of CLOCK_MONOTONIC.
+    let mut waiting_since: Option<(u64, u64)> = None;
     loop {
+        if control.refresh()? {
+            reconnect(&output, &timing)?;
+        }
         a.refresh()?;
         b.refresh()?;
-        if let (Some(x), Some(y)) = (a.latest(), b.latest()) {
-            let (hx, hy) = (*x.header(), *y.header());
-            let fresh = last_done.is_none_or(|done| hx.cycle > done);
-            if hx.cycle == hy.cycle && fresh {
-                let received = monotonic_ns();
-                let sample = step(x, y);
-                let ready = monotonic_ns();
-                output.publish(&sample)?;
-                let sent = monotonic_ns();
-                timing.publish(&StageTiming {
-                    header: Header::new(hx.cycle, hx.sim_time_s),
-                    process: node.process() as u32,
-                    input_received_ns: received,
-                    output_sent_ns: sent,
-                    exec_ns: ready.saturating_sub(received),
-                    input_published_ns: hx.publish_ns.max(hy.publish_ns),
-                    ..StageTiming::default()
-                })?;
-                last_done = Some(hx.cycle);
-                continue;
+        let now = monotonic_ns();
+        let ready = match (a.latest(), b.latest()) {
+            (Some(x), y) if last_done.is_none_or(|done| x.header().cycle > done) => {
+                let k = x.header().cycle;
+                let since = match waiting_since {
+                    Some((cycle, t)) if cycle == k => t,
+                    _ => {
+                        waiting_since = Some((k, now));
+                        now
+                    }
+                };
+                match y {
+                    Some(y) if y.header().cycle == k => Some((*x, *y, 0)),
+                    Some(y)
+                        if b.rejected_cycle() == Some(k)
+                            || Duration::from_nanos(now.saturating_sub(since)) >= timeout =>
+                    {
+                        Some((*x, *y, timing_flags::INPUT_HELD))
+                    }
+                    _ => None,
+                }
             }
+            _ => None,
+        };
+        if let Some((x, y, flags)) = ready {
+            let (hx, hy) = (*x.header(), *y.header());
+            let received = monotonic_ns();
+            let sample = step(&x, &y);
+            let computed = monotonic_ns();
+            output.publish(&sample)?;
+            let sent = monotonic_ns();
+            timing.publish(&StageTiming {
+                header: Header::new(hx.cycle, hx.sim_time_s),
+                process: node.process() as u32,
+                input_received_ns: received,
+                output_sent_ns: sent,
+                exec_ns: computed.saturating_sub(received),
+                input_published_ns: hx.publish_ns.max(hy.publish_ns),
+                flags,
+                ..StageTiming::default()
+            })?;
+            last_done = Some(hx.cycle);
+            waiting_since = None;
+            continue;
         }
-        if wait_any(&[&a, &b], None)? == WaitOutcome::Stop {
+        // With a last good B to fall back on, wake when the timeout runs out; without one
+        // there is nothing to do but wait for B.
+        let wait = waiting_since
+            .filter(|_| b.latest().is_some())
+            .map(|(_, since)| {
+                timeout.saturating_sub(Duration::from_nanos(now.saturating_sub(since)))
+            });
+        if wait_any(&[&a, &b, control.input()], wait)? == WaitOutcome::Stop {
             return Ok(());
         }
     }
+}
+
+fn reconnect<O: Topic>(
+    output: &Output<O>,
+    timing: &Output<StageTiming>,
+) -> Result<(), RuntimeError> {
+    output.update_connections()?;
+    timing.update_connections()
 }

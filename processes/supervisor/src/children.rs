@@ -139,6 +139,11 @@ impl ChildProcess {
         self.status
     }
 
+    /// Whether the child has exited (reaps it).
+    pub fn has_exited(&mut self) -> bool {
+        self.exited().is_some()
+    }
+
     /// Sends `signal` unless the child has already exited.
     pub fn signal(&mut self, signal: i32) {
         if self.exited().is_none() {

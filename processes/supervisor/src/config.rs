@@ -3,20 +3,31 @@
 use crate::launch::LaunchFile;
 use auv_autopilot::AutopilotProcessConfig;
 use auv_logger::LoggerProcessConfig;
-use auv_plant::{ClockMode, InitialCondition, PlantProcessConfig, WorldObstacle};
+use auv_plant::{ClockMode, InitialCondition, PlantProcessConfig, ResumePoint, WorldObstacle};
 use auv_runtime::RunId;
 use ipc_types::ProcessKind;
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// The configuration text of every child of a run.
-pub fn child_configs(
+/// How a child is started again after it died.
+#[derive(Debug, Clone, Default)]
+pub struct Restart {
+    /// For the plant: where the run stands.
+    pub resume: Option<ResumePoint>,
+    /// For the logger: the file to go on in.
+    pub log_path: Option<std::path::PathBuf>,
+}
+
+/// The configuration text of `process` in a run (`restart`: when it is started again).
+pub fn child_config(
     launch: &LaunchFile,
     run: &RunId,
     log_path: &Path,
     launch_path: &Path,
     launch_text: &str,
-) -> Result<BTreeMap<ProcessKind, String>, String> {
+    process: ProcessKind,
+    restart: &Restart,
+) -> Result<String, String> {
     let period_s = launch.control_period_s();
     let plant = PlantProcessConfig {
         control_period_s: period_s,
@@ -41,6 +52,7 @@ pub fn child_configs(
         clock: launch.mission.clock,
         fin_deadline_s: launch.deadlines.budgets(period_s).end_to_end_ns as f64 / 1e9,
         fin_hold_timeout_s: launch.deadlines.fin_hold_timeout_s,
+        resume: restart.resume.clone(),
     };
     let autopilot = AutopilotProcessConfig {
         control_period_s: period_s,
@@ -63,30 +75,54 @@ pub fn child_configs(
     metadata.insert("launch_file".to_string(), launch_path.display().to_string());
     metadata.insert("launch_text".to_string(), launch_text.to_string());
     let logger = LoggerProcessConfig {
-        path: log_path.to_path_buf(),
+        path: restart
+            .log_path
+            .clone()
+            .unwrap_or_else(|| log_path.to_path_buf()),
         flush_interval_s: LoggerProcessConfig::DEFAULT_FLUSH_INTERVAL_S,
         metadata,
     };
-    let text = |what: &str, r: Result<String, toml::ser::Error>| {
-        r.map_err(|e| format!("writing the {what} configuration: {e}"))
+    let settings = auv_runtime::ProcessSettings {
+        os: launch.realtime.of(process).clone(),
+        input_timeout_s: match launch.mission.clock {
+            ClockMode::Lockstep => LOCKSTEP_INPUT_TIMEOUT_S,
+            ClockMode::Realtime => REALTIME_INPUT_TIMEOUT_SHARE * period_s,
+        },
+        delivery_give_up_s: match launch.mission.clock {
+            ClockMode::Lockstep => LOCKSTEP_DELIVERY_GIVE_UP_S,
+            ClockMode::Realtime => 0.0,
+        },
     };
-    let mut configs = BTreeMap::new();
-    configs.insert(ProcessKind::Plant, text("plant", toml::to_string(&plant))?);
-    configs.insert(
-        ProcessKind::Sonar,
-        text("sonar", toml::to_string(&launch.sonar))?,
-    );
-    configs.insert(
-        ProcessKind::Planner,
-        text("planner", toml::to_string(&launch.planner))?,
-    );
-    configs.insert(
-        ProcessKind::Autopilot,
-        text("autopilot", toml::to_string(&autopilot))?,
-    );
-    configs.insert(
-        ProcessKind::Logger,
-        text("logger", toml::to_string(&logger))?,
-    );
-    Ok(configs)
+    let value = match process {
+        ProcessKind::Plant => toml::Value::try_from(&plant),
+        ProcessKind::Sonar => toml::Value::try_from(&launch.sonar),
+        ProcessKind::Planner => toml::Value::try_from(&launch.planner),
+        ProcessKind::Autopilot => toml::Value::try_from(&autopilot),
+        ProcessKind::Logger | ProcessKind::Supervisor => toml::Value::try_from(&logger),
+    };
+    let text = value.and_then(|value| {
+        let mut table = match value {
+            toml::Value::Table(t) => t,
+            other => {
+                let mut t = toml::Table::new();
+                t.insert("value".into(), other);
+                t
+            }
+        };
+        table.insert(
+            auv_runtime::PROCESS_TABLE.to_string(),
+            toml::Value::try_from(&settings)?,
+        );
+        toml::to_string(&table)
+    });
+    text.map_err(|e| format!("writing the {} configuration: {e}", process.name()))
 }
+
+/// In lockstep a stage waits this long for its second input before it holds the last good one,
+/// s: only a fault takes that long.
+const LOCKSTEP_INPUT_TIMEOUT_S: f64 = 2.0;
+/// In real time a stage waits this share of the control period for its second input.
+const REALTIME_INPUT_TIMEOUT_SHARE: f64 = 0.3;
+/// In lockstep a publisher waits this long for a reader with a full buffer (the logger)
+/// before it drops the sample for that reader, s.
+const LOCKSTEP_DELIVERY_GIVE_UP_S: f64 = 1.0;

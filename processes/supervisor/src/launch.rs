@@ -38,6 +38,126 @@ pub struct LaunchFile {
     pub deadlines: DeadlineSettings,
     #[serde(default)]
     pub realtime: RealtimeSettings,
+    /// What the supervisor does when a process dies or hangs.
+    #[serde(default)]
+    pub responses: Responses,
+    /// Faults to inject, for fault-isolated testing.
+    #[serde(default)]
+    pub faults: Vec<FaultSpec>,
+}
+
+/// A child process, as launch files name it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Child {
+    Plant,
+    Sonar,
+    Planner,
+    Autopilot,
+    Logger,
+}
+
+impl Child {
+    pub fn kind(self) -> ipc_types::ProcessKind {
+        use ipc_types::ProcessKind as P;
+        match self {
+            Child::Plant => P::Plant,
+            Child::Sonar => P::Sonar,
+            Child::Planner => P::Planner,
+            Child::Autopilot => P::Autopilot,
+            Child::Logger => P::Logger,
+        }
+    }
+}
+
+/// What to do about a process that died or hung.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Action {
+    /// Start it again (at most `max_restarts` times, `backoff_s` after it died); it rejoins at
+    /// the cycle in progress. Past the limit the mission is aborted.
+    Restart,
+    /// Go on without it: the plant holds the last good fin command (then centres the fins),
+    /// a stage holds its last good input. A dead plant cannot be done without: it aborts.
+    Degrade,
+    /// Abort the mission: the plant puts the vehicle in its safe state (rudder amidships, stern
+    /// plane to rise, propeller stopped) and the run ends.
+    Abort,
+}
+
+/// One `[responses.<process>]` table.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Response {
+    pub action: Action,
+    /// Restarts allowed over the run.
+    pub max_restarts: u32,
+    /// Wait between the death and the restart, s.
+    pub backoff_s: f64,
+}
+
+/// Default restarts per process and run.
+const DEFAULT_MAX_RESTARTS: u32 = 3;
+/// Default back-off before a restart, s: enough for the kernel to release the dead process's
+/// resources, short against a control period's worth of held commands.
+const DEFAULT_BACKOFF_S: f64 = 0.01;
+
+impl Default for Response {
+    fn default() -> Self {
+        Response {
+            action: Action::Restart,
+            max_restarts: DEFAULT_MAX_RESTARTS,
+            backoff_s: DEFAULT_BACKOFF_S,
+        }
+    }
+}
+
+/// The `[responses]` section, one table per process; every process restarts by default.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Responses {
+    pub plant: Response,
+    pub sonar: Response,
+    pub planner: Response,
+    pub autopilot: Response,
+    pub logger: Response,
+}
+
+impl Responses {
+    pub fn of(&self, process: ipc_types::ProcessKind) -> Response {
+        use ipc_types::ProcessKind as P;
+        match process {
+            P::Plant => self.plant,
+            P::Sonar => self.sonar,
+            P::Planner => self.planner,
+            P::Autopilot => self.autopilot,
+            P::Logger | P::Supervisor => self.logger,
+        }
+    }
+}
+
+/// A fault to inject.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FaultKind {
+    /// SIGKILL.
+    Kill,
+    /// SIGSTOP, then SIGCONT after `duration_s` of wall time.
+    Hang,
+}
+
+/// One `[[faults]]` entry.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FaultSpec {
+    /// Simulation time of the fault, s. In lockstep the run is held at the start of that cycle
+    /// while the fault is injected, so the same fault gives the same log.
+    pub at_s: f64,
+    pub process: Child,
+    pub kind: FaultKind,
+    /// How long a hang lasts, s of wall time.
+    #[serde(default)]
+    pub duration_s: f64,
 }
 
 /// The `[realtime]` section: operating-system settings for onboard deployment, per process
@@ -323,6 +443,28 @@ impl LaunchFile {
         }
         self.deadlines.validate()?;
         for process in ipc_types::ProcessKind::CHILDREN {
+            let r = self.responses.of(process);
+            non_negative_at_most(
+                &format!("responses.{}.backoff_s", process.name()),
+                r.backoff_s,
+                MAX_DEADLINE_S,
+            )?;
+        }
+        for (i, f) in self.faults.iter().enumerate() {
+            non_negative_at_most(
+                &format!("faults[{i}].at_s"),
+                f.at_s,
+                self.mission.time_limit_s,
+            )?;
+            if f.kind == FaultKind::Hang {
+                positive_at_most(
+                    &format!("faults[{i}].duration_s"),
+                    f.duration_s,
+                    MAX_DEADLINE_S,
+                )?;
+            }
+        }
+        for process in ipc_types::ProcessKind::CHILDREN {
             self.realtime
                 .of(process)
                 .validate()
@@ -388,6 +530,17 @@ fn positive(key: &str, value: f64) -> Result<(), (String, String)> {
     finite(key, value)?;
     if value <= 0.0 {
         return Err((key.to_string(), format!("must be positive, not {value}")));
+    }
+    Ok(())
+}
+
+fn non_negative_at_most(key: &str, value: f64, max: f64) -> Result<(), (String, String)> {
+    finite(key, value)?;
+    if !(0.0..=max).contains(&value) {
+        return Err((
+            key.to_string(),
+            format!("must be in [0, {max}], not {value}"),
+        ));
     }
     Ok(())
 }

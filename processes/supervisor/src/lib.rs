@@ -18,7 +18,7 @@ pub mod timing;
 pub use children::Programs;
 pub use launch::{LaunchError, LaunchFile};
 pub use metrics::{Metrics, MetricsSetup, Summary};
-pub use run::{run, RunEnd, RunError, RunOptions, RunOutcome};
+pub use run::{run, Incident, RunEnd, RunError, RunOptions, RunOutcome};
 pub use timing::{Budgets, TimingReport, TimingSummary};
 
 /// Exit code of a run that reached its last waypoint.
@@ -29,6 +29,8 @@ pub const EXIT_FAILED: u8 = 1;
 pub const EXIT_USAGE: u8 = 2;
 /// Exit code of a run that ended at its time limit without reaching the last waypoint.
 pub const EXIT_TIME_LIMIT: u8 = 3;
+/// Exit code of a run whose mission was aborted into the safe state.
+pub const EXIT_ABORTED: u8 = 4;
 
 /// Loads `path`, runs it and prints the summary; what both `auv run` and `auv-supervisor` do.
 /// Returns the process exit code.
@@ -66,6 +68,7 @@ pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
                     "time limit reached before the last waypoint",
                     EXIT_TIME_LIMIT,
                 ),
+                RunEnd::Aborted => ("mission aborted, vehicle in its safe state", EXIT_ABORTED),
             };
             let speed = outcome.summary.sim_time_s / outcome.wall_time.as_secs_f64().max(1e-9);
             println!(
@@ -75,8 +78,20 @@ pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
             );
             print!("{}", outcome.summary);
             print!("{}", outcome.timing);
-            println!("  log                  {}", outcome.log_path.display());
-            let report = outcome.log_path.with_extension("timing.json");
+            for incident in outcome
+                .incidents
+                .iter()
+                .filter(|i| i.kind != ipc_types::event_kind::RUN_STARTED)
+            {
+                println!(
+                    "  event                cycle {}: {}",
+                    incident.cycle, incident.text
+                );
+            }
+            for log in &outcome.log_paths {
+                println!("  log                  {}", log.display());
+            }
+            let report = outcome.log_paths[0].with_extension("timing.json");
             match serde_json::to_string_pretty(&outcome.timing) {
                 Ok(json) => match std::fs::write(&report, json) {
                     Ok(()) => println!("  timing report        {}", report.display()),

@@ -146,12 +146,15 @@ impl Metrics {
     }
 
     /// Adds cycle `k`: its navigation state, obstacle truth, guidance and fin command.
+    /// `guidance` and `fin` may be missing for a cycle a stage skipped or a dead stage never
+    /// answered (a real-time run with a fault); such a cycle counts as inside avoidance for
+    /// the cross-track statistics only when its guidance says so.
     pub fn observe(
         &mut self,
         nav: &NavState,
         truth: &ObstacleTruth,
-        guidance: &Guidance,
-        fin: &FinCommand,
+        guidance: Option<&Guidance>,
+        fin: Option<&FinCommand>,
     ) {
         let p = Vector3::from(nav.position_m);
         if let Some(last) = self.last_position {
@@ -160,7 +163,7 @@ impl Metrics {
         self.last_position = Some(p);
         let e = distance_to_polyline(&p, &self.setup.waypoints_m);
         self.cross_track.add(e);
-        if guidance.obstacle_count == 0 {
+        if guidance.is_some_and(|g| g.obstacle_count == 0) {
             self.cross_track_outside.add(e);
         }
         self.cycles = self.cycles.max(nav.header.cycle + 1);
@@ -190,25 +193,31 @@ impl Metrics {
                 entry.at_time_s = truth.header.sim_time_s;
             }
         }
-        if guidance.status == ipc_types::mission_status::COMPLETE && self.complete_at_s.is_none() {
-            self.complete_at_s = Some(guidance.header.sim_time_s);
+        if let Some(g) = guidance.filter(|g| g.status == ipc_types::mission_status::COMPLETE) {
+            self.complete_at_s.get_or_insert(g.header.sim_time_s);
         }
         let limit = self.setup.fin_limit_rad - SATURATION_TOLERANCE_RAD;
         let period = self.setup.period_s;
         for (sum, angle, cmd) in [
-            (&mut self.rudder, nav.rudder_rad, fin.rudder_cmd_rad),
-            (&mut self.stern, nav.stern_rad, fin.stern_cmd_rad),
+            (
+                &mut self.rudder,
+                nav.rudder_rad,
+                fin.map(|f| f.rudder_cmd_rad),
+            ),
+            (&mut self.stern, nav.stern_rad, fin.map(|f| f.stern_cmd_rad)),
         ] {
             sum.abs_sum_rad += angle.abs();
             sum.n += 1;
             if angle.abs() >= limit {
                 sum.saturated_cycles += 1;
             }
-            if let Some(last) = sum.last_cmd_rad {
+            if let (Some(last), Some(cmd)) = (sum.last_cmd_rad, cmd) {
                 sum.rate_abs_sum_radps += (cmd - last).abs() / period;
                 sum.rate_n += 1;
             }
-            sum.last_cmd_rad = Some(cmd);
+            if cmd.is_some() {
+                sum.last_cmd_rad = cmd;
+            }
         }
     }
 
@@ -367,7 +376,7 @@ mod tests {
                 rudder_cmd_rad: *rudder,
                 ..Default::default()
             };
-            metrics.observe(&n, &truth, &guidance, &fin);
+            metrics.observe(&n, &truth, Some(&guidance), Some(&fin));
         }
         expect(&metrics.summary());
     }

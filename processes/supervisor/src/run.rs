@@ -1,20 +1,22 @@
-//! One run of a launch file: services, children, the monitoring loop and the orderly stop.
+//! One run of a launch file: services, children, the monitoring loop, fault injection and
+//! responses, and the orderly stop.
 
-use crate::children::{describe, ChildProcess, Programs};
-use crate::config::child_configs;
-use crate::launch::LaunchFile;
+use crate::children::{ChildProcess, Programs};
+use crate::config::{child_config, Restart};
+use crate::launch::{Action, ClockMode, FaultKind, LaunchFile};
 use crate::metrics::{Metrics, MetricsSetup, Summary};
 use crate::timing::{TimingReport, TimingSummary};
+use auv_plant::ResumePoint;
 use auv_runtime::{
     cleanup_run, wait_any, Input, Node, Output, RunId, RuntimeError, Services, WaitOutcome,
     Wakeable,
 };
 use ipc_types::{
-    end_reason, event_kind, run_command, FinCommand, Guidance, Header, NavState, ObstacleTracks,
-    ObstacleTruth, ProcessKind, RunControl, StageTiming, SupervisorEvent,
+    end_reason, event_kind, FinCommand, Guidance, Header, NavState, ObstacleTracks, ObstacleTruth,
+    ProcessKind, RunControl, StageTiming, SupervisorEvent,
 };
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 /// How to run.
@@ -50,6 +52,18 @@ pub enum RunEnd {
     MissionComplete,
     /// The time limit ran out first.
     TimeLimit,
+    /// The supervisor aborted the mission (a configured response, or restarts used up); the
+    /// vehicle ended in its safe state.
+    Aborted,
+}
+
+/// Something the supervisor saw or did during the run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Incident {
+    pub cycle: u64,
+    pub kind: u32,
+    pub process: ProcessKind,
+    pub text: String,
 }
 
 /// What a run produced.
@@ -58,13 +72,16 @@ pub struct RunOutcome {
     pub run_id: RunId,
     pub end: RunEnd,
     pub summary: Summary,
-    pub log_path: PathBuf,
+    /// The log files, in order (a restarted logger goes on in a new file).
+    pub log_paths: Vec<PathBuf>,
     /// Wall time from the start command to the end of the last cycle.
     pub wall_time: Duration,
     /// Cycles each child reported.
     pub cycles_per_process: BTreeMap<&'static str, u64>,
     /// Execution times, latencies and deadline misses.
     pub timing: TimingSummary,
+    /// Deaths, hangs, restarts, injected faults and aborts (deadline misses are in `timing`).
+    pub incidents: Vec<Incident>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -124,10 +141,74 @@ struct Watch {
     timing: Vec<Input<StageTiming>>,
 }
 
+/// A fault of the plan, resolved to its cycle.
+#[derive(Debug, Clone)]
+struct PlannedFault {
+    cycle: u64,
+    process: ProcessKind,
+    kind: FaultKind,
+    duration: Duration,
+}
+
+/// The pipeline stages in the order a cycle passes them; the first that has not answered the
+/// current cycle is the one the run waits for.
+const PIPELINE: [ProcessKind; 4] = [
+    ProcessKind::Sonar,
+    ProcessKind::Planner,
+    ProcessKind::Autopilot,
+    ProcessKind::Plant,
+];
+
+/// Everything the supervisor holds while a run goes on.
+struct Supervisor<'a> {
+    launch: &'a LaunchFile,
+    launch_path: &'a Path,
+    launch_text: &'a str,
+    options: &'a RunOptions,
+    run_id: RunId,
+    node: Node,
+    services: Services,
+    control: Output<RunControl>,
+    order: RunControl,
+    events: Output<SupervisorEvent>,
+    watch: Watch,
+    children: Vec<ChildProcess>,
+    metrics: Metrics,
+    timing: TimingReport,
+    pending: BTreeMap<u64, CycleSamples>,
+    /// The next cycle to hand to the metrics.
+    next_cycle: u64,
+    last_header: Header,
+    /// The newest navigation state: where a restarted plant resumes.
+    last_nav: Option<NavState>,
+    /// The plant's last cycle and why it ended there.
+    end: Option<(u64, u32)>,
+    /// When the supervisor learnt of the end.
+    end_seen: Option<Instant>,
+    /// Cycles each process has reported, and when it last did (wall time).
+    answered: BTreeMap<&'static str, u64>,
+    last_report: BTreeMap<&'static str, Instant>,
+    restarts: BTreeMap<&'static str, u32>,
+    faults: Vec<PlannedFault>,
+    /// Processes stopped by an injected hang and when to let them go on.
+    stopped: Vec<(ProcessKind, Instant)>,
+    /// Processes reported hung, and when, until they report again.
+    hung: Vec<(ProcessKind, Instant)>,
+    /// When each recent navigation state arrived: from then on its cycle is expected of every
+    /// process.
+    nav_arrival: BTreeMap<u64, Instant>,
+    /// No process is expected to have answered anything it received before this (the run was
+    /// held for a fault or a restart).
+    expect_from: Instant,
+    log_paths: Vec<PathBuf>,
+    incidents: Vec<Incident>,
+    started_at: Instant,
+}
+
 /// Runs `launch` (read from `launch_path`, whose text is `launch_text`) to its end.
 pub fn run(
     launch: &LaunchFile,
-    launch_path: &std::path::Path,
+    launch_path: &Path,
     launch_text: &str,
     options: &RunOptions,
 ) -> Result<RunOutcome, RunError> {
@@ -139,194 +220,272 @@ pub fn run(
     let run_id = options.run_id.clone().unwrap_or_else(RunId::generate);
     // Declared first so it is dropped last: after the children are gone and the node closed.
     let _files = RunFiles(run_id.clone());
-    let log_path = launch
-        .logger
-        .dir
-        .join(format!("{}-{}.mcap", launch.mission.name, run_id));
-    let configs = child_configs(launch, &run_id, &log_path, launch_path, launch_text)
-        .map_err(RunError::Config)?;
+    let mut supervisor = Supervisor::new(launch, launch_path, launch_text, options, run_id)?;
+    let result = supervisor.run();
+    if result.is_err() {
+        supervisor.stop_all();
+    }
+    result
+}
 
-    let node = Node::new(ProcessKind::Supervisor, &run_id)?;
-    let mut services = Services::default();
-    node.create_topic::<NavState>(&mut services)?;
-    node.create_topic::<ObstacleTruth>(&mut services)?;
-    node.create_topic::<ObstacleTracks>(&mut services)?;
-    node.create_topic::<Guidance>(&mut services)?;
-    node.create_topic::<FinCommand>(&mut services)?;
-    node.create_topic::<StageTiming>(&mut services)?;
-    node.create_topic::<SupervisorEvent>(&mut services)?;
-    node.create_topic::<RunControl>(&mut services)?;
-    let control = node.publisher::<RunControl>()?;
-    let events = node.publisher::<SupervisorEvent>()?;
-    let watch = Watch {
-        nav: node.subscriber()?,
-        truth: node.subscriber()?,
-        guidance: node.subscriber()?,
-        fin: node.subscriber()?,
-        timing: ProcessKind::CHILDREN
+impl<'a> Supervisor<'a> {
+    fn new(
+        launch: &'a LaunchFile,
+        launch_path: &'a Path,
+        launch_text: &'a str,
+        options: &'a RunOptions,
+        run_id: RunId,
+    ) -> Result<Supervisor<'a>, RunError> {
+        let node = Node::new(ProcessKind::Supervisor, &run_id)?;
+        let mut services = Services::default();
+        node.create_topic::<NavState>(&mut services)?;
+        node.create_topic::<ObstacleTruth>(&mut services)?;
+        node.create_topic::<ObstacleTracks>(&mut services)?;
+        node.create_topic::<Guidance>(&mut services)?;
+        node.create_topic::<FinCommand>(&mut services)?;
+        node.create_topic::<StageTiming>(&mut services)?;
+        node.create_topic::<SupervisorEvent>(&mut services)?;
+        node.create_topic::<RunControl>(&mut services)?;
+        let control = node.publisher::<RunControl>()?;
+        let events = node.publisher::<SupervisorEvent>()?;
+        let watch = Watch {
+            nav: node.subscriber()?,
+            truth: node.subscriber()?,
+            guidance: node.subscriber()?,
+            fin: node.subscriber()?,
+            timing: ProcessKind::CHILDREN
+                .iter()
+                .map(|p| node.subscriber_of::<StageTiming>(*p))
+                .collect::<Result<_, _>>()?,
+        };
+        let period_s = launch.control_period_s();
+        let mut faults: Vec<PlannedFault> = launch
+            .faults
             .iter()
-            .map(|p| node.subscriber_of::<StageTiming>(*p))
-            .collect::<Result<_, _>>()?,
-    };
+            .map(|f| PlannedFault {
+                cycle: (f.at_s / period_s).round() as u64,
+                process: f.process.kind(),
+                kind: f.kind,
+                duration: Duration::from_secs_f64(f.duration_s),
+            })
+            .collect();
+        faults.sort_by_key(|f| f.cycle);
+        let log_path = launch
+            .logger
+            .dir
+            .join(format!("{}-{}.mcap", launch.mission.name, run_id));
+        Ok(Supervisor {
+            launch,
+            launch_path,
+            launch_text,
+            options,
+            node,
+            services,
+            control,
+            order: RunControl {
+                run_until_cycle: u64::MAX,
+                ..RunControl::default()
+            },
+            events,
+            watch,
+            children: Vec::new(),
+            metrics: Metrics::new(MetricsSetup {
+                waypoints_m: launch.planner.waypoints_m.clone(),
+                fin_limit_rad: launch.plant.fin_limit_deg.to_radians(),
+                vehicle_radius_m: launch.planner.vehicle_radius_m,
+                period_s,
+            }),
+            timing: TimingReport::new(launch.deadlines.budgets(period_s)),
+            pending: BTreeMap::new(),
+            next_cycle: 0,
+            last_header: Header::default(),
+            last_nav: None,
+            end: None,
+            end_seen: None,
+            answered: BTreeMap::new(),
+            last_report: BTreeMap::new(),
+            restarts: BTreeMap::new(),
+            faults,
+            stopped: Vec::new(),
+            hung: Vec::new(),
+            nav_arrival: BTreeMap::new(),
+            expect_from: Instant::now(),
+            log_paths: vec![log_path],
+            incidents: Vec::new(),
+            started_at: Instant::now(),
+            run_id,
+        })
+    }
 
-    let mut children: Vec<ChildProcess> = Vec::new();
-    for kind in ProcessKind::CHILDREN {
-        let config = configs.get(&kind).map(String::as_str).unwrap_or_default();
-        let child =
-            ChildProcess::spawn(&options.programs, kind, &run_id, config).map_err(|reason| {
-                RunError::Spawn {
-                    process: kind.name(),
-                    reason,
-                }
+    fn lockstep(&self) -> bool {
+        self.launch.mission.clock == ClockMode::Lockstep
+    }
+
+    fn period(&self) -> Duration {
+        Duration::from_secs_f64(self.launch.control_period_s())
+    }
+
+    fn config_of(&self, process: ProcessKind, restart: &Restart) -> Result<String, RunError> {
+        child_config(
+            self.launch,
+            &self.run_id,
+            &self.log_paths[0],
+            self.launch_path,
+            self.launch_text,
+            process,
+            restart,
+        )
+        .map_err(RunError::Config)
+    }
+
+    fn spawn(&mut self, kind: ProcessKind, restart: &Restart) -> Result<(), RunError> {
+        let config = self.config_of(kind, restart)?;
+        let child = ChildProcess::spawn(&self.options.programs, kind, &self.run_id, &config)
+            .map_err(|reason| RunError::Spawn {
+                process: kind.name(),
+                reason,
             })?;
         tracing::debug!(process = kind.name(), pid = child.pid(), "started");
-        children.push(child);
+        self.children.retain(|c| c.kind != kind);
+        self.children.push(child);
+        Ok(())
     }
 
-    wait_for_start(&services, &mut children, options.startup_timeout)?;
-    let start = Instant::now();
-    events.publish(&SupervisorEvent::new(
-        Header::new(0, 0.0),
-        event_kind::RUN_STARTED,
-        ProcessKind::Supervisor,
-        0.0,
-        &format!("run {run_id} started"),
-    ))?;
-    control.publish(&RunControl {
-        header: Header::new(0, 0.0),
-        command: run_command::START,
-        ..RunControl::default()
-    })?;
+    fn publish_order(&mut self) -> Result<(), RunError> {
+        self.order.header = Header::new(self.last_header.cycle, self.last_header.sim_time_s);
+        self.control.publish(&self.order)?;
+        Ok(())
+    }
 
-    let metrics = Metrics::new(MetricsSetup {
-        waypoints_m: launch.planner.waypoints_m.clone(),
-        fin_limit_rad: launch.plant.fin_limit_deg.to_radians(),
-        vehicle_radius_m: launch.planner.vehicle_radius_m,
-        period_s: launch.control_period_s(),
-    });
-    let timing = TimingReport::new(launch.deadlines.budgets(launch.control_period_s()));
-    let mut monitor = Monitor {
-        watch,
-        events: &events,
-        metrics,
-        timing,
-        pending: BTreeMap::new(),
-        next_cycle: 0,
-        last_header: Header::default(),
-        end: None,
-        answered: BTreeMap::new(),
-    };
-    let end = match monitor.follow(&mut children, options.stall_timeout) {
-        Ok(end) => end,
-        Err(e) => {
-            stop_all(&mut children, options.stop_grace);
-            return Err(e);
+    /// Records and logs an incident at the current cycle.
+    fn incident(
+        &mut self,
+        kind: u32,
+        process: ProcessKind,
+        value: f64,
+        text: String,
+    ) -> Result<(), RunError> {
+        let cycle = self.last_nav.map_or(0, |n| n.header.cycle);
+        tracing::info!(process = process.name(), cycle, "{text}");
+        self.events.publish(&SupervisorEvent::new(
+            Header::new(cycle, cycle as f64 * self.launch.control_period_s()),
+            kind,
+            process,
+            value,
+            &text,
+        ))?;
+        self.incidents.push(Incident {
+            cycle,
+            kind,
+            process,
+            text,
+        });
+        Ok(())
+    }
+
+    fn run(&mut self) -> Result<RunOutcome, RunError> {
+        for kind in ProcessKind::CHILDREN {
+            self.spawn(kind, &Restart::default())?;
         }
-    };
-    let last = monitor.last_header;
-    let wall_time = start.elapsed();
-    let (kind, text) = match end {
-        RunEnd::MissionComplete => (event_kind::MISSION_COMPLETE, "mission complete"),
-        RunEnd::TimeLimit => (event_kind::TIME_LIMIT, "time limit reached"),
-    };
-    events.publish(&SupervisorEvent::new(
-        last,
-        kind,
-        ProcessKind::Supervisor,
-        0.0,
-        text,
-    ))?;
-
-    // The logger first: every sample is published by now, and it drains its queues on SIGTERM.
-    let logger = children
-        .iter_mut()
-        .find(|c| c.kind == ProcessKind::Logger)
-        .map(|c| c.stop(options.stop_grace));
-    stop_all(&mut children, options.stop_grace);
-    match logger.flatten() {
-        Some(status) if status.success() => {}
-        other => {
-            let why = children
-                .iter_mut()
-                .find(|c| c.kind == ProcessKind::Logger)
-                .map_or_else(|| describe(other), |c| c.describe_end(other));
+        self.wait_for_join(self.options.startup_timeout)?;
+        self.started_at = Instant::now();
+        let text = format!("run {} started", self.run_id);
+        self.incident(event_kind::RUN_STARTED, ProcessKind::Supervisor, 0.0, text)?;
+        if self.lockstep() {
+            self.order.run_until_cycle = self.barrier();
+        }
+        self.order.started = 1;
+        self.publish_order()?;
+        let end = self.follow()?;
+        let wall_time = self.started_at.elapsed();
+        let (kind, text) = match end {
+            RunEnd::MissionComplete => (event_kind::MISSION_COMPLETE, "mission complete"),
+            RunEnd::TimeLimit => (event_kind::TIME_LIMIT, "time limit reached"),
+            RunEnd::Aborted => (
+                event_kind::RUN_ABORTED,
+                "mission aborted; vehicle in its safe state",
+            ),
+        };
+        self.incident(kind, ProcessKind::Supervisor, 0.0, text.to_string())?;
+        // The logger first: every sample is published by now, and it drains its queues on
+        // SIGTERM.
+        let grace = self.options.stop_grace;
+        let logger = self
+            .children
+            .iter_mut()
+            .find(|c| c.kind == ProcessKind::Logger)
+            .map(|c| {
+                let status = c.stop(grace);
+                match status {
+                    Some(s) if s.success() => Ok(()),
+                    other => Err(c.describe_end(other)),
+                }
+            });
+        self.stop_all();
+        if let Some(Err(why)) = logger {
             return Err(RunError::LoggerFailed(why));
         }
+        for (process, count) in &self.restarts {
+            for _ in 0..*count {
+                if let Some(kind) = ProcessKind::CHILDREN.iter().find(|p| p.name() == *process) {
+                    self.timing.restarted(*kind);
+                }
+            }
+        }
+        Ok(RunOutcome {
+            run_id: self.run_id.clone(),
+            end,
+            summary: self.metrics.summary(),
+            log_paths: self.log_paths.clone(),
+            wall_time,
+            cycles_per_process: self.answered.clone(),
+            timing: self.timing.summary(),
+            incidents: self.incidents.clone(),
+        })
     }
-    Ok(RunOutcome {
-        run_id,
-        end,
-        summary: monitor.metrics.summary(),
-        log_path,
-        wall_time,
-        cycles_per_process: monitor.answered.clone(),
-        timing: monitor.timing.summary(),
-    })
-}
 
-/// Waits until every service has its publisher and subscribers, watching for children that die.
-fn wait_for_start(
-    services: &Services,
-    children: &mut [ChildProcess],
-    timeout: Duration,
-) -> Result<(), RunError> {
-    /// How often the service counts are read while the children start.
-    const POLL: Duration = Duration::from_millis(2);
-    let deadline = Instant::now() + timeout;
-    loop {
-        check_children(children)?;
-        let missing = services.missing();
-        if missing.is_empty() {
-            return Ok(());
-        }
-        if Instant::now() >= deadline {
-            return Err(RunError::StartupTimeout(timeout, missing.join(", ")));
-        }
-        let watches: Vec<&dyn Wakeable> = children.iter().map(|c| c as &dyn Wakeable).collect();
-        if wait_any(&watches, Some(POLL))? == WaitOutcome::Stop {
-            return Err(RunError::Interrupted);
+    /// The cycle before the next planned fault: a lockstep run is held there while the fault is
+    /// injected.
+    fn barrier(&self) -> u64 {
+        self.faults
+            .first()
+            .map_or(u64::MAX, |f| f.cycle.saturating_sub(1))
+    }
+
+    /// Waits until every service has its publisher and subscribers, watching for children that
+    /// die.
+    fn wait_for_join(&mut self, timeout: Duration) -> Result<(), RunError> {
+        /// How often the service counts are read while children start.
+        const POLL: Duration = Duration::from_millis(2);
+        let deadline = Instant::now() + timeout;
+        loop {
+            if let Some(index) = self.children.iter_mut().position(|c| c.has_exited()) {
+                let child = &mut self.children[index];
+                let status = child.exited();
+                return Err(RunError::ChildExited {
+                    process: child.kind.name(),
+                    status: child.describe_end(status),
+                });
+            }
+            let missing = self.services.missing();
+            if missing.is_empty() {
+                return Ok(());
+            }
+            if Instant::now() >= deadline {
+                return Err(RunError::StartupTimeout(timeout, missing.join(", ")));
+            }
+            let watches: Vec<&dyn Wakeable> =
+                self.children.iter().map(|c| c as &dyn Wakeable).collect();
+            if wait_any(&watches, Some(POLL))? == WaitOutcome::Stop {
+                return Err(RunError::Interrupted);
+            }
         }
     }
-}
 
-fn check_children(children: &mut [ChildProcess]) -> Result<(), RunError> {
-    for child in children.iter_mut() {
-        if let Some(status) = child.exited() {
-            return Err(RunError::ChildExited {
-                process: child.kind.name(),
-                status: child.describe_end(Some(status)),
-            });
-        }
-    }
-    Ok(())
-}
-
-/// The supervisor's state while a run goes on.
-struct Monitor<'a> {
-    watch: Watch,
-    events: &'a Output<SupervisorEvent>,
-    metrics: Metrics,
-    timing: TimingReport,
-    /// Samples of cycles not yet complete.
-    pending: BTreeMap<u64, CycleSamples>,
-    /// The next cycle to hand to the metrics.
-    next_cycle: u64,
-    last_header: Header,
-    /// The plant's last cycle and why it ended there.
-    end: Option<(u64, u32)>,
-    /// Cycles each process has reported.
-    answered: BTreeMap<&'static str, u64>,
-}
-
-impl Monitor<'_> {
     /// Follows the run until the plant reports its last cycle and every stage has answered it.
-    fn follow(
-        &mut self,
-        children: &mut [ChildProcess],
-        stall_timeout: Duration,
-    ) -> Result<RunEnd, RunError> {
+    fn follow(&mut self) -> Result<RunEnd, RunError> {
         /// Longest sleep between checks of the children.
-        const TICK: Duration = Duration::from_millis(100);
+        const TICK: Duration = Duration::from_millis(20);
         let mut last_progress = Instant::now();
         loop {
             if self.drain()? {
@@ -335,30 +494,43 @@ impl Monitor<'_> {
             if let Some(end) = self.finished() {
                 return Ok(end);
             }
-            check_children(children)?;
-            if last_progress.elapsed() > stall_timeout {
+            if self.inject_due_faults()? {
+                last_progress = Instant::now();
+            }
+            if self.handle_exits()? || self.resume_hangs()? || self.detect_hangs()? {
+                last_progress = Instant::now();
+            }
+            if last_progress.elapsed() > self.options.stall_timeout {
                 return Err(RunError::Stall(
-                    stall_timeout,
+                    self.options.stall_timeout,
                     self.next_cycle.saturating_sub(1),
                 ));
             }
+            let tick = TICK.min(self.period() * self.launch.deadlines.hang_periods);
             let w = &self.watch;
             let mut wakeables: Vec<&dyn Wakeable> = vec![&w.nav, &w.truth, &w.guidance, &w.fin];
             wakeables.extend(w.timing.iter().map(|t| t as &dyn Wakeable));
-            wakeables.extend(children.iter().map(|c| c as &dyn Wakeable));
-            if wait_any(&wakeables, Some(TICK))? == WaitOutcome::Stop {
+            wakeables.extend(self.children.iter().map(|c| c as &dyn Wakeable));
+            if wait_any(&wakeables, Some(tick))? == WaitOutcome::Stop {
                 return Err(RunError::Interrupted);
             }
         }
     }
 
-    /// Reads everything queued; true when a cycle was completed.
+    /// Reads everything queued; true when anything moved (a cycle closed, a timing sample came).
     fn drain(&mut self) -> Result<bool, RunError> {
         let (pending, timing) = (&mut self.pending, &mut self.timing);
         let mut misses = Vec::new();
+        let last_nav = &mut self.last_nav;
+        let nav_arrival = &mut self.nav_arrival;
+        let arrived = Instant::now();
         self.watch.nav.receive_each(|s| {
+            nav_arrival.entry(s.header.cycle).or_insert(arrived);
             misses.extend(timing.observe_nav(s.header.cycle, s.header.publish_ns));
             pending.entry(s.header.cycle).or_default().nav = Some(*s);
+            if last_nav.is_none_or(|n| n.header.cycle <= s.header.cycle) {
+                *last_nav = Some(*s);
+            }
         })?;
         self.watch
             .truth
@@ -369,48 +541,88 @@ impl Monitor<'_> {
         self.watch
             .fin
             .receive_each(|s| pending.entry(s.header.cycle).or_default().fin = Some(*s))?;
-        let (answered, end) = (&mut self.answered, &mut self.end);
+        let (answered, end, last_report) =
+            (&mut self.answered, &mut self.end, &mut self.last_report);
+        let now = Instant::now();
+        let mut got_timing = false;
         for input in &mut self.watch.timing {
-            input.receive_each(|t| {
+            got_timing |= input.receive_each(|t| {
                 misses.extend(timing.observe_stage(t));
                 if let Some(kind) = ProcessKind::from_u32(t.process) {
                     let count = answered.entry(kind.name()).or_default();
                     *count = (*count).max(t.header.cycle + 1);
+                    last_report.insert(kind.name(), now);
                     if kind == ProcessKind::Plant && t.end_reason != end_reason::NONE {
                         *end = Some((t.header.cycle, t.end_reason));
                     }
                 }
-            })?;
+            })? > 0;
         }
         for miss in misses {
             self.events.publish(&SupervisorEvent::new(
-                Header::new(miss.cycle, 0.0),
+                Header::new(
+                    miss.cycle,
+                    miss.cycle as f64 * self.launch.control_period_s(),
+                ),
                 event_kind::DEADLINE_MISS,
                 miss.process,
-                miss.took_ns as f64 / 1e9,
+                if miss.took_ns == u64::MAX {
+                    f64::MAX
+                } else {
+                    miss.took_ns as f64 / 1e9
+                },
                 &miss.to_string(),
             ))?;
         }
+        self.hung
+            .retain(|(p, at)| last_report.get(p.name()).is_none_or(|t| t <= at));
+        // Arrival times older than every process's next cycle are no longer needed.
+        let oldest = ProcessKind::CHILDREN
+            .iter()
+            .map(|p| self.answered.get(p.name()).copied().unwrap_or(0))
+            .min()
+            .unwrap_or(0);
+        self.nav_arrival = self.nav_arrival.split_off(&oldest);
         let mut progressed = false;
-        while let Some(CycleSamples {
-            nav: Some(nav),
-            truth: Some(truth),
-            guidance: Some(guidance),
-            fin: Some(fin),
-        }) = self.pending.get(&self.next_cycle)
-        {
-            self.metrics.observe(nav, truth, guidance, fin);
-            self.last_header = nav.header;
-            self.pending.remove(&self.next_cycle);
-            self.next_cycle += 1;
+        // A cycle goes to the metrics when its four samples are there, or, short of them (a
+        // stage skipped it or was down), once the navigation state two cycles later is.
+        let newest_nav = self.last_nav.map_or(0, |n| n.header.cycle);
+        while let Some((&cycle, samples)) = self.pending.first_key_value() {
+            let complete = samples.nav.is_some()
+                && samples.truth.is_some()
+                && samples.guidance.is_some()
+                && samples.fin.is_some();
+            let closed = newest_nav >= cycle + CYCLES_BEFORE_CLOSING;
+            if !complete && !closed {
+                break;
+            }
+            if let Some(CycleSamples {
+                nav: Some(nav),
+                truth: Some(truth),
+                guidance,
+                fin,
+            }) = self.pending.remove(&cycle)
+            {
+                self.metrics
+                    .observe(&nav, &truth, guidance.as_ref(), fin.as_ref());
+                self.last_header = nav.header;
+            }
+            self.next_cycle = cycle + 1;
             progressed = true;
         }
-        Ok(progressed)
+        Ok(progressed || got_timing)
     }
 
-    /// How the run ended, once the plant has reported its last cycle and every stage answered it.
-    fn finished(&self) -> Option<RunEnd> {
+    /// How the run ended, once the plant has reported its last cycle and every stage answered it
+    /// (in real time a stage that is down or late is not waited for beyond a few periods).
+    fn finished(&mut self) -> Option<RunEnd> {
         let (last, reason) = self.end?;
+        let end_seen = *self.end_seen.get_or_insert_with(Instant::now);
+        let run_end = match reason {
+            end_reason::ABORTED => RunEnd::Aborted,
+            end_reason::MISSION_COMPLETE => RunEnd::MissionComplete,
+            _ => RunEnd::TimeLimit,
+        };
         let stages_done = [
             ProcessKind::Sonar,
             ProcessKind::Planner,
@@ -418,22 +630,277 @@ impl Monitor<'_> {
         ]
         .iter()
         .all(|p| self.answered.get(p.name()).is_some_and(|n| *n > last));
-        (self.next_cycle > last && stages_done).then_some(
-            if reason == end_reason::MISSION_COMPLETE {
-                RunEnd::MissionComplete
-            } else {
-                RunEnd::TimeLimit
-            },
+        let waited_enough =
+            !self.lockstep() && end_seen.elapsed() > self.period() * CYCLES_BEFORE_CLOSING as u32;
+        let done = reason == end_reason::ABORTED
+            || (stages_done && self.next_cycle > last)
+            || waited_enough;
+        if !done {
+            return None;
+        }
+        // Whatever is still open goes to the metrics as it is.
+        for (_, samples) in std::mem::take(&mut self.pending) {
+            if let CycleSamples {
+                nav: Some(nav),
+                truth: Some(truth),
+                guidance,
+                fin,
+            } = samples
+            {
+                self.metrics
+                    .observe(&nav, &truth, guidance.as_ref(), fin.as_ref());
+                self.last_header = nav.header;
+            }
+        }
+        Some(run_end)
+    }
+
+    /// Whether every stage has answered cycle `k` (the lockstep run is idle before `k + 1`).
+    fn all_answered(&self, k: u64) -> bool {
+        PIPELINE
+            .iter()
+            .all(|p| self.answered.get(p.name()).is_some_and(|n| *n > k))
+    }
+
+    /// Injects the faults whose time has come; true when one was.
+    fn inject_due_faults(&mut self) -> Result<bool, RunError> {
+        let Some(fault) = self.faults.first().cloned() else {
+            return Ok(false);
+        };
+        let due = if self.lockstep() {
+            // Held at the cycle before: inject once every stage has answered it.
+            fault.cycle == 0 || self.all_answered(fault.cycle - 1)
+        } else {
+            self.started_at.elapsed() >= self.period() * fault.cycle as u32
+        };
+        if !due {
+            return Ok(false);
+        }
+        self.faults.remove(0);
+        let text = format!(
+            "injected {:?} of {} at cycle {}",
+            fault.kind,
+            fault.process.name(),
+            fault.cycle
         )
+        .to_lowercase();
+        self.incident(
+            event_kind::FAULT_INJECTED,
+            fault.process,
+            fault.cycle as f64,
+            text,
+        )?;
+        if let Some(child) = self.children.iter_mut().find(|c| c.kind == fault.process) {
+            match fault.kind {
+                FaultKind::Kill => child.signal(libc::SIGKILL),
+                FaultKind::Hang => {
+                    child.signal(libc::SIGSTOP);
+                    self.stopped
+                        .push((fault.process, Instant::now() + fault.duration));
+                }
+            }
+        }
+        if fault.kind == FaultKind::Kill {
+            // Deal with the death now, so a lockstep run goes on from a known state.
+            if let Some(child) = self.children.iter_mut().find(|c| c.kind == fault.process) {
+                child.wait_for(self.options.stop_grace);
+            }
+            self.handle_exits()?;
+        }
+        if self.lockstep() {
+            self.order.run_until_cycle = self.barrier();
+            self.publish_order()?;
+        }
+        self.expect_from = Instant::now();
+        Ok(true)
+    }
+
+    /// Lets processes stopped by an injected hang go on when their time is up.
+    fn resume_hangs(&mut self) -> Result<bool, RunError> {
+        let now = Instant::now();
+        let due: Vec<ProcessKind> = self
+            .stopped
+            .iter()
+            .filter(|(_, until)| *until <= now)
+            .map(|(p, _)| *p)
+            .collect();
+        self.stopped.retain(|(_, until)| *until > now);
+        for process in &due {
+            if let Some(child) = self.children.iter_mut().find(|c| c.kind == *process) {
+                child.signal(libc::SIGCONT);
+            }
+        }
+        Ok(!due.is_empty())
+    }
+
+    /// Finds a process that has not answered a cycle `hang_periods` control periods after the
+    /// cycle's navigation state arrived, and applies its response. True when one was found.
+    fn detect_hangs(&mut self) -> Result<bool, RunError> {
+        let limit = self.period() * self.launch.deadlines.hang_periods;
+        let now = Instant::now();
+        let overdue = |p: &ProcessKind| {
+            let next = self.answered.get(p.name()).copied().unwrap_or(0);
+            let Some(arrived) = self.nav_arrival.get(&next) else {
+                return false;
+            };
+            let since = (*arrived).max(self.expect_from);
+            now.duration_since(since) > limit && !self.hung.iter().any(|(h, _)| h == p)
+        };
+        // In lockstep the first stage that has not answered holds everyone behind it, so only
+        // it is suspect; in real time the others go on with held inputs.
+        let first_waiting = PIPELINE
+            .iter()
+            .find(|p| {
+                let next = self.answered.get(p.name()).copied().unwrap_or(0);
+                self.nav_arrival.contains_key(&next)
+            })
+            .copied();
+        let suspect = if self.lockstep() {
+            first_waiting
+                .filter(overdue)
+                .or_else(|| Some(ProcessKind::Logger).filter(overdue))
+        } else {
+            ProcessKind::CHILDREN.iter().find(|p| overdue(p)).copied()
+        };
+        let Some(process) = suspect else {
+            return Ok(false);
+        };
+        self.hung.push((process, now));
+        let text = format!(
+            "{} answered nothing for {} ms",
+            process.name(),
+            limit.as_millis()
+        );
+        self.incident(event_kind::PROCESS_HUNG, process, limit.as_secs_f64(), text)?;
+        match self.launch.responses.of(process).action {
+            Action::Restart => {
+                // A hung process is killed, then restarted like a dead one.
+                if let Some(child) = self.children.iter_mut().find(|c| c.kind == process) {
+                    child.signal(libc::SIGKILL);
+                    child.wait_for(self.options.stop_grace);
+                }
+                self.stopped.retain(|(p, _)| *p != process);
+                self.handle_exits()?;
+            }
+            Action::Degrade => {}
+            Action::Abort => self.abort(process)?,
+        }
+        Ok(true)
+    }
+
+    /// Applies the response to every child that has exited; true when one had.
+    fn handle_exits(&mut self) -> Result<bool, RunError> {
+        let mut any = false;
+        while let Some(index) = self.children.iter_mut().position(|c| c.has_exited()) {
+            any = true;
+            let mut child = self.children.remove(index);
+            let kind = child.kind;
+            let status = child.exited();
+            let text = format!("{} died ({})", kind.name(), child.describe_end(status));
+            drop(child);
+            self.incident(event_kind::PROCESS_EXITED, kind, 0.0, text)?;
+            let response = self.launch.responses.of(kind);
+            let used = self.restarts.get(kind.name()).copied().unwrap_or(0);
+            match response.action {
+                Action::Restart if used < response.max_restarts => {
+                    self.restart(kind, Duration::from_secs_f64(response.backoff_s))?;
+                }
+                Action::Restart => {
+                    let text = format!(
+                        "{} used up its {} restarts",
+                        kind.name(),
+                        response.max_restarts
+                    );
+                    self.incident(event_kind::RUN_ABORTED, kind, 0.0, text)?;
+                    self.abort(kind)?;
+                }
+                Action::Degrade if kind != ProcessKind::Plant => {}
+                Action::Degrade | Action::Abort => self.abort(kind)?,
+            }
+        }
+        Ok(any)
+    }
+
+    /// Starts `kind` again after `backoff`: cleans up what the dead one left, starts the new
+    /// one where the run stands, waits until it has joined and connects everyone to it.
+    fn restart(&mut self, kind: ProcessKind, backoff: Duration) -> Result<(), RunError> {
+        std::thread::sleep(backoff);
+        let cleaned = self.node.cleanup_dead_nodes();
+        let count = {
+            let c = self.restarts.entry(kind.name()).or_default();
+            *c += 1;
+            *c
+        };
+        let restart = match kind {
+            ProcessKind::Plant => Restart {
+                resume: self.last_nav.map(|n| ResumePoint {
+                    cycle: n.header.cycle,
+                    position_m: n.position_m,
+                    euler_rad: n.euler_rad,
+                    velocity_body_mps: n.velocity_body_mps,
+                    rates_body_radps: n.rates_body_radps,
+                    rudder_rad: n.rudder_rad,
+                    stern_rad: n.stern_rad,
+                    propeller_radps: n.propeller_radps,
+                }),
+                log_path: None,
+            },
+            ProcessKind::Logger => {
+                let first = &self.log_paths[0];
+                let stem = first
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default();
+                let next = first.with_file_name(format!("{stem}-{count}.mcap"));
+                self.log_paths.push(next.clone());
+                Restart {
+                    resume: None,
+                    log_path: Some(next),
+                }
+            }
+            _ => Restart::default(),
+        };
+        self.spawn(kind, &restart)?;
+        self.wait_for_join(self.options.startup_timeout)?;
+        self.order.reconnect_epoch += 1;
+        self.publish_order()?;
+        self.expect_from = Instant::now();
+        self.hung.retain(|(p, _)| *p != kind);
+        let text = format!(
+            "{} restarted ({count} of {}; {cleaned} dead node(s) cleaned up)",
+            kind.name(),
+            self.launch.responses.of(kind).max_restarts
+        );
+        self.incident(event_kind::PROCESS_RESTARTED, kind, f64::from(count), text)
+    }
+
+    /// Aborts the mission because of `cause`: the plant enters its safe state and ends the run.
+    fn abort(&mut self, cause: ProcessKind) -> Result<(), RunError> {
+        let text = format!("aborting the mission because of {}", cause.name());
+        self.incident(event_kind::RUN_ABORTED, cause, 0.0, text)?;
+        if !self.children.iter().any(|c| c.kind == ProcessKind::Plant) {
+            // No plant to take the vehicle to its safe state: the run ends here.
+            self.end = Some((self.last_header.cycle, end_reason::ABORTED));
+        }
+        self.order.aborted = 1;
+        self.order.run_until_cycle = u64::MAX;
+        self.publish_order()
+    }
+
+    /// Stops every child still running: SIGTERM (after SIGCONT for a stopped one), then SIGKILL
+    /// after the grace time.
+    fn stop_all(&mut self) {
+        let grace = self.options.stop_grace;
+        for child in self.children.iter_mut() {
+            child.signal(libc::SIGCONT);
+            child.signal(libc::SIGTERM);
+        }
+        for child in self.children.iter_mut() {
+            child.stop(grace);
+        }
     }
 }
 
-/// Stops every child still running: SIGTERM, then SIGKILL after `grace`.
-fn stop_all(children: &mut [ChildProcess], grace: Duration) {
-    for child in children.iter_mut() {
-        child.signal(libc::SIGTERM);
-    }
-    for child in children.iter_mut() {
-        child.stop(grace);
-    }
-}
+/// An incomplete cycle goes to the metrics as it is once the navigation state this many cycles
+/// later has arrived.
+const CYCLES_BEFORE_CLOSING: u64 = 2;

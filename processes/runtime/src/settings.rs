@@ -1,0 +1,59 @@
+//! What the supervisor tells every child about how to behave as a process of the run, beside
+//! its own configuration: the `[process]` table of the configuration on standard input.
+
+use crate::os::OsOptions;
+use serde::{Deserialize, Serialize};
+use std::time::Duration;
+
+/// A child's process settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ProcessSettings {
+    /// CPU affinity, SCHED_FIFO priority, locked memory.
+    pub os: OsOptions,
+    /// How long a stage waits for its second input once the first input of a cycle is there,
+    /// before it uses the last good one (and flags the cycle), s.
+    pub input_timeout_s: f64,
+    /// How long a publisher keeps retrying to deliver to a reader whose buffer is full, s;
+    /// 0: drop the sample for that reader at once. Lockstep runs wait (so the logger loses
+    /// nothing), real-time runs never do (so a stuck reader cannot stall the control loop).
+    pub delivery_give_up_s: f64,
+}
+
+/// Default input timeout, s: long enough that only a fault triggers it.
+const DEFAULT_INPUT_TIMEOUT_S: f64 = 0.2;
+/// Default delivery give-up time, s.
+const DEFAULT_DELIVERY_GIVE_UP_S: f64 = 1.0;
+
+impl Default for ProcessSettings {
+    fn default() -> Self {
+        ProcessSettings {
+            os: OsOptions::default(),
+            input_timeout_s: DEFAULT_INPUT_TIMEOUT_S,
+            delivery_give_up_s: DEFAULT_DELIVERY_GIVE_UP_S,
+        }
+    }
+}
+
+impl ProcessSettings {
+    pub fn validate(&self) -> Result<(), String> {
+        self.os.validate()?;
+        for (key, v) in [
+            ("input_timeout_s", self.input_timeout_s),
+            ("delivery_give_up_s", self.delivery_give_up_s),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("{key} must be a finite number >= 0, not {v}"));
+            }
+        }
+        Ok(())
+    }
+
+    pub fn input_timeout(&self) -> Duration {
+        Duration::from_secs_f64(self.input_timeout_s)
+    }
+
+    pub fn delivery_give_up(&self) -> Duration {
+        Duration::from_secs_f64(self.delivery_give_up_s)
+    }
+}
