@@ -84,12 +84,16 @@ fn a_run_is_complete_consistent_and_deterministic() {
         topics["auv/guidance"].last().expect("guidance")["status"],
         1
     );
-    // The supervisor's events bracket the run.
+    // The supervisor's events bracket the run (deadline misses, which depend on the machine's
+    // load, may come between).
+    const DEADLINE_MISS: u64 = 5;
     let events: Vec<&str> = topics["auv/supervisor_event"]
         .iter()
+        .filter(|e| e["kind"].as_u64() != Some(DEADLINE_MISS))
         .map(|e| e["text"].as_str().expect("text"))
         .collect();
     assert_eq!(events.len(), 2, "{events:?}");
+    assert!(events[0].starts_with("run "), "{events:?}");
     assert!(events[1] == "mission complete", "{events:?}");
 
     let mut expect: Vec<&str> = PIPELINE_TOPICS.to_vec();

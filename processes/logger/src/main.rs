@@ -113,13 +113,15 @@ fn drain_all(
         total += tap.drain(sink, &mut nav_cycles)?;
     }
     let sent = monotonic_ns();
+    // One batch may hold many cycles: each is charged its share of the batch's time.
+    let per_cycle_ns = sent.saturating_sub(received_ns) / (nav_cycles.len() as u64).max(1);
     for header in nav_cycles {
         let sample = StageTiming {
             header: Header::new(header.cycle, header.sim_time_s),
             process: ProcessKind::Logger as u32,
             input_received_ns: received_ns,
             output_sent_ns: sent,
-            exec_ns: sent.saturating_sub(received_ns),
+            exec_ns: per_cycle_ns,
             input_published_ns: header.publish_ns,
             ..StageTiming::default()
         };
