@@ -71,6 +71,17 @@ impl ProcessKind {
         }
     }
 
+    /// The process that consumes this one's main output in the control loop.
+    pub const fn downstream(self) -> Option<ProcessKind> {
+        match self {
+            ProcessKind::Plant => Some(ProcessKind::Sonar),
+            ProcessKind::Sonar => Some(ProcessKind::Planner),
+            ProcessKind::Planner => Some(ProcessKind::Autopilot),
+            ProcessKind::Autopilot => Some(ProcessKind::Plant),
+            ProcessKind::Logger | ProcessKind::Supervisor => None,
+        }
+    }
+
     pub fn from_u32(value: u32) -> Option<ProcessKind> {
         [
             ProcessKind::Supervisor,
@@ -94,6 +105,16 @@ pub enum Publisher {
     /// `NAME/<process name>` (see [`Topic::service_name`]), so each instance still has a single
     /// publisher.
     EachChild,
+}
+
+/// How an injected fault spoils a sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Corruption {
+    /// A number of the payload becomes NaN.
+    Nan,
+    /// A value leaves its range (an angle beyond any fin, a count beyond capacity).
+    OutOfRange,
 }
 
 /// A sample type and the one topic it travels on.
@@ -131,6 +152,11 @@ pub trait Topic:
             .filter(|p| *p != publisher)
             .collect()
     }
+
+    /// Spoils the sample the way `how` says (fault injection): a payload number becomes NaN,
+    /// or a value leaves its valid range. The header stays readable, so a reader can tell which
+    /// cycle it lost.
+    fn corrupt(&mut self, how: Corruption);
 
     /// Every instance of the topic with its publisher.
     fn instances() -> Vec<(ProcessKind, String)> {
@@ -410,6 +436,12 @@ pub mod timing_flags {
     pub const INPUT_HELD: u32 = 4;
     /// The plant applied its safe state (the mission was aborted).
     pub const SAFE_STATE: u32 = 8;
+    /// An injected fault dropped this process's output of the cycle.
+    pub const OUTPUT_DROPPED: u32 = 16;
+    /// An injected fault corrupted this process's output of the cycle.
+    pub const OUTPUT_CORRUPTED: u32 = 32;
+    /// An injected fault slowed this process down in this cycle.
+    pub const SLOWED: u32 = 64;
 }
 
 /// Supervisor event kinds of [`SupervisorEvent::kind`].
@@ -429,6 +461,8 @@ pub mod event_kind {
     pub const INVALID_OUTPUT: u32 = 8;
     /// A fault from the launch file's fault plan was injected.
     pub const FAULT_INJECTED: u32 = 9;
+    /// A process reported that it did not publish its output.
+    pub const OUTPUT_DROPPED: u32 = 10;
 }
 
 /// Length of [`SupervisorEvent::text`].
@@ -514,7 +548,7 @@ pub struct RunControl {
 use ProcessKind::{Autopilot, Logger, Planner, Plant, Sonar, Supervisor};
 
 macro_rules! topic {
-    ($ty:ty, $name:literal, $publisher:expr, [$($sub:expr),*]) => {
+    ($ty:ty, $name:literal, $publisher:expr, [$($sub:expr),*], |$s:ident, $how:ident| $corrupt:block) => {
         impl Topic for $ty {
             const NAME: &'static str = $name;
             const PUBLISHER: Publisher = $publisher;
@@ -525,58 +559,120 @@ macro_rules! topic {
             fn header_mut(&mut self) -> &mut Header {
                 &mut self.header
             }
+            fn corrupt(&mut self, how: Corruption) {
+                let ($s, $how) = (self, how);
+                $corrupt
+            }
         }
     };
+}
+
+/// A value no angle of this vehicle can have, rad: what an out-of-range corruption writes.
+const OUT_OF_RANGE_ANGLE_RAD: f64 = 10.0;
+
+impl Corruption {
+    fn angle(self) -> f64 {
+        match self {
+            Corruption::Nan => f64::NAN,
+            Corruption::OutOfRange => OUT_OF_RANGE_ANGLE_RAD,
+        }
+    }
 }
 
 topic!(
     NavState,
     "auv/nav_state",
     Publisher::One(Plant),
-    [Sonar, Planner, Autopilot, Logger, Supervisor]
+    [Sonar, Planner, Autopilot, Logger, Supervisor],
+    |s, how| {
+        s.position_m[0] = match how {
+            Corruption::Nan => f64::NAN,
+            Corruption::OutOfRange => f64::INFINITY,
+        }
+    }
 );
 topic!(
     ObstacleTruth,
     "auv/obstacle_truth",
     Publisher::One(Plant),
-    [Sonar, Logger, Supervisor]
+    [Sonar, Logger, Supervisor],
+    |s, how| {
+        match how {
+            Corruption::Nan => {
+                s.obstacles[0].position_m[0] = f64::NAN;
+                s.count = s.count.max(1);
+            }
+            Corruption::OutOfRange => s.count = MAX_OBSTACLES as u32 + 1,
+        }
+    }
 );
 topic!(
     ObstacleTracks,
     "auv/obstacle_tracks",
     Publisher::One(Sonar),
-    [Planner, Logger]
+    [Planner, Logger, Supervisor],
+    |s, how| {
+        match how {
+            Corruption::Nan => {
+                s.tracks[0].position_m[0] = f64::NAN;
+                s.count = s.count.max(1);
+            }
+            Corruption::OutOfRange => s.count = MAX_OBSTACLES as u32 + 1,
+        }
+    }
 );
 topic!(
     Guidance,
     "auv/guidance",
     Publisher::One(Planner),
-    [Autopilot, Logger, Supervisor]
+    [Autopilot, Logger, Supervisor],
+    |s, how| { s.pitch_cmd_rad = how.angle() }
 );
 topic!(
     FinCommand,
     "auv/fin_command",
     Publisher::One(Autopilot),
-    [Plant, Logger, Supervisor]
-);
-topic!(
-    StageTiming,
-    "auv/stage_timing",
-    Publisher::EachChild,
-    [Logger, Supervisor]
+    [Plant, Logger, Supervisor],
+    |s, how| { s.rudder_cmd_rad = how.angle() }
 );
 topic!(
     SupervisorEvent,
     "auv/supervisor_event",
     Publisher::One(Supervisor),
-    [Logger]
+    [Logger],
+    |s, how| { s.value = how.angle() }
 );
 topic!(
     RunControl,
     "auv/run_control",
     Publisher::One(Supervisor),
-    [Plant, Sonar, Planner, Autopilot, Logger]
+    [Plant, Sonar, Planner, Autopilot, Logger],
+    |s, _how| { s.header.sim_time_s = f64::NAN }
 );
+
+/// Every child publishes its own timing; the logger and the supervisor read all of them, and
+/// the process downstream of each reads its producer's (a dropped output is announced there).
+impl Topic for StageTiming {
+    const NAME: &'static str = "auv/stage_timing";
+    const PUBLISHER: Publisher = Publisher::EachChild;
+    const SUBSCRIBERS: &'static [ProcessKind] =
+        &[Logger, Supervisor, Plant, Sonar, Planner, Autopilot];
+    fn header(&self) -> &Header {
+        &self.header
+    }
+    fn header_mut(&mut self) -> &mut Header {
+        &mut self.header
+    }
+    fn subscribers_of(publisher: ProcessKind) -> Vec<ProcessKind> {
+        let mut readers = vec![Logger, Supervisor];
+        readers.extend(publisher.downstream());
+        readers.retain(|p| *p != publisher);
+        readers
+    }
+    fn corrupt(&mut self, _how: Corruption) {
+        self.header.sim_time_s = f64::NAN;
+    }
+}
 
 /// Serialises the valid entries only, so a log holds what the sample means, not the padding.
 impl Serialize for ObstacleTruth {

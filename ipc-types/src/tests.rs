@@ -160,3 +160,48 @@ fn event_text_round_trips_and_is_cut_at_a_char_boundary() {
         "sonar exited"
     );
 }
+
+/// A corrupted sample of every pipeline topic fails validation with its header intact.
+fn check_corrupt<T: Topic>() {
+    for how in [Corruption::Nan, Corruption::OutOfRange] {
+        let mut sample = T::default();
+        sample.header_mut().cycle = 7;
+        sample.corrupt(how);
+        assert!(sample.validate().is_err(), "{} {how:?} passes", T::NAME);
+        assert_eq!(sample.header().cycle, 7);
+        assert!(sample.header().validate().is_ok());
+    }
+}
+
+#[test]
+fn corruption_is_always_caught() {
+    check_corrupt::<NavState>();
+    check_corrupt::<ObstacleTruth>();
+    check_corrupt::<ObstacleTracks>();
+    check_corrupt::<Guidance>();
+    check_corrupt::<FinCommand>();
+}
+
+#[test]
+fn each_stage_reads_its_producers_timing() {
+    assert_eq!(
+        StageTiming::subscribers_of(ProcessKind::Planner),
+        [
+            ProcessKind::Logger,
+            ProcessKind::Supervisor,
+            ProcessKind::Autopilot
+        ]
+    );
+    assert_eq!(
+        StageTiming::subscribers_of(ProcessKind::Logger),
+        [ProcessKind::Supervisor]
+    );
+    assert_eq!(
+        StageTiming::subscribers_of(ProcessKind::Autopilot),
+        [
+            ProcessKind::Logger,
+            ProcessKind::Supervisor,
+            ProcessKind::Plant
+        ]
+    );
+}

@@ -282,3 +282,95 @@ fn a_hung_autopilot_in_real_time_is_seen_the_plant_holds_and_the_run_goes_on() {
         Vec::<std::path::PathBuf>::new()
     );
 }
+
+const INVALID_OUTPUT: u64 = 8;
+const OUTPUT_DROPPED: u64 = 10;
+const INPUT_HELD: u64 = 4;
+const FIN_MISSED: u64 = 1;
+
+/// The cycles of `topic`'s timing samples that carry `flag`.
+fn flagged(
+    samples: &std::collections::BTreeMap<String, Vec<Value>>,
+    topic: &str,
+    flag: u64,
+) -> Vec<u64> {
+    samples[topic]
+        .iter()
+        .filter(|t| t["flags"].as_u64().expect("flags") & flag != 0)
+        .map(|t| t["header"]["cycle"].as_u64().expect("cycle"))
+        .collect()
+}
+
+#[test]
+fn slow_corrupt_and_dropped_outputs_are_seen_and_ridden_out() {
+    let scratch = Scratch::new("inprocess");
+    // A slow sonar: 8 ms more per cycle for 1 s against a 5 ms budget.
+    let slow = run_with(&scratch, "slow", "[[faults]]\nat_s = 10.0\nprocess = \"sonar\"\nkind = \"slow\"\nduration_s = 1.0\nlatency_s = 0.008\n");
+    assert_eq!(slow.code, Some(0), "{}\n{}", slow.stdout, slow.stderr);
+    let log = slow.log.expect("log");
+    let report: Value = serde_json::from_str(
+        &std::fs::read_to_string(log.with_extension("timing.json")).expect("report"),
+    )
+    .expect("json");
+    let sonar = report["stages"]
+        .as_array()
+        .expect("stages")
+        .iter()
+        .find(|s| s["process"] == "sonar")
+        .expect("sonar")
+        .clone();
+    assert!(sonar["misses"].as_u64().expect("misses") >= 20, "{sonar}");
+    let misses: Vec<u64> = events(&log)
+        .iter()
+        .filter(|e| e.1 == DEADLINE_MISS && e.2.contains("sonar"))
+        .map(|e| e.0)
+        .collect();
+    assert!(misses.contains(&FAULT_CYCLE), "{misses:?}");
+
+    // An autopilot whose fin commands are out of range for 1 s: refused, the plant holds.
+    let corrupt = run_with(&scratch, "corrupt", "[[faults]]\nat_s = 10.0\nprocess = \"autopilot\"\nkind = \"corrupt\"\nvalue = \"out_of_range\"\nduration_s = 1.0\n");
+    assert_eq!(
+        corrupt.code,
+        Some(0),
+        "{}\n{}",
+        corrupt.stdout,
+        corrupt.stderr
+    );
+    let log = corrupt.log.expect("log");
+    let samples = topic_samples(&log);
+    assert!(events(&log)
+        .iter()
+        .any(|e| e.1 == INVALID_OUTPUT && e.2.starts_with("autopilot")));
+    let held = flagged(&samples, "auv/stage_timing/plant", FIN_MISSED);
+    assert_eq!(held, (FAULT_CYCLE..FAULT_CYCLE + 20).collect::<Vec<_>>());
+    let limit = 23f64.to_radians() + 1e-9;
+    assert!(samples["auv/nav_state"].iter().all(|n| n["rudder_rad"]
+        .as_f64()
+        .expect("rudder")
+        .abs()
+        <= limit));
+
+    // A planner that publishes nothing for 1 s: the autopilot holds the last guidance, and the
+    // same fault gives the same log twice.
+    let drop =
+        "[[faults]]\nat_s = 10.0\nprocess = \"planner\"\nkind = \"drop\"\nduration_s = 1.0\n";
+    let first = run_with(&scratch, "drop", drop);
+    assert_eq!(first.code, Some(0), "{}\n{}", first.stdout, first.stderr);
+    let log = first.log.expect("log");
+    let samples = topic_samples(&log);
+    assert!(events(&log)
+        .iter()
+        .any(|e| e.1 == OUTPUT_DROPPED && e.2.starts_with("planner")));
+    assert_eq!(
+        flagged(&samples, "auv/stage_timing/autopilot", INPUT_HELD),
+        (FAULT_CYCLE..FAULT_CYCLE + 20).collect::<Vec<_>>()
+    );
+    let second = run_with(&scratch, "drop-again", drop);
+    let again = topic_samples(&second.log.expect("log"));
+    for topic in PIPELINE {
+        assert!(
+            without_stamps(&samples[topic]) == without_stamps(&again[topic]),
+            "{topic} differs"
+        );
+    }
+}

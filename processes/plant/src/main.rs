@@ -122,6 +122,8 @@ fn run(node: &auv_runtime::Node, config: PlantProcessConfig) -> anyhow::Result<(
     let timing = node.publisher::<StageTiming>()?;
     let mut control = Control::open(node)?;
     let mut fins = node.subscriber::<FinCommand>()?;
+    // The autopilot announces there when it dropped a fin command.
+    let mut autopilot_timing = node.subscriber_of::<StageTiming>(ProcessKind::Autopilot)?;
     let period_ns = (period * 1e9).round() as u64;
     let deadline_ns = (config.fin_deadline_s * 1e9).round() as u64;
     let fin_limit_rad = config.plant.fin_limit_deg.to_radians();
@@ -154,14 +156,23 @@ fn run(node: &auv_runtime::Node, config: PlantProcessConfig) -> anyhow::Result<(
         if config.clock == ClockMode::Realtime && !sleep_until(tick_ns) {
             return Ok(());
         }
+        // Injected faults of the plant act on the truth it publishes (and on its own pace).
+        let mut truth = truth_sample(header, &world);
+        let fault_flags = node
+            .settings()
+            .fault_at(k)
+            .map_or(0, |effect| auv_runtime::apply_fault(effect, &mut truth));
         nav_out.publish(&nav_sample(header, plant.state()))?;
-        truth_out.publish(&truth_sample(header, &world))?;
+        if fault_flags & timing_flags::OUTPUT_DROPPED == 0 {
+            truth_out.publish(&truth)?;
+        }
         let until = match config.clock {
             ClockMode::Lockstep => None,
             ClockMode::Realtime => Some(tick_ns + deadline_ns),
         };
         let fin = match wait_fin(
             &mut fins,
+            &mut autopilot_timing,
             &mut control,
             &[&nav_out, &truth_out, &timing],
             k,
@@ -206,7 +217,7 @@ fn run(node: &auv_runtime::Node, config: PlantProcessConfig) -> anyhow::Result<(
             output_sent_ns: done,
             exec_ns: done.saturating_sub(started),
             input_published_ns: fin.map_or(0, |f| f.header.publish_ns),
-            flags,
+            flags: flags | fault_flags,
             ..StageTiming::default()
         })?;
         if end != end_reason::NONE {
@@ -288,6 +299,7 @@ fn wait_order(
 /// no deadline), an abort, or SIGTERM/SIGINT. Connects the publishers to late joiners meanwhile.
 fn wait_fin(
     fins: &mut Input<FinCommand>,
+    autopilot_timing: &mut Input<StageTiming>,
     control: &mut Control,
     outputs: &[&dyn Reconnect],
     k: u64,
@@ -304,10 +316,14 @@ fn wait_fin(
         if let Some(fin) = fins.latest().filter(|f| f.header.cycle == k) {
             return Ok(Waited::Got(*fin));
         }
-        if fins.rejected_cycle() == Some(k) {
+        let mut dropped = false;
+        autopilot_timing.receive_each(|t| {
+            dropped |= t.header.cycle == k && t.flags & timing_flags::OUTPUT_DROPPED != 0;
+        })?;
+        if fins.rejected_cycle() == Some(k) || dropped {
             return Ok(Waited::TimedOut);
         }
-        let inputs: [&dyn auv_runtime::Wakeable; 2] = [&*fins, control.input()];
+        let inputs: [&dyn auv_runtime::Wakeable; 3] = [&*fins, control.input(), &*autopilot_timing];
         let outcome = match deadline_ns {
             None => wait_any(&inputs, None)?,
             Some(deadline) => wait_any_until(&inputs, deadline)?,

@@ -31,9 +31,9 @@ pub use node::{
 };
 pub use os::{available_cpus, OsOptions, MAX_FIFO_PRIORITY};
 pub use run::{cleanup_run, iceoryx_config, CleanupReport, RunId, RunIdError};
-pub use settings::ProcessSettings;
+pub use settings::{FaultEffect, InjectedFault, ProcessSettings};
 pub use signals::{install_stop_handlers, request_stop, stop_requested};
-pub use stage::{run_stage, Control};
+pub use stage::{apply_fault, run_stage, Control};
 
 #[cfg(test)]
 mod tests;

@@ -18,6 +18,31 @@ pub struct ProcessSettings {
     /// 0: drop the sample for that reader at once. Lockstep runs wait (so the logger loses
     /// nothing), real-time runs never do (so a stuck reader cannot stall the control loop).
     pub delivery_give_up_s: f64,
+    /// Faults this process injects into itself, for fault-isolated testing.
+    pub faults: Vec<InjectedFault>,
+}
+
+/// A fault a process injects into itself over a window of cycles.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InjectedFault {
+    /// First cycle of the fault.
+    pub from_cycle: u64,
+    /// First cycle after it.
+    pub until_cycle: u64,
+    pub effect: FaultEffect,
+}
+
+/// What an injected fault does to each cycle of its window.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum FaultEffect {
+    /// Computing the cycle takes this much longer, s.
+    Slow { latency_s: f64 },
+    /// The output is spoilt before it is published.
+    Corrupt { value: ipc_types::Corruption },
+    /// The output is not published (the timing sample says so).
+    Drop,
 }
 
 /// Default input timeout, s: long enough that only a fault triggers it.
@@ -31,6 +56,7 @@ impl Default for ProcessSettings {
             os: OsOptions::default(),
             input_timeout_s: DEFAULT_INPUT_TIMEOUT_S,
             delivery_give_up_s: DEFAULT_DELIVERY_GIVE_UP_S,
+            faults: Vec::new(),
         }
     }
 }
@@ -47,6 +73,14 @@ impl ProcessSettings {
             }
         }
         Ok(())
+    }
+
+    /// The injected fault in force at `cycle`, if any.
+    pub fn fault_at(&self, cycle: u64) -> Option<FaultEffect> {
+        self.faults
+            .iter()
+            .find(|f| (f.from_cycle..f.until_cycle).contains(&cycle))
+            .map(|f| f.effect)
     }
 
     pub fn input_timeout(&self) -> Duration {

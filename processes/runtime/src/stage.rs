@@ -54,6 +54,13 @@ pub fn run_stage<A: Topic, B: Topic, O: Topic>(
 ) -> Result<(), RuntimeError> {
     let mut a = node.subscriber::<A>()?;
     let mut b = node.subscriber::<B>()?;
+    // B's producer announces in its timing when it dropped B of a cycle.
+    let producer = match B::PUBLISHER {
+        ipc_types::Publisher::One(p) => p,
+        ipc_types::Publisher::EachChild => node.process(),
+    };
+    let mut producer_timing = node.subscriber_of::<StageTiming>(producer)?;
+    let mut dropped_cycle: Option<u64> = None;
     let mut control = Control::open(node)?;
     let output = node.publisher::<O>()?;
     let timing = node.publisher::<StageTiming>()?;
@@ -67,6 +74,11 @@ pub fn run_stage<A: Topic, B: Topic, O: Topic>(
         }
         a.refresh()?;
         b.refresh()?;
+        producer_timing.receive_each(|t| {
+            if t.flags & timing_flags::OUTPUT_DROPPED != 0 {
+                dropped_cycle = Some(t.header.cycle);
+            }
+        })?;
         let now = monotonic_ns();
         let ready = match (a.latest(), b.latest()) {
             (Some(x), y) if last_done.is_none_or(|done| x.header().cycle > done) => {
@@ -82,6 +94,7 @@ pub fn run_stage<A: Topic, B: Topic, O: Topic>(
                     Some(y) if y.header().cycle == k => Some((*x, *y, 0)),
                     Some(y)
                         if b.rejected_cycle() == Some(k)
+                            || dropped_cycle == Some(k)
                             || Duration::from_nanos(now.saturating_sub(since)) >= timeout =>
                     {
                         Some((*x, *y, timing_flags::INPUT_HELD))
@@ -94,9 +107,16 @@ pub fn run_stage<A: Topic, B: Topic, O: Topic>(
         if let Some((x, y, flags)) = ready {
             let (hx, hy) = (*x.header(), *y.header());
             let received = monotonic_ns();
-            let sample = step(&x, &y);
+            let mut sample = step(&x, &y);
+            let mut flags = flags;
+            let fault = node.settings().fault_at(hx.cycle);
+            if let Some(effect) = fault {
+                flags |= apply_fault(effect, &mut sample);
+            }
             let computed = monotonic_ns();
-            output.publish(&sample)?;
+            if flags & timing_flags::OUTPUT_DROPPED == 0 {
+                output.publish(&sample)?;
+            }
             let sent = monotonic_ns();
             timing.publish(&StageTiming {
                 header: Header::new(hx.cycle, hx.sim_time_s),
@@ -119,9 +139,25 @@ pub fn run_stage<A: Topic, B: Topic, O: Topic>(
             .map(|(_, since)| {
                 timeout.saturating_sub(Duration::from_nanos(now.saturating_sub(since)))
             });
-        if wait_any(&[&a, &b, control.input()], wait)? == WaitOutcome::Stop {
+        if wait_any(&[&a, &b, control.input(), &producer_timing], wait)? == WaitOutcome::Stop {
             return Ok(());
         }
+    }
+}
+
+/// Applies an injected fault to the output of a cycle; returns the timing flags that say so.
+pub fn apply_fault<O: Topic>(effect: crate::FaultEffect, sample: &mut O) -> u32 {
+    match effect {
+        crate::FaultEffect::Slow { latency_s } => {
+            // The injected slowness itself: this process takes longer, on purpose.
+            std::thread::sleep(Duration::from_secs_f64(latency_s));
+            timing_flags::SLOWED
+        }
+        crate::FaultEffect::Corrupt { value } => {
+            sample.corrupt(value);
+            timing_flags::OUTPUT_CORRUPTED
+        }
+        crate::FaultEffect::Drop => timing_flags::OUTPUT_DROPPED,
     }
 }
 

@@ -92,6 +92,7 @@ pub fn child_config(
             ClockMode::Lockstep => LOCKSTEP_DELIVERY_GIVE_UP_S,
             ClockMode::Realtime => 0.0,
         },
+        faults: injected_faults(launch, process),
     };
     let value = match process {
         ProcessKind::Plant => toml::Value::try_from(&plant),
@@ -116,6 +117,37 @@ pub fn child_config(
         toml::to_string(&table)
     });
     text.map_err(|e| format!("writing the {} configuration: {e}", process.name()))
+}
+
+/// The faults of the launch file that `process` injects into itself.
+pub fn injected_faults(
+    launch: &LaunchFile,
+    process: ProcessKind,
+) -> Vec<auv_runtime::InjectedFault> {
+    use crate::launch::FaultKind;
+    use auv_runtime::FaultEffect;
+    let period_s = launch.control_period_s();
+    let cycle = |t: f64| (t / period_s).round() as u64;
+    launch
+        .faults
+        .iter()
+        .filter(|f| f.process.kind() == process)
+        .filter_map(|f| {
+            let effect = match f.kind {
+                FaultKind::Slow => FaultEffect::Slow {
+                    latency_s: f.latency_s,
+                },
+                FaultKind::Corrupt => FaultEffect::Corrupt { value: f.value },
+                FaultKind::Drop => FaultEffect::Drop,
+                FaultKind::Kill | FaultKind::Hang => return None,
+            };
+            Some(auv_runtime::InjectedFault {
+                from_cycle: cycle(f.at_s),
+                until_cycle: cycle(f.at_s + f.duration_s).max(cycle(f.at_s) + 1),
+                effect,
+            })
+        })
+        .collect()
 }
 
 /// In lockstep a stage waits this long for its second input before it holds the last good one,

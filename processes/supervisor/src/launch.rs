@@ -144,6 +144,13 @@ pub enum FaultKind {
     Kill,
     /// SIGSTOP, then SIGCONT after `duration_s` of wall time.
     Hang,
+    /// `latency_s` more per cycle for `duration_s` of simulation time.
+    Slow,
+    /// The process's output (the plant's: its obstacle truth) spoilt as `value` says for
+    /// `duration_s`.
+    Corrupt,
+    /// The process's output not published for `duration_s`.
+    Drop,
 }
 
 /// One `[[faults]]` entry.
@@ -155,9 +162,19 @@ pub struct FaultSpec {
     pub at_s: f64,
     pub process: Child,
     pub kind: FaultKind,
-    /// How long a hang lasts, s of wall time.
+    /// How long the fault lasts: s of wall time for a hang, of simulation time for the others.
     #[serde(default)]
     pub duration_s: f64,
+    /// Extra time per cycle of a slow fault, s.
+    #[serde(default)]
+    pub latency_s: f64,
+    /// How a corrupt fault spoils the output.
+    #[serde(default = "default_corruption")]
+    pub value: ipc_types::Corruption,
+}
+
+fn default_corruption() -> ipc_types::Corruption {
+    ipc_types::Corruption::Nan
 }
 
 /// The `[realtime]` section: operating-system settings for onboard deployment, per process

@@ -13,7 +13,7 @@ use auv_runtime::{
 };
 use ipc_types::{
     end_reason, event_kind, FinCommand, Guidance, Header, NavState, ObstacleTracks, ObstacleTruth,
-    ProcessKind, RunControl, StageTiming, SupervisorEvent,
+    ProcessKind, RunControl, StageTiming, SupervisorEvent, Topic,
 };
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -136,6 +136,7 @@ struct CycleSamples {
 struct Watch {
     nav: Input<NavState>,
     truth: Input<ObstacleTruth>,
+    tracks: Input<ObstacleTracks>,
     guidance: Input<Guidance>,
     fin: Input<FinCommand>,
     timing: Vec<Input<StageTiming>>,
@@ -190,6 +191,12 @@ struct Supervisor<'a> {
     last_report: BTreeMap<&'static str, Instant>,
     restarts: BTreeMap<&'static str, u32>,
     faults: Vec<PlannedFault>,
+    /// In-process faults (slow, corrupt, drop) to log when their cycle comes.
+    announced: Vec<(u64, ProcessKind, String)>,
+    /// Refused samples reported so far per topic, and the cycle of the last report.
+    seen_rejected: BTreeMap<&'static str, (u64, Option<u64>)>,
+    /// Processes whose last timing said they dropped their output.
+    dropping: BTreeMap<&'static str, bool>,
     /// Processes stopped by an injected hang and when to let them go on.
     stopped: Vec<(ProcessKind, Instant)>,
     /// Processes reported hung, and when, until they report again.
@@ -251,6 +258,7 @@ impl<'a> Supervisor<'a> {
         let watch = Watch {
             nav: node.subscriber()?,
             truth: node.subscriber()?,
+            tracks: node.subscriber()?,
             guidance: node.subscriber()?,
             fin: node.subscriber()?,
             timing: ProcessKind::CHILDREN
@@ -262,6 +270,7 @@ impl<'a> Supervisor<'a> {
         let mut faults: Vec<PlannedFault> = launch
             .faults
             .iter()
+            .filter(|f| matches!(f.kind, FaultKind::Kill | FaultKind::Hang))
             .map(|f| PlannedFault {
                 cycle: (f.at_s / period_s).round() as u64,
                 process: f.process.kind(),
@@ -270,6 +279,31 @@ impl<'a> Supervisor<'a> {
             })
             .collect();
         faults.sort_by_key(|f| f.cycle);
+        let mut announced: Vec<(u64, ProcessKind, String)> = launch
+            .faults
+            .iter()
+            .filter(|f| !matches!(f.kind, FaultKind::Kill | FaultKind::Hang))
+            .map(|f| {
+                let cycle = (f.at_s / period_s).round() as u64;
+                let what = match f.kind {
+                    FaultKind::Slow => format!("slow by {} ms", f.latency_s * 1e3),
+                    FaultKind::Corrupt => match f.value {
+                        ipc_types::Corruption::Nan => "corruption (NaN)".to_string(),
+                        ipc_types::Corruption::OutOfRange => {
+                            "corruption (out of range)".to_string()
+                        }
+                    },
+                    _ => "drop".to_string(),
+                };
+                let text = format!(
+                    "injected {what} of {} at cycle {cycle} for {} s",
+                    f.process.kind().name(),
+                    f.duration_s
+                );
+                (cycle, f.process.kind(), text)
+            })
+            .collect();
+        announced.sort_by_key(|a| a.0);
         let log_path = launch
             .logger
             .dir
@@ -306,6 +340,9 @@ impl<'a> Supervisor<'a> {
             last_report: BTreeMap::new(),
             restarts: BTreeMap::new(),
             faults,
+            announced,
+            seen_rejected: BTreeMap::new(),
+            dropping: BTreeMap::new(),
             stopped: Vec::new(),
             hung: Vec::new(),
             nav_arrival: BTreeMap::new(),
@@ -541,14 +578,18 @@ impl<'a> Supervisor<'a> {
         self.watch
             .fin
             .receive_each(|s| pending.entry(s.header.cycle).or_default().fin = Some(*s))?;
+        self.watch.tracks.refresh()?;
         let (answered, end, last_report) =
             (&mut self.answered, &mut self.end, &mut self.last_report);
         let now = Instant::now();
         let mut got_timing = false;
+        let mut drops: Vec<(ProcessKind, u64, bool)> = Vec::new();
         for input in &mut self.watch.timing {
             got_timing |= input.receive_each(|t| {
                 misses.extend(timing.observe_stage(t));
                 if let Some(kind) = ProcessKind::from_u32(t.process) {
+                    let dropped = t.flags & ipc_types::timing_flags::OUTPUT_DROPPED != 0;
+                    drops.push((kind, t.header.cycle, dropped));
                     let count = answered.entry(kind.name()).or_default();
                     *count = (*count).max(t.header.cycle + 1);
                     last_report.insert(kind.name(), now);
@@ -576,6 +617,7 @@ impl<'a> Supervisor<'a> {
         }
         self.hung
             .retain(|(p, at)| last_report.get(p.name()).is_none_or(|t| t <= at));
+        self.report_faults(&drops)?;
         // Arrival times older than every process's next cycle are no longer needed.
         let oldest = ProcessKind::CHILDREN
             .iter()
@@ -611,6 +653,70 @@ impl<'a> Supervisor<'a> {
             progressed = true;
         }
         Ok(progressed || got_timing)
+    }
+
+    /// Logs in-process faults as their cycle comes, refused samples and dropped outputs.
+    fn report_faults(&mut self, drops: &[(ProcessKind, u64, bool)]) -> Result<(), RunError> {
+        let current = self.last_nav.map_or(0, |n| n.header.cycle);
+        while self.announced.first().is_some_and(|a| a.0 <= current) {
+            let (cycle, process, text) = self.announced.remove(0);
+            self.incident(event_kind::FAULT_INJECTED, process, cycle as f64, text)?;
+        }
+        let rejected = [
+            (
+                NavState::NAME,
+                ProcessKind::Plant,
+                self.watch.nav.rejected(),
+            ),
+            (
+                ObstacleTruth::NAME,
+                ProcessKind::Plant,
+                self.watch.truth.rejected(),
+            ),
+            (
+                ObstacleTracks::NAME,
+                ProcessKind::Sonar,
+                self.watch.tracks.rejected(),
+            ),
+            (
+                Guidance::NAME,
+                ProcessKind::Planner,
+                self.watch.guidance.rejected(),
+            ),
+            (
+                FinCommand::NAME,
+                ProcessKind::Autopilot,
+                self.watch.fin.rejected(),
+            ),
+        ];
+        // The first refused sample of a topic is reported at once, later ones at most once a
+        // second of simulation time, with their count.
+        let every = (1.0 / self.launch.control_period_s()).ceil() as u64;
+        for (topic, publisher, count) in rejected {
+            let (seen, reported_at) = self.seen_rejected.entry(topic).or_insert((0, None));
+            let due = reported_at.is_none_or(|at| current >= at + every);
+            if count > *seen && due {
+                let new = count - *seen;
+                *seen = count;
+                *reported_at = Some(current);
+                let text = format!(
+                    "{} published {new} invalid sample(s) on {topic}",
+                    publisher.name()
+                );
+                self.incident(event_kind::INVALID_OUTPUT, publisher, new as f64, text)?;
+            }
+        }
+        for (process, cycle, dropped) in drops {
+            let was = self
+                .dropping
+                .insert(process.name(), *dropped)
+                .unwrap_or(false);
+            if *dropped && !was {
+                let text = format!("{} dropped its output from cycle {cycle}", process.name());
+                self.incident(event_kind::OUTPUT_DROPPED, *process, *cycle as f64, text)?;
+            }
+        }
+        Ok(())
     }
 
     /// How the run ended, once the plant has reported its last cycle and every stage answered it
@@ -698,6 +804,8 @@ impl<'a> Supervisor<'a> {
                     self.stopped
                         .push((fault.process, Instant::now() + fault.duration));
                 }
+                // The process injects these itself (its settings carry them).
+                FaultKind::Slow | FaultKind::Corrupt | FaultKind::Drop => {}
             }
         }
         if fault.kind == FaultKind::Kill {
