@@ -463,6 +463,27 @@ pub mod event_kind {
     pub const FAULT_INJECTED: u32 = 9;
     /// A process reported that it did not publish its output.
     pub const OUTPUT_DROPPED: u32 = 10;
+
+    /// How serious an event of `kind` is.
+    pub fn severity(kind: u32) -> super::Severity {
+        use super::Severity::*;
+        match kind {
+            RUN_STARTED | MISSION_COMPLETE | PROCESS_RESTARTED => Info,
+            TIME_LIMIT | DEADLINE_MISS | FAULT_INJECTED => Warning,
+            PROCESS_EXITED | PROCESS_HUNG | INVALID_OUTPUT | OUTPUT_DROPPED => Error,
+            RUN_ABORTED => Fatal,
+            _ => Warning,
+        }
+    }
+}
+
+/// The severity of a [`SupervisorEvent`], for people reading a log.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Severity {
+    Info,
+    Warning,
+    Error,
+    Fatal,
 }
 
 /// Length of [`SupervisorEvent::text`].

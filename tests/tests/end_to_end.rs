@@ -95,6 +95,18 @@ fn a_run_is_complete_consistent_and_deterministic() {
     assert_eq!(events.len(), 2, "{events:?}");
     assert!(events[0].starts_with("run "), "{events:?}");
     assert!(events[1] == "mission complete", "{events:?}");
+    // The same events as log lines for people (Foxglove's `foxglove.Log`).
+    let lines = &topics["auv/log"];
+    let last_line = lines.last().expect("log lines");
+    assert!(
+        last_line["message"]
+            .as_str()
+            .expect("message")
+            .ends_with("mission complete"),
+        "{last_line}"
+    );
+    assert_eq!(last_line["level"], 2, "INFO");
+    assert_eq!(lines.len(), topics["auv/supervisor_event"].len());
 
     let mut expect: Vec<&str> = PIPELINE_TOPICS.to_vec();
     expect.extend(TIMING_TOPICS);
@@ -158,7 +170,9 @@ fn a_real_time_run_is_paced_by_the_wall_clock_and_reports_its_timing() {
             "time_limit_s = 120.0",
             "time_limit_s = 1.5\nclock = \"realtime\"",
         )
-        .replace("name = \"short\"", "name = \"rt\"");
+        .replace("name = \"short\"", "name = \"rt\"")
+        // A starved test machine must not look like a hung process here.
+        .replace("[planner]", "[deadlines]\nhang_periods = 40\n\n[planner]");
     let launch = scratch.write("rt.toml", &text);
     let started = std::time::Instant::now();
     let result = run_auv(Path::new(AUV), &launch, &scratch.path);

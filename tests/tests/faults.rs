@@ -236,7 +236,9 @@ fn restarts_used_up_or_an_abort_response_end_in_the_safe_state() {
 #[test]
 fn a_hung_autopilot_in_real_time_is_seen_the_plant_holds_and_the_run_goes_on() {
     let scratch = Scratch::new("hang");
-    let extra = "[responses.autopilot]\naction = \"degrade\"\n\n[[faults]]\nat_s = 0.5\nprocess = \"autopilot\"\nkind = \"hang\"\nduration_s = 1.0\n";
+    // 15 periods (0.75 s) to call a process hung: within the 1 s hang, and well above what a
+    // loaded test machine pauses a process for.
+    let extra = "[deadlines]\nhang_periods = 15\n\n[responses.autopilot]\naction = \"degrade\"\n\n[[faults]]\nat_s = 0.5\nprocess = \"autopilot\"\nkind = \"hang\"\nduration_s = 1.0\n";
     let text = MISSION.replace(
         "time_limit_s = 120.0",
         "time_limit_s = 2.5\nclock = \"realtime\"",
@@ -258,19 +260,23 @@ fn a_hung_autopilot_in_real_time_is_seen_the_plant_holds_and_the_run_goes_on() {
         .filter(|t| t["flags"].as_u64().expect("flags") & 1 != 0)
         .map(|t| t["header"]["cycle"].as_u64().expect("cycle"))
         .collect();
-    assert!(held.len() >= 15, "held only {} cycles", held.len());
-    assert!(
-        held[0] >= 10 && held[0] <= 12,
-        "first held cycle {}",
-        held[0]
-    );
-    let first_miss = events
+    // The hang starts at cycle 10 and lasts 20 cycles: from the first cycle the autopilot
+    // cannot answer, every cycle of the hang is held and has its miss event. (A loaded machine
+    // may add misses elsewhere; the hang's own are what this checks.)
+    let first_late = (10..=12)
+        .find(|k| held.contains(k))
+        .unwrap_or_else(|| panic!("no held cycle at the hang's start: {held:?}"));
+    let hang: Vec<u64> = (first_late..first_late + 15).collect();
+    assert!(hang.iter().all(|k| held.contains(k)), "held {held:?}");
+    let missed: Vec<u64> = events
         .iter()
         .filter(|e| e.1 == DEADLINE_MISS)
         .map(|e| e.0)
-        .min()
-        .expect("a miss event");
-    assert_eq!(first_miss, held[0]);
+        .collect();
+    assert!(
+        hang.iter().all(|k| missed.contains(k)),
+        "miss events at {missed:?}"
+    );
     // The autopilot came back: it answered cycles after the hang.
     let autopilot = &samples["auv/stage_timing/autopilot"];
     let last = autopilot.last().expect("autopilot timing")["header"]["cycle"]

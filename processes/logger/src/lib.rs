@@ -5,7 +5,8 @@
 //! section, plus metadata records and attachments, and [`McapSink::finish`] closes it and
 //! returns a [`LogSummary`]. The reading side ([`read_messages`], [`LogFile`],
 //! [`LoggedMessage`]) is for our own tests and tools. Every failure is a [`LogError`].
-//! [`LoggerProcessConfig`] is what the logger process is started with.
+//! [`LoggerProcessConfig`] is what the logger process is started with; [`foxglove`] holds
+//! Foxglove's well-known message types the log uses for people (`foxglove.Log`).
 //!
 //! ```
 //! use std::io::Cursor;
@@ -25,6 +26,7 @@
 //! ```
 
 mod error;
+pub mod foxglove;
 mod process;
 mod read;
 mod schema;

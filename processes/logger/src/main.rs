@@ -4,11 +4,11 @@
 //! and finishes the file. Its configuration ([`LoggerProcessConfig`]) comes on standard input.
 
 use anyhow::Context;
-use auv_logger::{ChannelId, LoggerProcessConfig, McapSink, SinkOptions};
+use auv_logger::{foxglove, ChannelId, LoggerProcessConfig, McapSink, SinkOptions};
 use auv_runtime::{monotonic_ns, wait_any, Input, Node, Output, WaitOutcome, Wakeable};
 use ipc_types::{
     FinCommand, Guidance, Header, NavState, ObstacleTracks, ObstacleTruth, ProcessKind, RunControl,
-    StageTiming, SupervisorEvent, Topic,
+    Severity, StageTiming, SupervisorEvent, Topic,
 };
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -73,6 +73,73 @@ impl<T: Topic> Tap for TopicTap<T> {
     }
 }
 
+/// The supervisor's events: written as they are and, for people, as `foxglove.Log` lines.
+struct EventTap {
+    input: Input<SupervisorEvent>,
+    channel: ChannelId,
+    log_channel: ChannelId,
+    sequence: u32,
+}
+
+/// The topic of the human-readable log lines.
+const LOG_TOPIC: &str = "auv/log";
+
+impl EventTap {
+    fn open(node: &Node, sink: &mut Sink) -> anyhow::Result<Box<dyn Tap>> {
+        let input = node.subscriber::<SupervisorEvent>()?;
+        let channel = sink.add_json_topic_for::<SupervisorEvent>(input.name())?;
+        let log_channel = sink.add_json_topic(
+            LOG_TOPIC,
+            foxglove::LOG_SCHEMA_NAME,
+            &foxglove::log_schema(),
+        )?;
+        Ok(Box::new(EventTap {
+            input,
+            channel,
+            log_channel,
+            sequence: 0,
+        }))
+    }
+}
+
+impl Tap for EventTap {
+    fn drain(&mut self, sink: &mut Sink, _nav_cycles: &mut Vec<Header>) -> anyhow::Result<usize> {
+        let mut result = Ok(());
+        let (channel, log_channel, sequence) = (self.channel, self.log_channel, &mut self.sequence);
+        let count = self.input.receive_each(|event| {
+            if result.is_err() {
+                return;
+            }
+            let time = log_time_ns(&event.header);
+            let level = match ipc_types::event_kind::severity(event.kind) {
+                Severity::Info => foxglove::LogLevel::Info,
+                Severity::Warning => foxglove::LogLevel::Warning,
+                Severity::Error => foxglove::LogLevel::Error,
+                Severity::Fatal => foxglove::LogLevel::Fatal,
+            };
+            let process = ProcessKind::from_u32(event.process).map_or("unknown", ProcessKind::name);
+            let line = foxglove::LogLine {
+                timestamp: foxglove::FoxgloveTime::from_ns(time),
+                level,
+                message: format!("cycle {}: {}", event.header.cycle, event.text()),
+                name: process.to_string(),
+                file: String::new(),
+                line: 0,
+            };
+            result = sink
+                .write_json(channel, *sequence, time, time, event)
+                .and_then(|()| sink.write_json(log_channel, *sequence, time, time, &line));
+            *sequence = sequence.wrapping_add(1);
+        })?;
+        result?;
+        Ok(count)
+    }
+
+    fn wakeable(&self) -> &dyn Wakeable {
+        &self.input
+    }
+}
+
 fn open_taps(node: &Node, sink: &mut Sink) -> anyhow::Result<Vec<Box<dyn Tap>>> {
     let mut taps = vec![
         TopicTap::<NavState>::open(node, sink, ProcessKind::Plant)?,
@@ -80,7 +147,7 @@ fn open_taps(node: &Node, sink: &mut Sink) -> anyhow::Result<Vec<Box<dyn Tap>>> 
         TopicTap::<ObstacleTracks>::open(node, sink, ProcessKind::Sonar)?,
         TopicTap::<Guidance>::open(node, sink, ProcessKind::Planner)?,
         TopicTap::<FinCommand>::open(node, sink, ProcessKind::Autopilot)?,
-        TopicTap::<SupervisorEvent>::open(node, sink, ProcessKind::Supervisor)?,
+        EventTap::open(node, sink)?,
         TopicTap::<RunControl>::open(node, sink, ProcessKind::Supervisor)?,
     ];
     // Its own timing samples it writes directly (see `drain_all`).

@@ -225,6 +225,9 @@ pub struct DeadlineSettings {
     /// A process that reports no timing sample for this many control periods while the run
     /// waits for it is hung.
     pub hang_periods: u32,
+    /// In lockstep, where a cycle takes microseconds but a starved machine can pause a process
+    /// for long, a process is hung when it answers nothing for this long, s of wall time.
+    pub lockstep_hang_s: f64,
     /// Real time: after this long without a good fin command the plant centres the fins, s.
     pub fin_hold_timeout_s: f64,
 }
@@ -235,6 +238,7 @@ const DEFAULT_PLANT_SHARE: f64 = 0.25;
 const DEFAULT_STAGE_SHARE: f64 = 0.1;
 const DEFAULT_LOGGER_SHARE: f64 = 1.0;
 const DEFAULT_HANG_PERIODS: u32 = 10;
+const DEFAULT_LOCKSTEP_HANG_S: f64 = 5.0;
 /// How long the plant holds the last good fin command before it centres the fins, s: long
 /// enough to ride out a restart of the autopilot, short enough that a stale turn ends soon.
 const DEFAULT_FIN_HOLD_TIMEOUT_S: f64 = 2.0;
@@ -249,6 +253,7 @@ impl Default for DeadlineSettings {
             autopilot_s: None,
             logger_s: None,
             hang_periods: DEFAULT_HANG_PERIODS,
+            lockstep_hang_s: DEFAULT_LOCKSTEP_HANG_S,
             fin_hold_timeout_s: DEFAULT_FIN_HOLD_TIMEOUT_S,
         }
     }
@@ -287,6 +292,11 @@ impl DeadlineSettings {
         positive_at_most(
             "deadlines.fin_hold_timeout_s",
             self.fin_hold_timeout_s,
+            MAX_DEADLINE_S,
+        )?;
+        positive_at_most(
+            "deadlines.lockstep_hang_s",
+            self.lockstep_hang_s,
             MAX_DEADLINE_S,
         )?;
         if self.hang_periods == 0 {

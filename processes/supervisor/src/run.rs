@@ -362,6 +362,15 @@ impl<'a> Supervisor<'a> {
         Duration::from_secs_f64(self.launch.control_period_s())
     }
 
+    /// How long a process may answer nothing before it counts as hung.
+    fn hang_limit(&self) -> Duration {
+        if self.lockstep() {
+            Duration::from_secs_f64(self.launch.deadlines.lockstep_hang_s)
+        } else {
+            self.period() * self.launch.deadlines.hang_periods
+        }
+    }
+
     fn config_of(&self, process: ProcessKind, restart: &Restart) -> Result<String, RunError> {
         child_config(
             self.launch,
@@ -543,7 +552,7 @@ impl<'a> Supervisor<'a> {
                     self.next_cycle.saturating_sub(1),
                 ));
             }
-            let tick = TICK.min(self.period() * self.launch.deadlines.hang_periods);
+            let tick = TICK.min(self.hang_limit());
             let w = &self.watch;
             let mut wakeables: Vec<&dyn Wakeable> = vec![&w.nav, &w.truth, &w.guidance, &w.fin];
             wakeables.extend(w.timing.iter().map(|t| t as &dyn Wakeable));
@@ -844,7 +853,7 @@ impl<'a> Supervisor<'a> {
     /// Finds a process that has not answered a cycle `hang_periods` control periods after the
     /// cycle's navigation state arrived, and applies its response. True when one was found.
     fn detect_hangs(&mut self) -> Result<bool, RunError> {
-        let limit = self.period() * self.launch.deadlines.hang_periods;
+        let limit = self.hang_limit();
         let now = Instant::now();
         let overdue = |p: &ProcessKind| {
             let next = self.answered.get(p.name()).copied().unwrap_or(0);
