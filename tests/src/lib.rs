@@ -1,12 +1,39 @@
 //! Helpers of the multi-process tests in `tests/tests/`: a [`Scratch`] folder per test (removed
 //! afterwards), [`run_auv`] to run the real `auv` command on a launch file and capture what it
 //! said ([`RunResult`]), [`topic_samples`] to read a run's MCAP back per topic, and
-//! [`leftovers`] to list what a run left in `/dev/shm` and the iceoryx2 root.
+//! [`leftovers`] to list what a run left in `/dev/shm` and the iceoryx2 root, [`wait_gone`] to
+//! wait for a process to end, and [`SHORT_MISSION`], the quick mission most tests fly.
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::{AtomicU32, Ordering};
+
+/// A straight 120 m leg at 30 m depth with one static obstacle beside it.
+pub const SHORT_MISSION: &str = r#"
+[mission]
+name = "short"
+control_rate_hz = 20.0
+time_limit_s = 120.0
+
+[vehicle]
+position_m = [0.0, 0.0, 30.0]
+heading_deg = 0.0
+
+[planner]
+waypoints_m = [[0.0, 0.0, 30.0], [120.0, 0.0, 30.0]]
+acceptance_radius_m = 10.0
+vehicle_radius_m = 5.0
+avoidance_radius_m = 60.0
+max_pitch_cmd_deg = 30.0
+algorithm = { kind = "vff", attract_magnitude = 1.0, track_magnitude = 0.5, repulse_magnitude = 2.0 }
+
+[[obstacles]]
+id = 1
+position_m = [60.0, 45.0, 30.0]
+velocity_mps = [0.0, 0.5, 0.0]
+radius_m = 10.0
+"#;
 
 /// A fresh folder below the system's temporary folder, removed on drop.
 pub struct Scratch {
@@ -159,4 +186,24 @@ pub fn python_check(log: &Path, topics: &[&str]) -> Option<String> {
         String::from_utf8_lossy(&output.stderr)
     );
     Some(String::from_utf8_lossy(&output.stdout).into_owned())
+}
+
+/// Waits up to `timeout` for process `pid` (any process, not only a child) to end; true when it
+/// has. Sleeps on the process's pidfd, no polling.
+pub fn wait_gone(pid: u32, timeout: std::time::Duration) -> bool {
+    // SAFETY: pidfd_open takes a pid and flags and returns a new descriptor or -1.
+    let fd = unsafe { libc::syscall(libc::SYS_pidfd_open, pid as libc::pid_t, 0) } as i32;
+    if fd < 0 {
+        return true; // no such process
+    }
+    let mut pfd = libc::pollfd {
+        fd,
+        events: libc::POLLIN,
+        revents: 0,
+    };
+    // SAFETY: one valid pollfd.
+    let ready = unsafe { libc::poll(&mut pfd, 1, timeout.as_millis() as i32) };
+    // SAFETY: `fd` is ours to close.
+    unsafe { libc::close(fd) };
+    ready == 1
 }

@@ -1,36 +1,13 @@
 //! The whole stack as real processes: `auv run` on short scenarios, checked from the outside
 //! (exit code, summary, the MCAP read back, what is left on the machine).
 
-use auv_tests::{cycles, leftovers, python_check, run_auv, topic_samples, without_stamps, Scratch};
+use auv_tests::{
+    cycles, leftovers, python_check, run_auv, topic_samples, without_stamps, Scratch,
+    SHORT_MISSION as SHORT,
+};
 use std::path::Path;
 
 const AUV: &str = env!("CARGO_BIN_EXE_auv");
-
-/// A straight 120 m leg at 30 m depth with one static obstacle beside it.
-const SHORT: &str = r#"
-[mission]
-name = "short"
-control_rate_hz = 20.0
-time_limit_s = 120.0
-
-[vehicle]
-position_m = [0.0, 0.0, 30.0]
-heading_deg = 0.0
-
-[planner]
-waypoints_m = [[0.0, 0.0, 30.0], [120.0, 0.0, 30.0]]
-acceptance_radius_m = 10.0
-vehicle_radius_m = 5.0
-avoidance_radius_m = 60.0
-max_pitch_cmd_deg = 30.0
-algorithm = { kind = "vff", attract_magnitude = 1.0, track_magnitude = 0.5, repulse_magnitude = 2.0 }
-
-[[obstacles]]
-id = 1
-position_m = [60.0, 45.0, 30.0]
-velocity_mps = [0.0, 0.5, 0.0]
-radius_m = 10.0
-"#;
 
 /// Every topic of a run, and who publishes the per-process ones.
 const PIPELINE_TOPICS: [&str; 5] = [

@@ -30,7 +30,9 @@ pub use node::{
     wait_any, wait_any_until, Input, Node, Output, RuntimeError, Services, WaitOutcome, Wakeable,
 };
 pub use os::{available_cpus, OsOptions, MAX_FIFO_PRIORITY};
-pub use run::{cleanup_run, iceoryx_config, CleanupReport, RunId, RunIdError};
+pub use run::{
+    claim_run, cleanup_run, iceoryx_config, sweep_stale_runs, CleanupReport, RunId, RunIdError,
+};
 pub use settings::{FaultEffect, InjectedFault, ProcessSettings};
 pub use signals::{install_stop_handlers, request_stop, stop_requested};
 pub use stage::{apply_fault, run_stage, Control};

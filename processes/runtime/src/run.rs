@@ -81,6 +81,68 @@ pub fn iceoryx_config(run: &RunId) -> Result<iceoryx2::config::Config, crate::Ru
     Ok(config)
 }
 
+/// The file in a run's root folder that names the supervisor owning the run.
+const OWNER_FILE: &str = "owner";
+
+/// Marks `run` as owned by this process, so a later sweep can tell a live run from one whose
+/// supervisor was killed.
+pub fn claim_run(run: &RunId) -> std::io::Result<()> {
+    let root = run.root();
+    std::fs::create_dir_all(&root)?;
+    let me = std::process::id();
+    std::fs::write(
+        root.join(OWNER_FILE),
+        format!("{me} {}\n", process_start_ticks(me).unwrap_or(0)),
+    )
+}
+
+/// Removes the files of every run whose owner is gone (a supervisor killed with SIGKILL leaves
+/// its run's files behind); returns the runs it cleaned up. Runs of live supervisors, and
+/// folders without an owner file that are younger than a minute (a run being set up), are
+/// left alone.
+pub fn sweep_stale_runs() -> Vec<RunId> {
+    /// A run folder without an owner file older than this is left over from a crash.
+    const UNCLAIMED_GRACE: std::time::Duration = std::time::Duration::from_secs(60);
+    let Ok(entries) = std::fs::read_dir(ICEORYX_ROOT) else {
+        return Vec::new();
+    };
+    let mut cleaned = Vec::new();
+    for entry in entries.flatten() {
+        let Some(run) = entry.file_name().to_str().and_then(|n| RunId::new(n).ok()) else {
+            continue;
+        };
+        let owner = std::fs::read_to_string(entry.path().join(OWNER_FILE)).ok();
+        let alive = match owner.as_deref().map(str::split_whitespace) {
+            Some(mut parts) => {
+                let pid = parts.next().and_then(|p| p.parse::<u32>().ok());
+                let ticks = parts.next().and_then(|t| t.parse::<u64>().ok());
+                pid.is_some_and(|pid| {
+                    process_start_ticks(pid).is_some() && process_start_ticks(pid) == ticks
+                })
+            }
+            None => entry
+                .metadata()
+                .and_then(|m| m.modified())
+                .ok()
+                .and_then(|t| t.elapsed().ok())
+                .is_none_or(|age| age < UNCLAIMED_GRACE),
+        };
+        if !alive && cleanup_run(&run).is_ok() {
+            cleaned.push(run);
+        }
+    }
+    cleaned
+}
+
+/// When process `pid` started, in clock ticks since boot (field 22 of `/proc/PID/stat`); `None`
+/// when there is no such process. Together with the pid it names a process uniquely.
+fn process_start_ticks(pid: u32) -> Option<u64> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // The command name may hold spaces; the fields after it are separated by single spaces.
+    let after_name = &stat[stat.rfind(')')? + 2..];
+    after_name.split(' ').nth(19)?.parse().ok()
+}
+
 /// What [`cleanup_run`] removed.
 #[derive(Debug, Default, Clone, PartialEq, Eq)]
 pub struct CleanupReport {
@@ -148,6 +210,24 @@ mod tests {
             expected.as_ref().copied(),
             "{id}"
         );
+    }
+
+    #[test]
+    fn a_run_of_a_dead_owner_is_swept_and_a_live_one_is_not() {
+        let live = RunId::new(&format!("sweep-live-{}", std::process::id())).expect("id");
+        let dead = RunId::new(&format!("sweep-dead-{}", std::process::id())).expect("id");
+        claim_run(&live).expect("claim");
+        std::fs::create_dir_all(dead.root()).expect("dir");
+        // A pid that does not exist (beyond pid_max), as a killed supervisor leaves it.
+        std::fs::write(dead.root().join(OWNER_FILE), "4294967295 1\n").expect("owner");
+        let shm = std::path::Path::new(SHM_DIR).join(format!("{}leftover", dead.prefix()));
+        std::fs::write(&shm, b"x").expect("shm file");
+        let cleaned = sweep_stale_runs();
+        assert!(cleaned.contains(&dead), "{cleaned:?}");
+        assert!(!cleaned.contains(&live));
+        assert!(!dead.root().exists() && !shm.exists());
+        assert!(live.root().exists());
+        cleanup_run(&live).expect("cleanup");
     }
 
     #[test]

@@ -60,7 +60,15 @@ pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
         },
         launch.mission.time_limit_s
     );
-    match run(&launch, path, &text, options) {
+    let mut options = options.clone();
+    options.on_started = Some(|run, pids| {
+        let list: Vec<String> = pids
+            .iter()
+            .map(|(p, pid)| format!("{} {pid}", p.name()))
+            .collect();
+        println!("auv: run {run} started: {}", list.join(", "));
+    });
+    match run(&launch, path, &text, &options) {
         Ok(outcome) => {
             let (verdict, code) = match outcome.end {
                 RunEnd::MissionComplete => ("mission complete", EXIT_COMPLETE),

@@ -31,6 +31,8 @@ pub struct RunOptions {
     pub stall_timeout: Duration,
     /// How long a child may take to exit after SIGTERM before it is killed.
     pub stop_grace: Duration,
+    /// Called once every child has joined, with each child's pid.
+    pub on_started: Option<fn(&RunId, &[(ProcessKind, u32)])>,
 }
 
 impl RunOptions {
@@ -41,6 +43,7 @@ impl RunOptions {
             startup_timeout: Duration::from_secs(10),
             stall_timeout: Duration::from_secs(10),
             stop_grace: Duration::from_secs(5),
+            on_started: None,
         }
     }
 }
@@ -225,8 +228,14 @@ pub fn run(
     auv_runtime::install_stop_handlers()
         .map_err(|e| RunError::Config(format!("signal handlers: {e}")))?;
     let run_id = options.run_id.clone().unwrap_or_else(RunId::generate);
+    // Runs whose supervisor was killed left their files: they go first.
+    for stale in auv_runtime::sweep_stale_runs() {
+        tracing::info!(run = %stale, "removed the files of a run whose supervisor is gone");
+    }
     // Declared first so it is dropped last: after the children are gone and the node closed.
     let _files = RunFiles(run_id.clone());
+    auv_runtime::claim_run(&run_id)
+        .map_err(|e| RunError::Config(format!("claiming the run's folder: {e}")))?;
     let mut supervisor = Supervisor::new(launch, launch_path, launch_text, options, run_id)?;
     let result = supervisor.run();
     if result.is_err() {
@@ -434,6 +443,11 @@ impl<'a> Supervisor<'a> {
             self.spawn(kind, &Restart::default())?;
         }
         self.wait_for_join(self.options.startup_timeout)?;
+        if let Some(report) = self.options.on_started {
+            let pids: Vec<(ProcessKind, u32)> =
+                self.children.iter().map(|c| (c.kind, c.pid())).collect();
+            report(&self.run_id, &pids);
+        }
         self.started_at = Instant::now();
         let text = format!("run {} started", self.run_id);
         self.incident(event_kind::RUN_STARTED, ProcessKind::Supervisor, 0.0, text)?;
