@@ -1,7 +1,8 @@
 //! `auv`: the command of the AUV control stack.
 //!
 //! `auv run [LAUNCH_FILE]` runs a launch file (default `launch/default.toml`) through the
-//! supervisor and prints the run's summary; `cargo run --release` with no arguments does that
+//! supervisor and prints the run's summary; `auv recover FILE` finishes a log whose logger was
+//! killed; `cargo run --release` with no arguments does that
 //! for the default scenario. The same executable also plays every process of a run
 //! (`auv child plant --run-id ...`), so one build gives a complete stack: the modules below are
 //! the processes' own `main.rs` files, compiled into this command as well as into their
@@ -45,6 +46,45 @@ enum Command {
         /// The launch file (TOML); default: launch/default.toml.
         launch: Option<PathBuf>,
     },
+    /// Turn a log whose logger was killed into a finished, indexed file (in place, or into
+    /// --output).
+    Recover {
+        file: PathBuf,
+        /// Where to write the recovered log; default: replace FILE.
+        #[arg(long, short)]
+        output: Option<PathBuf>,
+    },
+}
+
+fn recover(file: &Path, output: Option<&Path>) -> ExitCode {
+    let options = auv_logger::SinkOptions::default();
+    let result = match output {
+        Some(out) => auv_logger::recover(file, out, &options),
+        None => auv_logger::recover_in_place(file, &options),
+    };
+    match result {
+        Ok(r) => {
+            let state = if r.was_finished {
+                "finished already"
+            } else {
+                "unfinished"
+            };
+            println!(
+                "auv: {} ({state}): {} messages on {} channels up to {:.3} s, {} metadata records -> {}",
+                file.display(),
+                r.messages,
+                r.channels,
+                r.last_log_time_ns as f64 / 1e9,
+                r.metadata,
+                output.unwrap_or(file).display()
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("auv: {}: {e}", file.display());
+            ExitCode::from(EXIT_FAILED)
+        }
+    }
 }
 
 /// The default launch file: in the working directory, else in the source tree this was built
@@ -81,6 +121,7 @@ fn main() -> ExitCode {
     let launch = match cli.command {
         None | Some(Command::Run { launch: None }) => default_launch(),
         Some(Command::Run { launch: Some(path) }) => path,
+        Some(Command::Recover { file, output }) => return recover(&file, output.as_deref()),
     };
     let exe = match std::env::current_exe() {
         Ok(exe) => exe,

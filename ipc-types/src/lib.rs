@@ -130,6 +130,8 @@ pub trait Topic:
     const PUBLISHER: Publisher;
     /// The processes that subscribe to it.
     const SUBSCRIBERS: &'static [ProcessKind];
+    /// Samples a reader that joins late (a restarted process) still receives.
+    const HISTORY: usize = 1;
     /// The header of this sample.
     fn header(&self) -> &Header;
     fn header_mut(&mut self) -> &mut Header;
@@ -463,12 +465,14 @@ pub mod event_kind {
     pub const FAULT_INJECTED: u32 = 9;
     /// A process reported that it did not publish its output.
     pub const OUTPUT_DROPPED: u32 = 10;
+    /// The file of a killed logger was recovered into a finished one.
+    pub const LOG_RECOVERED: u32 = 11;
 
     /// How serious an event of `kind` is.
     pub fn severity(kind: u32) -> super::Severity {
         use super::Severity::*;
         match kind {
-            RUN_STARTED | MISSION_COMPLETE | PROCESS_RESTARTED => Info,
+            RUN_STARTED | MISSION_COMPLETE | PROCESS_RESTARTED | LOG_RECOVERED => Info,
             TIME_LIMIT | DEADLINE_MISS | FAULT_INJECTED => Warning,
             PROCESS_EXITED | PROCESS_HUNG | INVALID_OUTPUT | OUTPUT_DROPPED => Error,
             RUN_ABORTED => Fatal,
@@ -570,8 +574,12 @@ use ProcessKind::{Autopilot, Logger, Planner, Plant, Sonar, Supervisor};
 
 macro_rules! topic {
     ($ty:ty, $name:literal, $publisher:expr, [$($sub:expr),*], |$s:ident, $how:ident| $corrupt:block) => {
+        topic!($ty, $name, $publisher, [$($sub),*], 1, |$s, $how| $corrupt);
+    };
+    ($ty:ty, $name:literal, $publisher:expr, [$($sub:expr),*], $history:expr, |$s:ident, $how:ident| $corrupt:block) => {
         impl Topic for $ty {
             const NAME: &'static str = $name;
+            const HISTORY: usize = $history;
             const PUBLISHER: Publisher = $publisher;
             const SUBSCRIBERS: &'static [ProcessKind] = &[$($sub),*];
             fn header(&self) -> &Header {
@@ -661,6 +669,8 @@ topic!(
     "auv/supervisor_event",
     Publisher::One(Supervisor),
     [Logger],
+    // A restarted logger still records the events of its predecessor's death.
+    16,
     |s, how| { s.value = how.angle() }
 );
 topic!(

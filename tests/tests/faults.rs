@@ -69,6 +69,11 @@ fn events(log: &Path) -> Vec<(u64, u64, String)> {
 }
 
 const PROCESS_EXITED: u64 = 3;
+const LOG_RECOVERED: u64 = 11;
+
+fn cycles_of(samples: &std::collections::BTreeMap<String, Vec<Value>>, topic: &str) -> Vec<u64> {
+    auv_tests::cycles(&samples[topic])
+}
 const PROCESS_RESTARTED: u64 = 6;
 const RUN_ABORTED: u64 = 4;
 const PROCESS_HUNG: u64 = 7;
@@ -141,13 +146,35 @@ fn a_killed_child_is_restarted_and_the_mission_completes_unchanged() {
         );
         let samples = topic_samples(&last_log);
         match process {
-            // A restarted logger writes a new file (recovering the first is the logger's part).
-            "logger" => {}
+            // A restarted logger writes a new file; the dead one's is recovered into a finished
+            // file that a strict reader opens, holding nothing after the kill.
+            "logger" => {
+                let first_log = scratch.path.join(logs[0].trim());
+                assert!(events.iter().any(|e| e.1 == LOG_RECOVERED), "{events:?}");
+                auv_tests::python_check(&first_log, &[]);
+                let before = topic_samples(&first_log);
+                if let Some(navs) = before.get("auv/nav_state") {
+                    let last = navs
+                        .last()
+                        .map_or(0, |n| n["header"]["cycle"].as_u64().expect("cycle"));
+                    assert!(
+                        last <= FAULT_CYCLE,
+                        "logger: the first file goes on after the kill, to {last}"
+                    );
+                }
+                assert!(
+                    cycles_of(&samples, "auv/nav_state").last()
+                        == Some(
+                            &cycles_of(&reference, "auv/nav_state")
+                                [reference["auv/nav_state"].len() - 1]
+                        )
+                );
+            }
             // A restarted plant publishes the cycle it resumes at once more, from the state the
-            // supervisor last saw; its speed loop's integral starts again from zero, and a
-            // restarted autopilot's loops start again from the fins' angles, so the path may
-            // differ by a little.
-            "plant" | "autopilot" => {
+            // supervisor last saw; its speed loop's integral starts again from zero. A restarted
+            // planner or autopilot loses its filters' and loops' state (the autopilot starts
+            // from the fins' angles). So the path may differ by a little.
+            "plant" | "planner" | "autopilot" => {
                 let mut navs = samples["auv/nav_state"].clone();
                 navs.dedup_by_key(|n| n["header"]["cycle"].as_u64());
                 let cycles: Vec<u64> = navs

@@ -5,6 +5,7 @@
 //! section, plus metadata records and attachments, and [`McapSink::finish`] closes it and
 //! returns a [`LogSummary`]. The reading side ([`read_messages`], [`LogFile`],
 //! [`LoggedMessage`]) is for our own tests and tools. Every failure is a [`LogError`].
+//! [`recover`] turns a log cut short by a crash into a finished one.
 //! [`LoggerProcessConfig`] is what the logger process is started with; [`foxglove`] holds
 //! Foxglove's well-known message types the log uses for people (`foxglove.Log`).
 //!
@@ -29,6 +30,7 @@ mod error;
 pub mod foxglove;
 mod process;
 mod read;
+mod recover;
 mod schema;
 mod sink;
 
@@ -41,5 +43,6 @@ pub use read::{
     read_messages, LogFile, LogSummary, LoggedAttachment, LoggedChannel, LoggedMessage,
     LoggedMetadata,
 };
+pub use recover::{recover, recover_in_place, Recovered};
 pub use schema::json_schema_of;
 pub use sink::{ChannelId, Compression, McapSink, SinkOptions, MESSAGE_ENCODING, SCHEMA_ENCODING};

@@ -55,7 +55,7 @@ impl SinkOptions {
     /// The default library string written into the MCAP header.
     pub const DEFAULT_LIBRARY: &'static str = concat!("auv-logger/", env!("CARGO_PKG_VERSION"));
 
-    fn to_write_options(&self) -> WriteOptions {
+    pub(crate) fn to_write_options(&self) -> WriteOptions {
         let compression = match self.compression {
             Compression::Zstd => Some(mcap::Compression::Zstd),
             Compression::Lz4 => Some(mcap::Compression::Lz4),

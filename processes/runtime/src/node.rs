@@ -24,8 +24,6 @@ const SPARE_SUBSCRIBERS: usize = 2;
 /// Samples a reader may hold unread before the publisher waits for it. The pipeline stages read
 /// every cycle; the buffer is for the logger, which writes in bursts.
 const SUBSCRIBER_BUFFER: usize = 64;
-/// Samples a late reader receives on joining.
-const HISTORY: usize = 1;
 /// Nodes that may use one service: the run's six processes, the spares, and slack for a
 /// restarted process's predecessor.
 const MAX_NODES: usize = 12;
@@ -107,9 +105,9 @@ impl Node {
             .max_subscribers(readers)
             .max_nodes(MAX_NODES)
             .subscriber_max_buffer_size(SUBSCRIBER_BUFFER)
-            // The newest sample waits for a reader that joins late: a restarted process picks
+            // The newest samples wait for a reader that joins late: a restarted process picks
             // up the cycle in progress.
-            .history_size(HISTORY)
+            .history_size(T::HISTORY)
             .enable_safe_overflow(false)
             .open_or_create()
             .map_err(|e| topic_error(name, e))?;

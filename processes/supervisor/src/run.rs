@@ -977,6 +977,18 @@ impl<'a> Supervisor<'a> {
                 log_path: None,
             },
             ProcessKind::Logger => {
+                // What the dead logger wrote becomes a finished file first.
+                let dead = self.log_paths[self.log_paths.len() - 1].clone();
+                let text = match auv_logger::recover_in_place(&dead, &auv_logger::SinkOptions::default()) {
+                    Ok(r) => format!(
+                        "recovered {}: {} messages up to {:.2} s",
+                        dead.display(),
+                        r.messages,
+                        r.last_log_time_ns as f64 / 1e9
+                    ),
+                    Err(e) => format!("could not recover {}: {e}", dead.display()),
+                };
+                self.incident(event_kind::LOG_RECOVERED, kind, 0.0, text)?;
                 let first = &self.log_paths[0];
                 let stem = first
                     .file_stem()

@@ -1,0 +1,126 @@
+//! Recovery of a log whose writer was killed: every message of the complete records before the
+//! damage, rewritten into a properly finished, indexed file.
+
+use crate::{LogError, SinkOptions};
+use mcap::read::{LinearReader, MessageStream, Options};
+use std::io::BufWriter;
+use std::path::Path;
+
+/// What [`recover`] saved.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct Recovered {
+    pub messages: u64,
+    pub channels: usize,
+    pub metadata: usize,
+    /// Whether the input was already a finished file.
+    pub was_finished: bool,
+    /// Log time of the last message saved, ns.
+    pub last_log_time_ns: u64,
+}
+
+/// Reads `input` (a finished log, or one cut short by a crash) from the start and writes every
+/// message and metadata record that survived into `output`, finished and indexed, with the
+/// chunking and compression of `options`. Records after the first damaged one are lost: with
+/// the logger closing a chunk every second, that is at most about the last second.
+pub fn recover(input: &Path, output: &Path, options: &SinkOptions) -> Result<Recovered, LogError> {
+    let bytes = std::fs::read(input).map_err(|source| LogError::Read {
+        path: input.to_path_buf(),
+        source,
+    })?;
+    let mut report = Recovered {
+        was_finished: mcap::read::footer(&bytes).is_ok() && bytes.ends_with(mcap::MAGIC),
+        ..Recovered::default()
+    };
+    let file = std::fs::File::create(output).map_err(|source| LogError::Create {
+        path: output.to_path_buf(),
+        source,
+    })?;
+    let mut writer = options.to_write_options().create(BufWriter::new(file))?;
+    let mut channels = std::collections::BTreeSet::new();
+    let stream = MessageStream::new_with_options(&bytes, Options::IgnoreEndMagic.into())?;
+    for message in stream {
+        // The first damaged record ends what can be trusted.
+        let Ok(message) = message else { break };
+        channels.insert(message.channel.id);
+        report.last_log_time_ns = report.last_log_time_ns.max(message.log_time);
+        writer.write(&message)?;
+        report.messages += 1;
+    }
+    if let Ok(records) = LinearReader::new_with_options(&bytes, Options::IgnoreEndMagic.into()) {
+        for record in records {
+            match record {
+                Ok(mcap::records::Record::Metadata(metadata)) => {
+                    writer.write_metadata(&metadata)?;
+                    report.metadata += 1;
+                }
+                Ok(_) => {}
+                Err(_) => break,
+            }
+        }
+    }
+    writer.finish()?;
+    report.channels = channels.len();
+    Ok(report)
+}
+
+/// Recovers `path` in place: into a temporary file beside it, then renamed over it.
+pub fn recover_in_place(path: &Path, options: &SinkOptions) -> Result<Recovered, LogError> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".recovering");
+    let tmp = std::path::PathBuf::from(tmp);
+    let report = recover(path, &tmp, options)?;
+    std::fs::rename(&tmp, path).map_err(LogError::Io)?;
+    Ok(report)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{read_messages, McapSink};
+
+    #[derive(serde::Serialize, schemars::JsonSchema)]
+    struct Sample {
+        k: u64,
+        x: f64,
+    }
+
+    /// Writes `flushed` messages and flushes, then `unflushed` more, and abandons the writer as
+    /// a kill would; cuts `cut` bytes off the end; recovers and compares the count.
+    fn check(flushed: u64, unflushed: u64, cut: usize, expected: u64) {
+        let dir = std::env::temp_dir().join(format!("auv-recover-{}-{flushed}-{unflushed}-{cut}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let path = dir.join("killed.mcap");
+        let mut sink = McapSink::create(&path, SinkOptions::default()).expect("sink");
+        let ch = sink.add_json_topic_for::<Sample>("t").expect("topic");
+        let mut meta = std::collections::BTreeMap::new();
+        meta.insert("run_id".to_string(), "r".to_string());
+        sink.add_metadata("run", meta).expect("metadata");
+        for k in 0..flushed + unflushed {
+            sink.write_json(ch, k as u32, k, k, &Sample { k, x: k as f64 / 3.0 }).expect("write");
+            if k + 1 == flushed {
+                sink.flush().expect("flush");
+            }
+        }
+        // A killed process finishes nothing.
+        std::mem::forget(sink);
+        let bytes = std::fs::read(&path).expect("read");
+        std::fs::write(&path, &bytes[..bytes.len().saturating_sub(cut)]).expect("cut");
+        assert!(read_messages(&path).is_err(), "an unfinished file is not readable as it is");
+        let out = dir.join("recovered.mcap");
+        let report = recover(&path, &out, &SinkOptions::default()).expect("recover");
+        assert_eq!(report.messages, expected);
+        assert!(!report.was_finished);
+        assert_eq!(report.metadata, 1);
+        let messages = read_messages(&out).expect("the recovered file reads");
+        assert_eq!(messages.len() as u64, expected);
+        assert!(messages.iter().enumerate().all(|(i, m)| m.json["k"] == i as u64));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_killed_log_keeps_what_was_flushed() {
+        check(150, 10, 0, 150);
+        check(150, 10, 3, 150);
+        check(0, 0, 0, 0);
+    }
+}
