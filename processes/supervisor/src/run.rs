@@ -19,6 +19,9 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+/// Told the run's id and every child's pid once all have joined.
+pub type StartedHook = fn(&RunId, &[(ProcessKind, u32)]);
+
 /// How to run.
 #[derive(Debug, Clone)]
 pub struct RunOptions {
@@ -32,7 +35,7 @@ pub struct RunOptions {
     /// How long a child may take to exit after SIGTERM before it is killed.
     pub stop_grace: Duration,
     /// Called once every child has joined, with each child's pid.
-    pub on_started: Option<fn(&RunId, &[(ProcessKind, u32)])>,
+    pub on_started: Option<StartedHook>,
 }
 
 impl RunOptions {
