@@ -112,7 +112,7 @@ fn a_killed_child_is_restarted_and_the_mission_completes_unchanged() {
             result.stderr
         );
         assert!(
-            result.stdout.contains("COLLISION") == false,
+            !result.stdout.contains("COLLISION"),
             "{process}: {}",
             result.stdout
         );

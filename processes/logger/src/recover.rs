@@ -87,7 +87,10 @@ mod tests {
     /// Writes `flushed` messages and flushes, then `unflushed` more, and abandons the writer as
     /// a kill would; cuts `cut` bytes off the end; recovers and compares the count.
     fn check(flushed: u64, unflushed: u64, cut: usize, expected: u64) {
-        let dir = std::env::temp_dir().join(format!("auv-recover-{}-{flushed}-{unflushed}-{cut}", std::process::id()));
+        let dir = std::env::temp_dir().join(format!(
+            "auv-recover-{}-{flushed}-{unflushed}-{cut}",
+            std::process::id()
+        ));
         let _ = std::fs::remove_dir_all(&dir);
         let path = dir.join("killed.mcap");
         let mut sink = McapSink::create(&path, SinkOptions::default()).expect("sink");
@@ -96,7 +99,17 @@ mod tests {
         meta.insert("run_id".to_string(), "r".to_string());
         sink.add_metadata("run", meta).expect("metadata");
         for k in 0..flushed + unflushed {
-            sink.write_json(ch, k as u32, k, k, &Sample { k, x: k as f64 / 3.0 }).expect("write");
+            sink.write_json(
+                ch,
+                k as u32,
+                k,
+                k,
+                &Sample {
+                    k,
+                    x: k as f64 / 3.0,
+                },
+            )
+            .expect("write");
             if k + 1 == flushed {
                 sink.flush().expect("flush");
             }
@@ -105,7 +118,10 @@ mod tests {
         std::mem::forget(sink);
         let bytes = std::fs::read(&path).expect("read");
         std::fs::write(&path, &bytes[..bytes.len().saturating_sub(cut)]).expect("cut");
-        assert!(read_messages(&path).is_err(), "an unfinished file is not readable as it is");
+        assert!(
+            read_messages(&path).is_err(),
+            "an unfinished file is not readable as it is"
+        );
         let out = dir.join("recovered.mcap");
         let report = recover(&path, &out, &SinkOptions::default()).expect("recover");
         assert_eq!(report.messages, expected);
@@ -113,7 +129,10 @@ mod tests {
         assert_eq!(report.metadata, 1);
         let messages = read_messages(&out).expect("the recovered file reads");
         assert_eq!(messages.len() as u64, expected);
-        assert!(messages.iter().enumerate().all(|(i, m)| m.json["k"] == i as u64));
+        assert!(messages
+            .iter()
+            .enumerate()
+            .all(|(i, m)| m.json["k"] == i as u64));
         let _ = std::fs::remove_dir_all(&dir);
     }
 

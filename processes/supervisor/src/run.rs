@@ -34,6 +34,9 @@ pub struct RunOptions {
     pub stall_timeout: Duration,
     /// How long a child may take to exit after SIGTERM before it is killed.
     pub stop_grace: Duration,
+    /// The same for the logger, which finishes its file first (a long run on a loaded machine
+    /// can take seconds to compress and index).
+    pub logger_grace: Duration,
     /// Called once every child has joined, with each child's pid.
     pub on_started: Option<StartedHook>,
 }
@@ -46,6 +49,7 @@ impl RunOptions {
             startup_timeout: Duration::from_secs(10),
             stall_timeout: Duration::from_secs(10),
             stop_grace: Duration::from_secs(5),
+            logger_grace: Duration::from_secs(60),
             on_started: None,
         }
     }
@@ -472,7 +476,7 @@ impl<'a> Supervisor<'a> {
         self.incident(kind, ProcessKind::Supervisor, 0.0, text.to_string())?;
         // The logger first: every sample is published by now, and it drains its queues on
         // SIGTERM.
-        let grace = self.options.stop_grace;
+        let grace = self.options.logger_grace;
         let logger = self
             .children
             .iter_mut()
@@ -982,7 +986,10 @@ impl<'a> Supervisor<'a> {
             ProcessKind::Logger => {
                 // What the dead logger wrote becomes a finished file first.
                 let dead = self.log_paths[self.log_paths.len() - 1].clone();
-                let text = match auv_logger::recover_in_place(&dead, &auv_logger::SinkOptions::default()) {
+                let text = match auv_logger::recover_in_place(
+                    &dead,
+                    &auv_logger::SinkOptions::default(),
+                ) {
                     Ok(r) => format!(
                         "recovered {}: {} messages up to {:.2} s",
                         dead.display(),
