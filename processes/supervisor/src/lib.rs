@@ -32,6 +32,17 @@ pub const EXIT_TIME_LIMIT: u8 = 3;
 /// Exit code of a run whose mission was aborted into the safe state.
 pub const EXIT_ABORTED: u8 = 4;
 
+/// Writes `value` as JSON beside the log and says where.
+fn write_json(path: &std::path::Path, what: &str, value: &impl serde::Serialize) {
+    match serde_json::to_string_pretty(value) {
+        Ok(json) => match std::fs::write(path, json) {
+            Ok(()) => println!("  {what:<20} {}", path.display()),
+            Err(e) => eprintln!("auv: writing {}: {e}", path.display()),
+        },
+        Err(e) => eprintln!("auv: {what}: {e}"),
+    }
+}
+
 /// Loads `path`, runs it and prints the summary; what both `auv run` and `auv-supervisor` do.
 /// Returns the process exit code.
 pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
@@ -99,14 +110,17 @@ pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
             for log in &outcome.log_paths {
                 println!("  log                  {}", log.display());
             }
-            let report = outcome.log_paths[0].with_extension("timing.json");
-            match serde_json::to_string_pretty(&outcome.timing) {
-                Ok(json) => match std::fs::write(&report, json) {
-                    Ok(()) => println!("  timing report        {}", report.display()),
-                    Err(e) => eprintln!("auv: writing {}: {e}", report.display()),
-                },
-                Err(e) => eprintln!("auv: timing report: {e}"),
-            }
+            let first = &outcome.log_paths[0];
+            write_json(
+                &first.with_extension("timing.json"),
+                "timing report",
+                &outcome.timing,
+            );
+            write_json(
+                &first.with_extension("summary.json"),
+                "summary",
+                &outcome.summary,
+            );
             code
         }
         Err(e) => {

@@ -3,7 +3,7 @@
 //! [`Metrics`] is fed the samples of each cycle in cycle order and yields a [`Summary`]. It reads
 //! samples, not processes, so a log read back gives the same numbers as the live run.
 
-use ipc_types::{FinCommand, Guidance, NavState, ObstacleTruth, MAX_OBSTACLES};
+use ipc_types::{FinCommand, Guidance, NavState, ObstacleTracks, ObstacleTruth, MAX_OBSTACLES};
 use nalgebra::Vector3;
 use serde::Serialize;
 
@@ -72,6 +72,19 @@ pub struct Summary {
     pub time_to_last_waypoint_s: Option<f64>,
     pub rudder: FinActivity,
     pub stern: FinActivity,
+    /// How far the obstacle estimates the planner acted on were from the truth.
+    pub estimation: Vec<EstimationError>,
+}
+
+/// Error of the tracks attributed to one obstacle (each confirmed or coasting track counts for
+/// the true obstacle nearest to it in the same cycle).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EstimationError {
+    pub obstacle_id: u32,
+    /// Track position minus true position, m.
+    pub position: ErrorStats,
+    /// Track velocity minus true velocity, m/s (in the fields named `_m`).
+    pub velocity: ErrorStats,
 }
 
 #[derive(Default, Clone, Copy)]
@@ -123,6 +136,8 @@ pub struct Metrics {
     cycles: u64,
     sim_time_s: f64,
     complete_at_s: Option<f64>,
+    /// Position and velocity errors of the tracks, per obstacle id.
+    estimation: std::collections::BTreeMap<u32, (SquareSum, SquareSum)>,
 }
 
 /// A tolerance for "at the limit": fins are saturated when within this of the limit, rad.
@@ -142,6 +157,7 @@ impl Metrics {
             cycles: 0,
             sim_time_s: 0.0,
             complete_at_s: None,
+            estimation: std::collections::BTreeMap::new(),
         }
     }
 
@@ -221,6 +237,29 @@ impl Metrics {
         }
     }
 
+    /// Adds the obstacle estimates of one cycle against the truth of the same cycle.
+    pub fn observe_tracks(&mut self, truth: &ObstacleTruth, tracks: &ObstacleTracks) {
+        let truths = truth.active();
+        for track in tracks
+            .active()
+            .iter()
+            .filter(|t| t.status != ipc_types::track_status::TENTATIVE)
+        {
+            let p = Vector3::from(track.position_m);
+            let nearest = truths.iter().min_by(|a, b| {
+                let da = (Vector3::from(a.position_m) - p).norm();
+                let db = (Vector3::from(b.position_m) - p).norm();
+                da.total_cmp(&db)
+            });
+            let Some(o) = nearest else { continue };
+            let entry = self.estimation.entry(o.id).or_default();
+            entry.0.add((Vector3::from(o.position_m) - p).norm());
+            entry
+                .1
+                .add((Vector3::from(o.velocity_mps) - Vector3::from(track.velocity_mps)).norm());
+        }
+    }
+
     pub fn summary(&self) -> Summary {
         let period = self.setup.period_s;
         let fin = |s: &FinSum| FinActivity {
@@ -250,6 +289,15 @@ impl Metrics {
             time_to_last_waypoint_s: self.complete_at_s,
             rudder: fin(&self.rudder),
             stern: fin(&self.stern),
+            estimation: self
+                .estimation
+                .iter()
+                .map(|(id, (position, velocity))| EstimationError {
+                    obstacle_id: *id,
+                    position: position.stats(),
+                    velocity: velocity.stats(),
+                })
+                .collect(),
         }
     }
 }
@@ -313,6 +361,13 @@ impl std::fmt::Display for Summary {
                 f,
                 "  obstacle {:<4}        {:>10.1} m clearance, {:.1} m beyond the vehicle circle, at {:.1} s{flag}",
                 c.obstacle_id, c.min_clearance_m, c.margin_m, c.at_time_s
+            )?;
+        }
+        for e in &self.estimation {
+            writeln!(
+                f,
+                "  tracks of obstacle {:<3} {:>8.2} m RMS position error ({:.2} max), {:.2} m/s RMS velocity error, {} track-cycles",
+                e.obstacle_id, e.position.rms_m, e.position.max_m, e.velocity.rms_m, e.position.samples
             )?;
         }
         for (name, fin) in [("rudder", &self.rudder), ("stern plane", &self.stern)] {
@@ -413,6 +468,50 @@ mod tests {
         check(&[([50.0, 5.0, 0.0], 0.0, true)], |s| {
             assert!(!s.collision && s.circles_met)
         });
+    }
+
+    #[test]
+    fn track_errors_go_to_the_nearest_obstacle() {
+        use ipc_types::{track_status, Track};
+        let mut metrics = Metrics::new(setup());
+        let mut truth = ObstacleTruth {
+            count: 2,
+            ..Default::default()
+        };
+        truth.obstacles[0] = Obstacle {
+            id: 4,
+            position_m: [0.0, 0.0, 0.0],
+            velocity_mps: [1.0, 0.0, 0.0],
+            radius_m: 5.0,
+            ..Default::default()
+        };
+        truth.obstacles[1] = Obstacle {
+            id: 9,
+            position_m: [100.0, 0.0, 0.0],
+            radius_m: 5.0,
+            ..Default::default()
+        };
+        let mut tracks = ObstacleTracks {
+            count: 3,
+            ..Default::default()
+        };
+        let track = |x: f64, vx: f64, status: u32| Track {
+            position_m: [x, 0.0, 0.0],
+            velocity_mps: [vx, 0.0, 0.0],
+            status,
+            ..Default::default()
+        };
+        tracks.tracks[0] = track(3.0, 1.0, track_status::CONFIRMED);
+        tracks.tracks[1] = track(96.0, 2.0, track_status::COASTING);
+        tracks.tracks[2] = track(1.0, 0.0, track_status::TENTATIVE);
+        metrics.observe_tracks(&truth, &tracks);
+        let s = metrics.summary();
+        let e: Vec<(u32, f64, f64)> = s
+            .estimation
+            .iter()
+            .map(|e| (e.obstacle_id, e.position.rms_m, e.velocity.rms_m))
+            .collect();
+        assert_eq!(e, [(4, 3.0, 0.0), (9, 4.0, 2.0)]);
     }
 
     #[test]

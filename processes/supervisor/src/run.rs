@@ -138,6 +138,7 @@ impl Drop for RunFiles {
 struct CycleSamples {
     nav: Option<NavState>,
     truth: Option<ObstacleTruth>,
+    tracks: Option<ObstacleTracks>,
     guidance: Option<Guidance>,
     fin: Option<FinCommand>,
 }
@@ -608,7 +609,9 @@ impl<'a> Supervisor<'a> {
         self.watch
             .fin
             .receive_each(|s| pending.entry(s.header.cycle).or_default().fin = Some(*s))?;
-        self.watch.tracks.refresh()?;
+        self.watch
+            .tracks
+            .receive_each(|s| pending.entry(s.header.cycle).or_default().tracks = Some(*s))?;
         let (answered, end, last_report) =
             (&mut self.answered, &mut self.end, &mut self.last_report);
         let now = Instant::now();
@@ -668,21 +671,33 @@ impl<'a> Supervisor<'a> {
             if !complete && !closed {
                 break;
             }
-            if let Some(CycleSamples {
-                nav: Some(nav),
-                truth: Some(truth),
-                guidance,
-                fin,
-            }) = self.pending.remove(&cycle)
-            {
-                self.metrics
-                    .observe(&nav, &truth, guidance.as_ref(), fin.as_ref());
-                self.last_header = nav.header;
+            if let Some(samples) = self.pending.remove(&cycle) {
+                self.close_cycle(samples);
             }
             self.next_cycle = cycle + 1;
             progressed = true;
         }
         Ok(progressed || got_timing)
+    }
+
+    /// Hands a cycle's samples to the metrics.
+    fn close_cycle(&mut self, samples: CycleSamples) {
+        let CycleSamples {
+            nav: Some(nav),
+            truth: Some(truth),
+            tracks,
+            guidance,
+            fin,
+        } = samples
+        else {
+            return;
+        };
+        self.metrics
+            .observe(&nav, &truth, guidance.as_ref(), fin.as_ref());
+        if let Some(tracks) = &tracks {
+            self.metrics.observe_tracks(&truth, tracks);
+        }
+        self.last_header = nav.header;
     }
 
     /// Logs in-process faults as their cycle comes, refused samples and dropped outputs.
@@ -776,17 +791,7 @@ impl<'a> Supervisor<'a> {
         }
         // Whatever is still open goes to the metrics as it is.
         for (_, samples) in std::mem::take(&mut self.pending) {
-            if let CycleSamples {
-                nav: Some(nav),
-                truth: Some(truth),
-                guidance,
-                fin,
-            } = samples
-            {
-                self.metrics
-                    .observe(&nav, &truth, guidance.as_ref(), fin.as_ref());
-                self.last_header = nav.header;
-            }
+            self.close_cycle(samples);
         }
         Some(run_end)
     }
