@@ -1,10 +1,11 @@
 //! Where the algorithms differ: the choice of the magnitudes alpha, beta and gamma_i from the
 //! situation. Everything else (geometry, force assembly, commands) is shared.
 
-use crate::config::{Algorithm, VffConfig};
+use crate::config::{Algorithm, PlannerConfigError, VffConfig};
 use crate::forces::{Magnitudes, PlaneMagnitude};
 use crate::geometry::{ObstacleGeometry, TrackGeometry};
 use crate::input::VehicleInput;
+use crate::mvff::Mvff;
 use crate::MAX_OBSTACLES;
 
 /// What an algorithm may look at to choose the magnitudes of one cycle.
@@ -18,11 +19,33 @@ pub struct Situation<'a> {
     pub obstacles: &'a [ObstacleGeometry],
 }
 
-impl Algorithm {
+/// An [`Algorithm`] ready to run: validated and, for the MVFF, compiled (term sets, rule
+/// tables), so that choosing the magnitudes allocates nothing.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Guide {
+    /// Constant magnitudes.
+    Vff(VffConfig),
+    /// The fuzzy MVFF.
+    Mvff(Box<Mvff>),
+}
+
+impl Guide {
+    /// Validates and compiles `algorithm`.
+    pub fn new(algorithm: &Algorithm) -> Result<Guide, PlannerConfigError> {
+        match algorithm {
+            Algorithm::Vff(vff) => {
+                vff.validate()?;
+                Ok(Guide::Vff(*vff))
+            }
+            Algorithm::Mvff(mvff) => Ok(Guide::Mvff(Box::new(Mvff::new(mvff)?))),
+        }
+    }
+
     /// The magnitudes for `situation`; `gamma[i]` belongs to `situation.obstacles[i]`.
     pub fn magnitudes(&self, situation: &Situation<'_>) -> Magnitudes {
         match self {
-            Algorithm::Vff(vff) => vff.magnitudes(situation),
+            Guide::Vff(vff) => vff.magnitudes(situation),
+            Guide::Mvff(mvff) => mvff.magnitudes(situation),
         }
     }
 }

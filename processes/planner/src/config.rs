@@ -4,11 +4,14 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::fuzzy::FuzzyError;
 use crate::geometry::LENGTH_EPSILON_M;
+use crate::mvff::{Mvff, MvffConfig};
 
 /// Everything the planner needs to know before the first cycle.
 ///
-/// Read from the launch file (TOML); unknown keys are refused, every key is required.
+/// Read from the launch file (TOML); unknown keys are refused, every key is required (the
+/// MVFF's tables have defaults, see [`MvffConfig`]).
 ///
 /// ```toml
 /// waypoints_m = [[100.0, -100.0, 100.0], [500.0, -500.0, 500.0]]
@@ -23,6 +26,9 @@ use crate::geometry::LENGTH_EPSILON_M;
 /// track_magnitude = 0.3
 /// repulse_magnitude = 2.0
 /// ```
+///
+/// or `algorithm = { kind = "mvff" }` (every MVFF table at its default), or a full
+/// `[algorithm]` table with `kind = "mvff"` and the sub-tables of [`MvffConfig`].
 ///
 /// # Radii: the paper's circles and this configuration
 ///
@@ -57,8 +63,8 @@ pub struct PlannerConfig {
     /// within this distance of the leg's end waypoint, or when its along-track position passes
     /// the leg's end, m. Must be positive.
     pub acceptance_radius_m: f64,
-    /// Radius of the vehicle's circle (paper: 20 m), m. Used for the clearance figures only.
-    /// Must be non-negative.
+    /// Radius of the vehicle's circle (paper: 20 m), m. Used for the clearance figures (and
+    /// through them by the MVFF, whose d_rel is the clearance). Must be non-negative.
     pub vehicle_radius_m: f64,
     /// Onset of avoidance: an obstacle is considered while the distance between the vehicle's
     /// centre and the obstacle's centre is below this, m. Must exceed `vehicle_radius_m`.
@@ -74,13 +80,15 @@ pub struct PlannerConfig {
 /// obstacle) are chosen. The forces themselves are assembled the same way for every algorithm
 /// (see [`assemble_forces`](crate::assemble_forces)).
 ///
-/// Tagged by `kind` in the launch file: `kind = "vff"`. The fuzzy MVFF of the paper will be
-/// another variant.
+/// Tagged by `kind` in the launch file: `kind = "vff"` or `kind = "mvff"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Algorithm {
     /// The paper's baseline virtual force field with constant magnitudes.
     Vff(VffConfig),
+    /// The paper's fuzzy MVFF: alpha, beta and gamma from Tables I to III (see
+    /// [`crate::mvff`]). Boxed: its term sets make it far larger than the VFF's three numbers.
+    Mvff(Box<MvffConfig>),
 }
 
 /// The virtual force field with constant magnitudes (paper Eq. 1, with the track force of
@@ -143,6 +151,20 @@ pub enum PlannerConfigError {
         /// What it must be.
         requirement: &'static str,
     },
+    /// A setting of the algorithm (named by its key) is NaN, infinite or out of range.
+    #[error("`{key}` = {value} is invalid: it must be {requirement}")]
+    InvalidSetting {
+        /// The key, as in the launch file's planner section (e.g.
+        /// `algorithm.horizontal.d_alpha_m`).
+        key: String,
+        /// The value given.
+        value: f64,
+        /// What it must be.
+        requirement: &'static str,
+    },
+    /// A term set or rule base of the fuzzy MVFF was refused (the error names the key).
+    #[error(transparent)]
+    Fuzzy(#[from] FuzzyError),
     /// The avoidance onset lies inside the vehicle's own circle.
     #[error(
         "`avoidance_radius_m` = {avoidance_radius_m} must exceed `vehicle_radius_m` = \
@@ -248,6 +270,7 @@ impl Algorithm {
     pub fn validate(&self) -> Result<(), PlannerConfigError> {
         match self {
             Algorithm::Vff(vff) => vff.validate(),
+            Algorithm::Mvff(mvff) => Mvff::new(mvff).map(|_| ()),
         }
     }
 }

@@ -6,10 +6,10 @@
 //! `F_a = alpha e_a`, `F_p = beta e_p`, `F_ri = gamma_i e_ri`, Eq. 3), together with the forces,
 //! magnitudes, track and obstacle figures that explain them. [`PlannerConfig`] (validated,
 //! read from the launch file) holds the waypoints, radii, pitch limit and the [`Algorithm`]
-//! that chooses alpha, beta and gamma; today that is [`Algorithm::Vff`] (constant magnitudes,
-//! the paper's baseline), the fuzzy MVFF will be another variant. The geometry
-//! ([`TrackGeometry`], [`ObstacleGeometry`]) and the force assembly ([`assemble_forces`],
-//! [`command_from_resultant`]) are shared by all algorithms.
+//! that chooses alpha, beta and gamma: [`Algorithm::Vff`] (constant magnitudes, the paper's
+//! baseline) or [`Algorithm::Mvff`] (the paper's fuzzy MVFF, [`mvff`], on the Mamdani engine
+//! of [`fuzzy`]). The geometry ([`TrackGeometry`], [`ObstacleGeometry`]) and the force
+//! assembly ([`assemble_forces`], [`command_from_resultant`]) are shared by all algorithms.
 //!
 //! Pure computation: no IPC, no clock, no files, no randomness.
 //!
@@ -41,11 +41,13 @@
 mod algorithm;
 mod config;
 mod forces;
+pub mod fuzzy;
 pub mod geometry;
 mod input;
+pub mod mvff;
 mod planner;
 
-pub use algorithm::Situation;
+pub use algorithm::{Guide, Situation};
 pub use config::{Algorithm, PlannerConfig, PlannerConfigError, VffConfig};
 pub use forces::{
     assemble_forces, command_from_resultant, Command, Forces, Magnitudes, PlaneMagnitude,
@@ -55,6 +57,7 @@ pub use geometry::{
     wrap_angle, Leg, ObstacleGeometry, TrackGeometry, LENGTH_EPSILON_M, SPEED_EPSILON_MPS,
 };
 pub use input::{ObstacleInput, VehicleInput};
+pub use mvff::{Mvff, MvffConfig, Plane, PlaneScaling, TermSets};
 pub use planner::{Guidance, MissionStatus, ObstacleTerm, Planner};
 
 /// The most obstacles the planner reads per cycle: the capacity of the IPC samples. Entries of

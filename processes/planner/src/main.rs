@@ -3,7 +3,7 @@
 //! the forces that explain them. Its configuration is the launch file's `[planner]` section on
 //! standard input. It never sees the obstacle truth, only tracks.
 
-use auv_planner::{MissionStatus, ObstacleInput, Planner, PlannerConfig, VehicleInput};
+use auv_planner::{Guide, MissionStatus, ObstacleInput, Planner, PlannerConfig, VehicleInput};
 use ipc_types::{
     algorithm, mission_status, track_status, Guidance, Header, NavState, ObstacleTracks,
     ProcessKind, MAX_OBSTACLES,
@@ -11,11 +11,19 @@ use ipc_types::{
 use nalgebra::Vector3;
 use std::process::ExitCode;
 
-/// The sample of one planner step.
-fn to_sample(header: Header, g: &auv_planner::Guidance) -> Guidance {
+/// The IPC code of the algorithm in use.
+fn algorithm_code(guide: &Guide) -> u32 {
+    match guide {
+        Guide::Vff(_) => algorithm::VFF,
+        Guide::Mvff(_) => algorithm::MVFF,
+    }
+}
+
+/// The sample of one planner step of the algorithm `algorithm_code`.
+fn to_sample(header: Header, algorithm_code: u32, g: &auv_planner::Guidance) -> Guidance {
     let mut sample = Guidance {
         header,
-        algorithm: algorithm::VFF,
+        algorithm: algorithm_code,
         status: match g.status {
             MissionStatus::Running => mission_status::RUNNING,
             MissionStatus::Complete => mission_status::COMPLETE,
@@ -48,6 +56,7 @@ fn to_sample(header: Header, g: &auv_planner::Guidance) -> Guidance {
 pub fn main() -> ExitCode {
     auv_runtime::child_main(ProcessKind::Planner, |node, config: PlannerConfig| {
         let mut planner = Planner::new(config)?;
+        let code = algorithm_code(planner.algorithm());
         let mut obstacles = Vec::with_capacity(MAX_OBSTACLES);
         auv_runtime::run_stage::<NavState, ObstacleTracks, Guidance>(node, |nav, tracks| {
             let vehicle = VehicleInput {
@@ -72,6 +81,7 @@ pub fn main() -> ExitCode {
             let guidance = planner.step(&vehicle, &obstacles);
             to_sample(
                 Header::new(nav.header.cycle, nav.header.sim_time_s),
+                code,
                 &guidance,
             )
         })?;

@@ -3,7 +3,7 @@
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use crate::algorithm::Situation;
+use crate::algorithm::{Guide, Situation};
 use crate::config::{PlannerConfig, PlannerConfigError};
 use crate::forces::{assemble_forces, command_from_resultant, Command, Forces, PlaneMagnitude};
 use crate::geometry::{Leg, ObstacleGeometry, TrackGeometry};
@@ -122,6 +122,7 @@ impl Guidance {
 #[derive(Debug, Clone)]
 pub struct Planner {
     config: PlannerConfig,
+    guide: Guide,
     legs: Vec<Leg>,
     max_pitch_rad: f64,
     leg_index: usize,
@@ -133,6 +134,7 @@ impl Planner {
     /// A planner at the start of the first leg, after validating `config`.
     pub fn new(config: PlannerConfig) -> Result<Planner, PlannerConfigError> {
         config.validate()?;
+        let guide = Guide::new(&config.algorithm)?;
         let legs = config
             .waypoints_m
             .windows(2)
@@ -149,6 +151,7 @@ impl Planner {
         let along_first_leg = command_from_resultant(&first.direction(), 0.0, 0.0, max_pitch_rad);
         Ok(Planner {
             config,
+            guide,
             legs,
             max_pitch_rad,
             leg_index: 0,
@@ -160,6 +163,11 @@ impl Planner {
     /// The configuration in use.
     pub fn config(&self) -> &PlannerConfig {
         &self.config
+    }
+
+    /// The algorithm in use, compiled.
+    pub fn algorithm(&self) -> &Guide {
+        &self.guide
     }
 
     /// The legs of the track, in order.
@@ -277,7 +285,7 @@ impl Planner {
             }
         }
         let considered = &considered[..obstacle_count];
-        let magnitudes = self.config.algorithm.magnitudes(&Situation {
+        let magnitudes = self.guide.magnitudes(&Situation {
             vehicle,
             track: &track,
             obstacles: considered,

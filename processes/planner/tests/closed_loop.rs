@@ -56,7 +56,8 @@ const FIG17: &[ObstacleStart] = &[
 
 struct Scenario {
     name: &'static str,
-    track_magnitude: f64,
+    /// VFF with this track magnitude, or (None) the MVFF with its defaults.
+    track_magnitude: Option<f64>,
     obstacles: &'static [ObstacleStart],
     lag: Lag,
 }
@@ -79,12 +80,16 @@ struct Outcome {
     path_length_m: f64,
 }
 
-fn config(track_magnitude: f64) -> PlannerConfig {
-    PlannerConfig {
-        algorithm: Algorithm::Vff(VffConfig {
+fn config(track_magnitude: Option<f64>) -> PlannerConfig {
+    let algorithm = match track_magnitude {
+        Some(track_magnitude) => Algorithm::Vff(VffConfig {
             track_magnitude,
             ..VffConfig::default()
         }),
+        None => Algorithm::Mvff(Box::default()),
+    };
+    PlannerConfig {
+        algorithm,
         ..PlannerConfig::default()
     }
 }
@@ -222,19 +227,19 @@ fn check_closed_loop(scenario: &Scenario) -> Outcome {
 fn fig16_static_obstacle_on_the_track() {
     let keeping = check_closed_loop(&Scenario {
         name: "Fig. 16, VFF + track keeping, lag",
-        track_magnitude: 0.3,
+        track_magnitude: Some(0.3),
         obstacles: FIG16,
         lag: LAG,
     });
     let keeping_limited = check_closed_loop(&Scenario {
         name: "Fig. 16, VFF + track keeping, rate-limited lag",
-        track_magnitude: 0.3,
+        track_magnitude: Some(0.3),
         obstacles: FIG16,
         lag: LAG_RATE_LIMITED,
     });
     let pure = check_closed_loop(&Scenario {
         name: "Fig. 16, pure VFF, rate-limited lag",
-        track_magnitude: 0.0,
+        track_magnitude: Some(0.0),
         obstacles: FIG16,
         lag: LAG_RATE_LIMITED,
     });
@@ -260,13 +265,13 @@ fn fig17_two_moving_obstacles() {
     for scenario in [
         Scenario {
             name: "Fig. 17, VFF + track keeping, rate-limited lag",
-            track_magnitude: 0.3,
+            track_magnitude: Some(0.3),
             obstacles: FIG17,
             lag: LAG_RATE_LIMITED,
         },
         Scenario {
             name: "Fig. 17, pure VFF, rate-limited lag",
-            track_magnitude: 0.0,
+            track_magnitude: Some(0.0),
             obstacles: FIG17,
             lag: LAG_RATE_LIMITED,
         },
@@ -275,11 +280,52 @@ fn fig17_two_moving_obstacles() {
     }
 }
 
+/// The MVFF's defaults were tuned on the real stack (the NPS AUV II plant and the paper's PID
+/// autopilot); this point-mass vehicle only checks what must hold for any reasonable one:
+/// it finishes, it never enters an obstacle's sphere, and after avoiding it is back on the
+/// track sooner than plain VFF.
+#[test]
+fn mvff_avoids_and_returns() {
+    for (name, obstacles) in [
+        ("Fig. 16, MVFF, rate-limited lag", FIG16),
+        ("Fig. 17, MVFF, rate-limited lag", FIG17),
+    ] {
+        let outcome = simulate(&Scenario {
+            name,
+            track_magnitude: None,
+            obstacles,
+            lag: LAG_RATE_LIMITED,
+        });
+        let pure = simulate(&Scenario {
+            name: "pure VFF",
+            track_magnitude: Some(0.0),
+            obstacles,
+            lag: LAG_RATE_LIMITED,
+        });
+        println!("{name}: {outcome:?}");
+        assert!(outcome.completed, "{name}: did not finish: {outcome:?}");
+        for (i, clearance) in outcome.min_clearance_m.iter().enumerate() {
+            // Centre distance minus both radii: above -vehicle_radius the sphere was not entered.
+            let vehicle_radius_m = PlannerConfig::default().vehicle_radius_m;
+            assert!(
+                *clearance > -vehicle_radius_m,
+                "{name}: entered the sphere of obstacle {i}: {outcome:?}"
+            );
+        }
+        assert!(
+            outcome.rms_cross_track_return_m < pure.rms_cross_track_return_m,
+            "{name}: return RMS {:.1} m, pure VFF {:.1} m",
+            outcome.rms_cross_track_return_m,
+            pure.rms_cross_track_return_m
+        );
+    }
+}
+
 #[test]
 fn closed_loop_is_deterministic() {
     let scenario = Scenario {
         name: "determinism",
-        track_magnitude: 0.3,
+        track_magnitude: Some(0.3),
         obstacles: FIG17,
         lag: LAG,
     };

@@ -18,6 +18,7 @@ fn invalid_field(r: &Result<(), PlannerConfigError>, field: &str) -> bool {
 fn vff_mut(config: &mut PlannerConfig) -> &mut VffConfig {
     match &mut config.algorithm {
         Algorithm::Vff(vff) => vff,
+        Algorithm::Mvff(_) => panic!("the default configuration is VFF"),
     }
 }
 

@@ -26,6 +26,7 @@ fn planner(config: PlannerConfig) -> Planner {
 fn vff(config: &PlannerConfig) -> VffConfig {
     match config.algorithm {
         Algorithm::Vff(vff) => vff,
+        Algorithm::Mvff(_) => panic!("the default configuration is VFF"),
     }
 }
 

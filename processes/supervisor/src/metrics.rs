@@ -76,8 +76,9 @@ pub struct Summary {
     pub estimation: Vec<EstimationError>,
 }
 
-/// Error of the tracks attributed to one obstacle (each confirmed or coasting track counts for
-/// the true obstacle nearest to it in the same cycle).
+/// Error of the confirmed tracks attributed to one obstacle (each counts for the true obstacle
+/// nearest to it in the same cycle). Coasting tracks, predicted without a fresh detection, and
+/// tentative ones are left out.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct EstimationError {
     pub obstacle_id: u32,
@@ -243,7 +244,7 @@ impl Metrics {
         for track in tracks
             .active()
             .iter()
-            .filter(|t| t.status != ipc_types::track_status::TENTATIVE)
+            .filter(|t| t.status == ipc_types::track_status::CONFIRMED)
         {
             let p = Vector3::from(track.position_m);
             let nearest = truths.iter().min_by(|a, b| {
@@ -366,7 +367,7 @@ impl std::fmt::Display for Summary {
         for e in &self.estimation {
             writeln!(
                 f,
-                "  tracks of obstacle {:<3} {:>8.2} m RMS position error ({:.2} max), {:.2} m/s RMS velocity error, {} track-cycles",
+                "  tracks of obstacle {:<3} {:>8.2} m RMS position error of confirmed tracks ({:.2} max), {:.2} m/s RMS velocity error, {} track-cycles",
                 e.obstacle_id, e.position.rms_m, e.position.max_m, e.velocity.rms_m, e.position.samples
             )?;
         }
@@ -502,8 +503,9 @@ mod tests {
             ..Default::default()
         };
         tracks.tracks[0] = track(3.0, 1.0, track_status::CONFIRMED);
-        tracks.tracks[1] = track(96.0, 2.0, track_status::COASTING);
+        tracks.tracks[1] = track(96.0, 2.0, track_status::CONFIRMED);
         tracks.tracks[2] = track(1.0, 0.0, track_status::TENTATIVE);
+        tracks.tracks[3] = track(99.0, 0.0, track_status::COASTING);
         metrics.observe_tracks(&truth, &tracks);
         let s = metrics.summary();
         let e: Vec<(u32, f64, f64)> = s
