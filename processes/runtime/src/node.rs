@@ -216,6 +216,24 @@ impl Node {
         Ok(())
     }
 
+    /// The names of the nodes of this run that iceoryx2 sees as dead (their process is gone but
+    /// their resources are not yet cleaned up).
+    pub fn dead_nodes(&self) -> Vec<String> {
+        use iceoryx2::node::NodeView;
+        let mut dead = Vec::new();
+        let _ = iceoryx2::node::Node::<Ipc>::list(self.node.config(), |state| {
+            if let NodeState::Dead(view) = state {
+                let name = view
+                    .details()
+                    .as_ref()
+                    .map_or_else(|| "unnamed".to_string(), |d| d.name().to_string());
+                dead.push(name);
+            }
+            CallbackProgression::Continue
+        });
+        dead
+    }
+
     /// Removes the resources that processes of this run left when they died.
     pub fn cleanup_dead_nodes(&self) -> usize {
         let state = self.node.try_cleanup_dead_nodes();

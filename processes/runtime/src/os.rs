@@ -13,6 +13,9 @@ pub struct OsOptions {
     pub priority: Option<i32>,
     /// Lock all current and future memory into RAM (no page faults on the control path).
     pub lock_memory: bool,
+    /// Niceness for the normal scheduler (-20 to 19; higher yields the CPU to others); `None`:
+    /// unchanged. The logger runs nicer than the control loop by default.
+    pub nice: Option<i32>,
 }
 
 /// Highest SCHED_FIFO priority Linux accepts.
@@ -32,6 +35,9 @@ impl OsOptions {
             .filter(|p| !(1..=MAX_FIFO_PRIORITY).contains(p))
         {
             return Err(format!("priority {p} is outside 1..={MAX_FIFO_PRIORITY}"));
+        }
+        if let Some(n) = self.nice.filter(|n| !(-20..=19).contains(n)) {
+            return Err(format!("nice {n} is outside -20..=19"));
         }
         Ok(())
     }
@@ -67,6 +73,15 @@ impl OsOptions {
             if unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) } != 0 {
                 warnings.push(format!(
                     "SCHED_FIFO priority {priority} refused ({}); running at normal priority",
+                    std::io::Error::last_os_error()
+                ));
+            }
+        }
+        if let Some(nice) = self.nice {
+            // SAFETY: setpriority on the calling process with a checked value.
+            if unsafe { libc::setpriority(libc::PRIO_PROCESS, 0, nice) } != 0 {
+                warnings.push(format!(
+                    "nice {nice} refused ({}); running at the default niceness",
                     std::io::Error::last_os_error()
                 ));
             }
@@ -107,8 +122,16 @@ mod tests {
                 cpus: vec![0],
                 priority: Some(50),
                 lock_memory: true,
+                nice: Some(5),
             },
             true,
+        );
+        check(
+            OsOptions {
+                nice: Some(25),
+                ..OsOptions::default()
+            },
+            false,
         );
         check(
             OsOptions {
@@ -140,6 +163,7 @@ mod tests {
             cpus: vec![0],
             priority: Some(1),
             lock_memory: false,
+            nice: None,
         }
         .apply()
         .expect("affinity to cpu 0");

@@ -83,7 +83,9 @@ pub fn child_config(
         metadata,
     };
     let settings = auv_runtime::ProcessSettings {
-        os: launch.realtime.of(process).clone(),
+        os: launch
+            .realtime
+            .placed(process, auv_runtime::available_cpus(), launch.mission.clock),
         input_timeout_s: match launch.mission.clock {
             ClockMode::Lockstep => LOCKSTEP_INPUT_TIMEOUT_S,
             ClockMode::Realtime => REALTIME_INPUT_TIMEOUT_SHARE * period_s,

@@ -180,9 +180,16 @@ fn default_corruption() -> ipc_types::Corruption {
 /// The `[realtime]` section: operating-system settings for onboard deployment, per process
 /// (`[realtime.plant]`, `[realtime.sonar]`, ...). Each has `cpus` (affinity), `priority`
 /// (SCHED_FIFO, 1 to 99; refused without the privilege, with a warning) and `lock_memory`.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RealtimeSettings {
+    /// Place the processes on the machine's CPUs unless their own table says otherwise: the
+    /// control loop (plant, sonar, planner, autopilot) shares the first CPU, where a hand-over
+    /// from one stage to the next wakes a process on the same core (microseconds, against tens
+    /// of microseconds across cores); the logger and the supervisor take the last CPU, and the
+    /// logger runs nicer, so compressing a chunk never delays a cycle. Needs two CPUs, and
+    /// applies in real time only (lockstep runs, often several at once, use every CPU).
+    pub auto_placement: bool,
     pub plant: auv_runtime::OsOptions,
     pub sonar: auv_runtime::OsOptions,
     pub planner: auv_runtime::OsOptions,
@@ -190,8 +197,24 @@ pub struct RealtimeSettings {
     pub logger: auv_runtime::OsOptions,
 }
 
+impl Default for RealtimeSettings {
+    fn default() -> Self {
+        RealtimeSettings {
+            auto_placement: true,
+            plant: Default::default(),
+            sonar: Default::default(),
+            planner: Default::default(),
+            autopilot: Default::default(),
+            logger: Default::default(),
+        }
+    }
+}
+
+/// How much nicer than the control loop the logger runs under automatic placement.
+const LOGGER_NICE: i32 = 10;
+
 impl RealtimeSettings {
-    /// The settings of `process`.
+    /// The settings of `process` as the launch file gives them.
     pub fn of(&self, process: ipc_types::ProcessKind) -> &auv_runtime::OsOptions {
         use ipc_types::ProcessKind as P;
         match process {
@@ -201,6 +224,38 @@ impl RealtimeSettings {
             P::Autopilot => &self.autopilot,
             P::Logger | P::Supervisor => &self.logger,
         }
+    }
+
+    /// The settings `process` runs with: [`RealtimeSettings::of`] with the automatic placement
+    /// filled in on a machine of `cpus` CPUs when the run is in real time.
+    pub fn placed(
+        &self,
+        process: ipc_types::ProcessKind,
+        cpus: usize,
+        clock: ClockMode,
+    ) -> auv_runtime::OsOptions {
+        use ipc_types::ProcessKind as P;
+        let mut options = match process {
+            // The supervisor has no table of its own.
+            P::Supervisor => auv_runtime::OsOptions::default(),
+            _ => self.of(process).clone(),
+        };
+        if self.auto_placement
+            && clock == ClockMode::Realtime
+            && cpus >= 2
+            && options.cpus.is_empty()
+        {
+            match process {
+                P::Logger | P::Supervisor => {
+                    options.cpus = vec![cpus - 1];
+                    if process == P::Logger {
+                        options.nice = options.nice.or(Some(LOGGER_NICE));
+                    }
+                }
+                _ => options.cpus = vec![0],
+            }
+        }
+        options
     }
 }
 

@@ -218,6 +218,8 @@ struct Supervisor<'a> {
     /// No process is expected to have answered anything it received before this (the run was
     /// held for a fault or a restart).
     expect_from: Instant,
+    /// When iceoryx2 was last asked for dead nodes.
+    dead_node_check: Instant,
     log_paths: Vec<PathBuf>,
     incidents: Vec<Incident>,
     started_at: Instant,
@@ -244,6 +246,16 @@ pub fn run(
     let _files = RunFiles(run_id.clone());
     auv_runtime::claim_run(&run_id)
         .map_err(|e| RunError::Config(format!("claiming the run's folder: {e}")))?;
+    // The supervisor itself goes where the automatic placement puts it (beside the logger).
+    let own = launch.realtime.placed(
+        ProcessKind::Supervisor,
+        auv_runtime::available_cpus(),
+        launch.mission.clock,
+    );
+    match own.apply() {
+        Ok(warnings) => warnings.iter().for_each(|w| tracing::warn!("{w}")),
+        Err(e) => tracing::warn!("placing the supervisor: {e}"),
+    }
     let mut supervisor = Supervisor::new(launch, launch_path, launch_text, options, run_id)?;
     let result = supervisor.run();
     if result.is_err() {
@@ -364,6 +376,7 @@ impl<'a> Supervisor<'a> {
             hung: Vec::new(),
             nav_arrival: BTreeMap::new(),
             expect_from: Instant::now(),
+            dead_node_check: Instant::now(),
             log_paths: vec![log_path],
             incidents: Vec::new(),
             started_at: Instant::now(),
@@ -565,6 +578,9 @@ impl<'a> Supervisor<'a> {
             if self.inject_due_faults()? {
                 last_progress = Instant::now();
             }
+            if self.check_dead_nodes()? {
+                last_progress = Instant::now();
+            }
             if self.handle_exits()? || self.resume_hangs()? || self.detect_hangs()? {
                 last_progress = Instant::now();
             }
@@ -640,11 +656,8 @@ impl<'a> Supervisor<'a> {
                 ),
                 event_kind::DEADLINE_MISS,
                 miss.process,
-                if miss.took_ns == u64::MAX {
-                    f64::MAX
-                } else {
-                    miss.took_ns as f64 / 1e9
-                },
+                // The time taken, s; for a command that never came, the deadline it missed.
+                miss.took_ns.unwrap_or(miss.budget_ns) as f64 / 1e9,
                 &miss.to_string(),
             ))?;
         }
@@ -931,6 +944,36 @@ impl<'a> Supervisor<'a> {
         Ok(true)
     }
 
+    /// Asks iceoryx2 for dead nodes of the run (at most every [`DEAD_NODE_CHECK`]): a process
+    /// that is not a child of this supervisor (a tool attached to the run) is seen dying only
+    /// this way. Its resources are cleaned up; true when there were any.
+    fn check_dead_nodes(&mut self) -> Result<bool, RunError> {
+        if self.dead_node_check.elapsed() < DEAD_NODE_CHECK {
+            return Ok(false);
+        }
+        self.dead_node_check = Instant::now();
+        // A child's death is handled through its pidfd first; what is left is someone else's.
+        if self.children.iter_mut().any(|c| c.has_exited()) {
+            return Ok(false);
+        }
+        let dead = self.node.dead_nodes();
+        if dead.is_empty() {
+            return Ok(false);
+        }
+        let cleaned = self.node.cleanup_dead_nodes();
+        let text = format!(
+            "iceoryx2 reports dead node(s) {}; {cleaned} cleaned up",
+            dead.join(", ")
+        );
+        self.incident(
+            event_kind::PROCESS_EXITED,
+            ProcessKind::Supervisor,
+            cleaned as f64,
+            text,
+        )?;
+        Ok(true)
+    }
+
     /// Applies the response to every child that has exited; true when one had.
     fn handle_exits(&mut self) -> Result<bool, RunError> {
         let mut any = false;
@@ -1058,6 +1101,9 @@ impl<'a> Supervisor<'a> {
         }
     }
 }
+
+/// How often iceoryx2 is asked for the run's dead nodes.
+const DEAD_NODE_CHECK: Duration = Duration::from_millis(500);
 
 /// An incomplete cycle goes to the metrics as it is once the navigation state this many cycles
 /// later has arrived.

@@ -36,7 +36,8 @@ pub struct Miss {
     pub process: ProcessKind,
     /// True for the end-to-end deadline, false for the stage's own budget.
     pub end_to_end: bool,
-    pub took_ns: u64,
+    /// How long it took, ns; `None`: the fin command never came (the plant held the last one).
+    pub took_ns: Option<u64>,
     pub budget_ns: u64,
 }
 
@@ -47,14 +48,22 @@ impl std::fmt::Display for Miss {
         } else {
             "budget"
         };
-        write!(
-            f,
-            "cycle {}: {} {what} missed: {:.1} us > {:.1} us",
-            self.cycle,
-            self.process.name(),
-            self.took_ns as f64 / 1e3,
-            self.budget_ns as f64 / 1e3
-        )
+        match self.took_ns {
+            Some(took) => write!(
+                f,
+                "cycle {}: {} {what} missed: {:.1} us > {:.1} us",
+                self.cycle,
+                self.process.name(),
+                took as f64 / 1e3,
+                self.budget_ns as f64 / 1e3
+            ),
+            None => write!(
+                f,
+                "cycle {}: no fin command within the {what} of {:.1} us; the plant held the last good one",
+                self.cycle,
+                self.budget_ns as f64 / 1e3
+            ),
+        }
     }
 }
 
@@ -180,7 +189,7 @@ impl TimingReport {
                 cycle: t.header.cycle,
                 process,
                 end_to_end: false,
-                took_ns: t.exec_ns,
+                took_ns: Some(t.exec_ns),
                 budget_ns: budget,
             });
         }
@@ -191,7 +200,7 @@ impl TimingReport {
                 cycle: t.header.cycle,
                 process,
                 end_to_end: true,
-                took_ns: u64::MAX,
+                took_ns: None,
                 budget_ns: self.budgets.end_to_end_ns,
             });
         } else if process == ProcessKind::Plant && t.input_received_ns > 0 {
@@ -231,7 +240,7 @@ impl TimingReport {
                 cycle,
                 process: ProcessKind::Plant,
                 end_to_end: true,
-                took_ns: took,
+                took_ns: Some(took),
                 budget_ns: self.budgets.end_to_end_ns,
             }
         })
@@ -406,7 +415,7 @@ mod tests {
         assert!(report.observe_nav(7, 1_000).is_empty());
         let misses = report.observe_stage(&timing(Plant, 7, 0, 7_000, 10));
         assert_eq!(misses.len(), 1);
-        assert!(misses[0].end_to_end && misses[0].took_ns == 6_000);
+        assert!(misses[0].end_to_end && misses[0].took_ns == Some(6_000));
     }
 
     #[test]
