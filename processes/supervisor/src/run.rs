@@ -900,6 +900,13 @@ impl<'a> Supervisor<'a> {
                 return false;
             };
             let since = (*arrived).max(self.expect_from);
+            // The logger is off the control path and runs niced: a busy machine may keep it
+            // waiting for longer than a stage, and that is no hang.
+            let limit = if *p == ProcessKind::Logger {
+                limit.max(LOGGER_HANG_MIN)
+            } else {
+                limit
+            };
             now.duration_since(since) > limit && !self.hung.iter().any(|(h, _)| h == p)
         };
         // In lockstep the first stage that has not answered holds everyone behind it, so only
@@ -1010,6 +1017,7 @@ impl<'a> Supervisor<'a> {
     /// Starts `kind` again after `backoff`: cleans up what the dead one left, starts the new
     /// one where the run stands, waits until it has joined and connects everyone to it.
     fn restart(&mut self, kind: ProcessKind, backoff: Duration) -> Result<(), RunError> {
+        // The configured back-off itself: the restart waits on purpose, nothing to wake it.
         std::thread::sleep(backoff);
         let cleaned = self.node.cleanup_dead_nodes();
         let count = {
@@ -1101,6 +1109,9 @@ impl<'a> Supervisor<'a> {
         }
     }
 }
+
+/// The shortest time the logger may answer nothing before it counts as hung.
+const LOGGER_HANG_MIN: Duration = Duration::from_secs(2);
 
 /// How often iceoryx2 is asked for the run's dead nodes.
 const DEAD_NODE_CHECK: Duration = Duration::from_millis(500);
