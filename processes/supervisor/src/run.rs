@@ -506,13 +506,6 @@ impl<'a> Supervisor<'a> {
         if let Some(Err(why)) = logger {
             return Err(RunError::LoggerFailed(why));
         }
-        for (process, count) in &self.restarts {
-            for _ in 0..*count {
-                if let Some(kind) = ProcessKind::CHILDREN.iter().find(|p| p.name() == *process) {
-                    self.timing.restarted(*kind);
-                }
-            }
-        }
         Ok(RunOutcome {
             run_id: self.run_id.clone(),
             end,
@@ -1025,6 +1018,7 @@ impl<'a> Supervisor<'a> {
             *c += 1;
             *c
         };
+        self.timing.restarted(kind);
         let restart = match kind {
             ProcessKind::Plant => Restart {
                 resume: self.last_nav.map(|n| ResumePoint {
