@@ -15,7 +15,7 @@
 
 use iceoryx2::prelude::ZeroCopySend;
 use schemars::JsonSchema;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 mod check;
 pub use check::{SampleError, Validate};
@@ -108,7 +108,7 @@ pub enum Publisher {
 }
 
 /// How an injected fault spoils a sample.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Corruption {
     /// A number of the payload becomes NaN.
@@ -173,7 +173,9 @@ pub trait Topic:
 }
 
 /// Starts every sample.
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, JsonSchema)]
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+)]
 #[repr(C)]
 #[type_name("auv.Header.v1")]
 pub struct Header {
@@ -197,7 +199,9 @@ impl Header {
 }
 
 /// The vehicle's state at the start of cycle `k`, published by the plant.
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, JsonSchema)]
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+)]
 #[repr(C)]
 #[type_name("auv.NavState.v1")]
 pub struct NavState {
@@ -222,7 +226,9 @@ pub struct NavState {
 }
 
 /// One sphere of the simulated world.
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, JsonSchema)]
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+)]
 #[repr(C)]
 #[type_name("auv.Obstacle.v1")]
 pub struct Obstacle {
@@ -268,7 +274,9 @@ pub mod track_status {
 }
 
 /// One obstacle estimate.
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, JsonSchema)]
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+)]
 #[repr(C)]
 #[type_name("auv.Track.v1")]
 pub struct Track {
@@ -324,7 +332,9 @@ pub mod mission_status {
 }
 
 /// The planner's output for cycle `k`: the commands and why.
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, JsonSchema)]
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+)]
 #[repr(C)]
 #[type_name("auv.Guidance.v1")]
 pub struct Guidance {
@@ -373,7 +383,9 @@ pub struct Guidance {
 }
 
 /// The autopilot's fin demand for cycle `k`.
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, JsonSchema)]
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+)]
 #[repr(C)]
 #[type_name("auv.FinCommand.v1")]
 pub struct FinCommand {
@@ -404,7 +416,9 @@ pub mod end_reason {
 }
 
 /// What one process did in cycle `k`, published by every process.
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, JsonSchema)]
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+)]
 #[repr(C)]
 #[type_name("auv.StageTiming.v1")]
 pub struct StageTiming {
@@ -553,7 +567,9 @@ impl SupervisorEvent {
 
 /// The supervisor's orders to the children. Each sample carries the whole state, so a process
 /// that joins late (a restart) learns everything from the newest one.
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, JsonSchema)]
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize, JsonSchema,
+)]
 #[repr(C)]
 #[type_name("auv.RunControl.v2")]
 pub struct RunControl {
@@ -740,6 +756,99 @@ impl Serialize for SupervisorEvent {
         s.serialize_field("value", &self.value)?;
         s.serialize_field("text", &self.text())?;
         s.end()
+    }
+}
+
+/// Reads what [`Serialize`] wrote for [`ObstacleTruth`]: the valid entries only.
+impl<'de> Deserialize<'de> for ObstacleTruth {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        struct Logged {
+            header: Header,
+            count: u32,
+            obstacles: Vec<Obstacle>,
+        }
+        let logged = Logged::deserialize(deserializer)?;
+        let mut truth = ObstacleTruth {
+            header: logged.header,
+            count: logged.count,
+            ..ObstacleTruth::default()
+        };
+        fill_front(&mut truth.obstacles, &logged.obstacles, logged.count)?;
+        Ok(truth)
+    }
+}
+
+/// Reads what [`Serialize`] wrote for [`ObstacleTracks`]: the valid entries only.
+impl<'de> Deserialize<'de> for ObstacleTracks {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        struct Logged {
+            header: Header,
+            count: u32,
+            tracks: Vec<Track>,
+        }
+        let logged = Logged::deserialize(deserializer)?;
+        let mut tracks = ObstacleTracks {
+            header: logged.header,
+            count: logged.count,
+            ..ObstacleTracks::default()
+        };
+        fill_front(&mut tracks.tracks, &logged.tracks, logged.count)?;
+        Ok(tracks)
+    }
+}
+
+/// Copies the logged entries to the front of a fixed array; refuses more than it holds or a
+/// count that disagrees with the entries.
+fn fill_front<T: Copy, E: serde::de::Error>(
+    array: &mut [T; MAX_OBSTACLES],
+    entries: &[T],
+    count: u32,
+) -> Result<(), E> {
+    if entries.len() > MAX_OBSTACLES {
+        return Err(E::invalid_length(
+            entries.len(),
+            &"at most MAX_OBSTACLES entries",
+        ));
+    }
+    if entries.len() != count.min(MAX_OBSTACLES as u32) as usize {
+        return Err(E::custom(format!(
+            "count {count} but {} entries",
+            entries.len()
+        )));
+    }
+    array[..entries.len()].copy_from_slice(entries);
+    Ok(())
+}
+
+/// Reads what [`Serialize`] wrote for [`SupervisorEvent`]: the text as a string.
+impl<'de> Deserialize<'de> for SupervisorEvent {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        struct Logged {
+            header: Header,
+            kind: u32,
+            process: u32,
+            value: f64,
+            text: String,
+        }
+        let logged = Logged::deserialize(deserializer)?;
+        if logged.text.len() > EVENT_TEXT_LEN {
+            return Err(serde::de::Error::invalid_length(
+                logged.text.len(),
+                &"at most EVENT_TEXT_LEN bytes",
+            ));
+        }
+        let mut event = SupervisorEvent {
+            header: logged.header,
+            kind: logged.kind,
+            process: logged.process,
+            value: logged.value,
+            ..SupervisorEvent::default()
+        };
+        event.text[..logged.text.len()].copy_from_slice(logged.text.as_bytes());
+        Ok(event)
     }
 }
 

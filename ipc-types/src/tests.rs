@@ -205,3 +205,85 @@ fn each_stage_reads_its_producers_timing() {
         ]
     );
 }
+
+/// A sample read back from its JSON (as the logger writes it) is the sample, bit for bit.
+fn check_round_trip<T>(sample: T)
+where
+    T: Serialize + serde::de::DeserializeOwned + PartialEq + std::fmt::Debug,
+{
+    let json = serde_json::to_string(&sample).expect("serialises");
+    let back: T = serde_json::from_str(&json).expect("deserialises");
+    assert_eq!(back, sample, "{json}");
+}
+
+#[test]
+fn every_sample_reads_back_from_its_json() {
+    let header = Header {
+        cycle: 41,
+        sim_time_s: 0.1 + 0.2,
+        publish_ns: u64::MAX - 3,
+    };
+    check_round_trip(NavState {
+        header,
+        position_m: [1.0 / 3.0, -2.5e-12, 7e9],
+        euler_rad: [0.1, -0.2, 3.1],
+        propeller_radps: 150.25,
+        ..Default::default()
+    });
+    let mut truth = ObstacleTruth {
+        header,
+        count: 2,
+        ..Default::default()
+    };
+    truth.obstacles[1].id = 9;
+    truth.obstacles[1].radius_m = 12.5;
+    truth.obstacles[0].velocity_mps = [0.0, -1.0 / 7.0, 0.5];
+    check_round_trip(truth);
+    let mut tracks = ObstacleTracks {
+        header,
+        count: 1,
+        ..Default::default()
+    };
+    tracks.tracks[0].covariance[2][5] = 1e-3;
+    tracks.tracks[0].status = track_status::CONFIRMED;
+    check_round_trip(tracks);
+    let mut guidance = Guidance {
+        header,
+        ..Default::default()
+    };
+    guidance.alpha = [0.25, 0.75];
+    check_round_trip(guidance);
+    check_round_trip(FinCommand {
+        header,
+        rudder_cmd_rad: -0.3,
+        ..Default::default()
+    });
+    check_round_trip(StageTiming {
+        header,
+        flags: 5,
+        ..Default::default()
+    });
+    check_round_trip(SupervisorEvent::new(
+        header,
+        event_kind::DEADLINE_MISS,
+        ProcessKind::Planner,
+        0.004,
+        "late: é",
+    ));
+    check_round_trip(RunControl {
+        header,
+        started: 1,
+        run_until_cycle: 77,
+        ..Default::default()
+    });
+}
+
+#[test]
+fn a_count_that_disagrees_with_the_entries_is_refused() {
+    let json = serde_json::json!({
+        "header": {"cycle": 0, "sim_time_s": 0.0, "publish_ns": 0},
+        "count": 3,
+        "obstacles": [],
+    });
+    assert!(serde_json::from_value::<ObstacleTruth>(json).is_err());
+}
