@@ -67,7 +67,7 @@ pub use config::{
 };
 pub use filter::{ReferenceFilter, REFERENCE_SUBSTEP_S};
 pub use pid::{wrap_angle_rad, Pid, PidTerms};
-pub use process::AutopilotProcessConfig;
+pub use process::{AutopilotProcessConfig, AutopilotStage};
 
 #[cfg(test)]
 mod closed_loop;

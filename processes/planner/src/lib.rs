@@ -46,6 +46,7 @@ pub mod geometry;
 mod input;
 pub mod mvff;
 mod planner;
+mod stage;
 
 pub use algorithm::{Guide, Situation};
 pub use config::{Algorithm, PlannerConfig, PlannerConfigError, VffConfig};
@@ -59,6 +60,7 @@ pub use geometry::{
 pub use input::{ObstacleInput, VehicleInput};
 pub use mvff::{Mvff, MvffConfig, Plane, PlaneScaling, TermSets};
 pub use planner::{Guidance, MissionStatus, ObstacleTerm, Planner};
+pub use stage::PlannerStage;
 
 /// The most obstacles the planner reads per cycle: the capacity of the IPC samples. Entries of
 /// the input slice past this are ignored and counted in [`Guidance::obstacles_over_capacity`].

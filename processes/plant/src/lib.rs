@@ -71,6 +71,7 @@ mod config;
 mod dynamics;
 mod plant;
 mod process;
+mod samples;
 mod world;
 
 pub use config::{
@@ -79,6 +80,7 @@ pub use config::{
 };
 pub use plant::{wrap_angle_rad, FinDemand, Plant, StepError, VehicleState};
 pub use process::{ClockMode, PlantProcessConfig, ProcessConfigError, ResumePoint, WorldObstacle};
+pub use samples::{nav_sample, truth_sample};
 pub use world::{Obstacle, World, WorldError, WORLD_MAX_STEP_S};
 
 #[cfg(test)]

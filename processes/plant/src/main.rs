@@ -9,47 +9,15 @@
 //! reached, then waits for SIGTERM. Its configuration
 //! ([`auv_plant::PlantProcessConfig`]) comes on standard input.
 
-use auv_plant::{ClockMode, FinDemand, Plant, PlantProcessConfig, VehicleState, World};
+use auv_plant::{nav_sample, truth_sample, ClockMode, FinDemand, Plant, PlantProcessConfig, World};
 use auv_runtime::{
     monotonic_ns, sleep_until, wait_any, wait_any_until, Control, Input, Output, WaitOutcome,
 };
 use ipc_types::{
-    end_reason, mission_status, timing_flags, FinCommand, Header, NavState, Obstacle,
-    ObstacleTruth, ProcessKind, RunControl, StageTiming, Topic, MAX_OBSTACLES,
+    end_reason, mission_status, timing_flags, FinCommand, Header, NavState, ObstacleTruth,
+    ProcessKind, RunControl, StageTiming, Topic,
 };
 use std::process::ExitCode;
-
-fn nav_sample(header: Header, s: &VehicleState) -> NavState {
-    NavState {
-        header,
-        position_m: s.position_m.into(),
-        euler_rad: s.euler_rad.into(),
-        velocity_body_mps: s.velocity_body_mps.into(),
-        velocity_ned_mps: s.velocity_ned_mps().into(),
-        rates_body_radps: s.rates_body_radps.into(),
-        rudder_rad: s.rudder_rad,
-        stern_rad: s.stern_rad,
-        propeller_radps: s.propeller_radps,
-    }
-}
-
-fn truth_sample(header: Header, world: &World) -> ObstacleTruth {
-    let mut truth = ObstacleTruth {
-        header,
-        count: world.obstacles().len().min(MAX_OBSTACLES) as u32,
-        ..ObstacleTruth::default()
-    };
-    for (slot, o) in truth.obstacles.iter_mut().zip(world.obstacles()) {
-        *slot = Obstacle {
-            id: o.id,
-            position_m: o.position_m.into(),
-            velocity_mps: o.velocity_mps.into(),
-            radius_m: o.radius_m,
-            ..Obstacle::default()
-        };
-    }
-    truth
-}
 
 /// How a wait for the fin command ended.
 enum Waited<T> {

@@ -19,6 +19,7 @@ mod config;
 mod filter;
 mod geometry;
 mod sensor;
+mod stage;
 pub mod stats;
 mod tracker;
 
@@ -30,6 +31,7 @@ pub use config::{RealisticConfig, SonarConfig, SonarConfigError, SonarModel};
 pub use filter::{process_noise, transition, CvFilter, FilterError, Innovation};
 pub use geometry::{measurement_covariance, FieldOfView, Polar, VehiclePose};
 pub use sensor::{Detection, SensorModel};
+pub use stage::SonarStage;
 pub use tracker::{detection_is_valid, Tracker, TrackerSettings, MAX_DETECTION_VARIANCE_M2};
 
 use nalgebra::Vector3;
