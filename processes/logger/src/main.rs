@@ -229,7 +229,10 @@ fn run(node: &Node, config: LoggerProcessConfig) -> anyhow::Result<()> {
             sink.flush()?;
             last_flush = now;
         }
-        let wait = Duration::from_nanos(flush_ns.saturating_sub(now - last_flush).max(1));
+        let mut wait = Duration::from_nanos(flush_ns.saturating_sub(now - last_flush).max(1));
+        if let Some(poll) = node.settings().poll_interval() {
+            wait = wait.min(poll);
+        }
         let wakeables: Vec<&dyn Wakeable> = taps.iter().map(|t| t.wakeable()).collect();
         if wait_any(&wakeables, Some(wait))? == WaitOutcome::Stop {
             break;

@@ -101,7 +101,9 @@ pub fn init_tracing() {
 
 /// Splits a child's configuration into its optional `[os]` table and the rest, the process's
 /// own configuration `C`.
-fn parse_config<C: DeserializeOwned>(text: &str) -> Result<(C, crate::ProcessSettings), String> {
+pub fn parse_config<C: DeserializeOwned>(
+    text: &str,
+) -> Result<(C, crate::ProcessSettings), String> {
     let mut table: toml::Table = toml::from_str(text).map_err(|e| e.to_string())?;
     let os = match table.remove(PROCESS_TABLE) {
         Some(value) => value

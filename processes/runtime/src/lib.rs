@@ -16,20 +16,22 @@ mod child;
 mod clock;
 mod node;
 mod os;
+mod pingpong;
 mod run;
 mod settings;
 mod signals;
 mod stage;
 
 pub use child::{
-    child_main, init_tracing, ChildArgs, ExitStatus, EXIT_CONFIG, EXIT_FAILURE, MULTI_CALL_COMMAND,
-    PROCESS_TABLE,
+    child_main, init_tracing, parse_config, ChildArgs, ExitStatus, EXIT_CONFIG, EXIT_FAILURE,
+    MULTI_CALL_COMMAND, PROCESS_TABLE,
 };
 pub use clock::{monotonic_ns, sleep_until};
 pub use node::{
     wait_any, wait_any_until, Input, Node, Output, RuntimeError, Services, WaitOutcome, Wakeable,
 };
-pub use os::{available_cpus, OsOptions, MAX_FIFO_PRIORITY};
+pub use os::{available_cpus, fifo_permitted, OsOptions, MAX_FIFO_PRIORITY};
+pub use pingpong::{FloorEnd, FloorRole, FloorWait, PING_SERVICE, PONG_SERVICE};
 pub use run::{
     claim_run, cleanup_run, iceoryx_config, sweep_stale_runs, CleanupReport, RunId, RunIdError,
 };

@@ -178,10 +178,15 @@ impl Node {
             .subscriber_builder()
             .create()
             .map_err(|e| topic_error(&name, e))?;
-        let listener = wake
-            .listener_builder()
-            .create()
-            .map_err(|e| topic_error(&name, e))?;
+        // An observer is never woken: it reads on its own schedule.
+        let listener = match self.settings.poll_interval() {
+            Some(_) => None,
+            None => Some(
+                wake.listener_builder()
+                    .create()
+                    .map_err(|e| topic_error(&name, e))?,
+            ),
+        };
         Ok(Input {
             subscriber,
             listener,
@@ -320,14 +325,16 @@ impl<T: Topic> Output<T> {
 
 /// Something [`wait_any`] can sleep on.
 pub trait Wakeable {
-    /// The file descriptor that becomes readable when a sample was published.
+    /// The file descriptor that becomes readable when a sample was published (negative: none,
+    /// the input never wakes a wait).
     fn wake_fd(&self) -> i32;
 }
 
 /// The reading end of a topic. Samples that fail [`ipc_types::Validate`] are counted and dropped.
 pub struct Input<T: Topic> {
     subscriber: Subscriber<Ipc, T, ()>,
-    listener: Listener<Ipc>,
+    /// `None` for an observer's input, which no publisher wakes.
+    listener: Option<Listener<Ipc>>,
     name: String,
     latest: Option<T>,
     received: u64,
@@ -338,8 +345,13 @@ pub struct Input<T: Topic> {
 impl<T: Topic> Wakeable for Input<T> {
     fn wake_fd(&self) -> i32 {
         use iceoryx2::prelude::FileDescriptorBased;
-        // SAFETY: the descriptor is only passed to poll(2); the listener owns and outlives it.
-        unsafe { self.listener.file_descriptor().native_handle() }
+        match &self.listener {
+            // SAFETY: the descriptor is only passed to poll(2); the listener owns and outlives
+            // it.
+            Some(listener) => unsafe { listener.file_descriptor().native_handle() },
+            // poll(2) ignores a negative descriptor.
+            None => -1,
+        }
     }
 }
 
@@ -349,9 +361,11 @@ impl<T: Topic> Input<T> {
     pub fn receive_each(&mut self, mut each: impl FnMut(&T)) -> Result<usize, RuntimeError> {
         // Drain the wake-ups before reading, so a sample that lands after the read leaves its
         // wake-up pending and the next wait returns at once.
-        self.listener
-            .try_wait(|_| {})
-            .map_err(|e| topic_error(&self.name, e))?;
+        if let Some(listener) = &self.listener {
+            listener
+                .try_wait(|_| {})
+                .map_err(|e| topic_error(&self.name, e))?;
+        }
         let mut count = 0;
         while let Some(sample) = self
             .subscriber

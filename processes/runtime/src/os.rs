@@ -99,6 +99,21 @@ impl OsOptions {
     }
 }
 
+/// Whether this process may use SCHED_FIFO: tried once on a short-lived thread (a policy is
+/// per thread), so the caller's own scheduling never changes.
+pub fn fifo_permitted() -> bool {
+    static PERMITTED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *PERMITTED.get_or_init(|| {
+        std::thread::spawn(|| {
+            let param = libc::sched_param { sched_priority: 1 };
+            // SAFETY: sets the policy of the calling thread only (pid 0), which ends right after.
+            unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) == 0 }
+        })
+        .join()
+        .unwrap_or(false)
+    })
+}
+
 /// The number of CPUs the system has configured.
 pub fn available_cpus() -> usize {
     // SAFETY: sysconf takes a name and returns a number.

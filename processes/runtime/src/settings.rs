@@ -20,6 +20,12 @@ pub struct ProcessSettings {
     pub delivery_give_up_s: f64,
     /// Faults this process injects into itself, for fault-isolated testing.
     pub faults: Vec<InjectedFault>,
+    /// 0: the process's inputs wake it when a sample arrives. Above 0: the process observes,
+    /// it opens its inputs without a wake-up and reads them at least this often, s. A
+    /// publisher then wakes only the stages that compute from its samples, never the logger
+    /// or the supervisor, which keeps their wake-ups (and on another core the inter-processor
+    /// interrupts) off the control loop's path.
+    pub poll_interval_s: f64,
 }
 
 /// A fault a process injects into itself over a window of cycles.
@@ -57,6 +63,7 @@ impl Default for ProcessSettings {
             input_timeout_s: DEFAULT_INPUT_TIMEOUT_S,
             delivery_give_up_s: DEFAULT_DELIVERY_GIVE_UP_S,
             faults: Vec::new(),
+            poll_interval_s: 0.0,
         }
     }
 }
@@ -67,6 +74,7 @@ impl ProcessSettings {
         for (key, v) in [
             ("input_timeout_s", self.input_timeout_s),
             ("delivery_give_up_s", self.delivery_give_up_s),
+            ("poll_interval_s", self.poll_interval_s),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(format!("{key} must be a finite number >= 0, not {v}"));
@@ -89,5 +97,10 @@ impl ProcessSettings {
 
     pub fn delivery_give_up(&self) -> Duration {
         Duration::from_secs_f64(self.delivery_give_up_s)
+    }
+
+    /// How often an observing process reads its inputs; `None` when its inputs wake it.
+    pub fn poll_interval(&self) -> Option<Duration> {
+        (self.poll_interval_s > 0.0).then(|| Duration::from_secs_f64(self.poll_interval_s))
     }
 }

@@ -83,9 +83,12 @@ pub fn child_config(
         metadata,
     };
     let settings = auv_runtime::ProcessSettings {
-        os: launch
-            .realtime
-            .placed(process, auv_runtime::available_cpus(), launch.mission.clock),
+        os: launch.realtime.placed(
+            process,
+            auv_runtime::available_cpus(),
+            auv_runtime::fifo_permitted(),
+            launch.mission.clock,
+        ),
         input_timeout_s: match launch.mission.clock {
             ClockMode::Lockstep => LOCKSTEP_INPUT_TIMEOUT_S,
             ClockMode::Realtime => REALTIME_INPUT_TIMEOUT_SHARE * period_s,
@@ -95,6 +98,10 @@ pub fn child_config(
             ClockMode::Realtime => 0.0,
         },
         faults: injected_faults(launch, process),
+        poll_interval_s: match process {
+            ProcessKind::Logger | ProcessKind::Supervisor => observer_poll_interval_s(launch),
+            _ => 0.0,
+        },
     };
     let value = match process {
         ProcessKind::Plant => toml::Value::try_from(&plant),
@@ -160,3 +167,20 @@ const REALTIME_INPUT_TIMEOUT_SHARE: f64 = 0.3;
 /// In lockstep a publisher waits this long for a reader with a full buffer (the logger)
 /// before it drops the sample for that reader, s.
 const LOCKSTEP_DELIVERY_GIVE_UP_S: f64 = 1.0;
+
+/// How often the observers of a run (the logger and the supervisor) read their inputs, s. They
+/// are never woken by a sample, so a publish wakes only the stages that compute from it. In
+/// lockstep a cycle takes tens of microseconds: a millisecond holds a few dozen cycles, well
+/// inside a reader's buffer. In real time a quarter of the control period, so every cycle is
+/// checked within two periods, but at least a millisecond.
+pub fn observer_poll_interval_s(launch: &LaunchFile) -> f64 {
+    match launch.mission.clock {
+        ClockMode::Lockstep => OBSERVER_POLL_MIN_S,
+        ClockMode::Realtime => {
+            (launch.control_period_s() * OBSERVER_POLL_PERIOD_SHARE).max(OBSERVER_POLL_MIN_S)
+        }
+    }
+}
+
+const OBSERVER_POLL_MIN_S: f64 = 0.001;
+const OBSERVER_POLL_PERIOD_SHARE: f64 = 0.25;

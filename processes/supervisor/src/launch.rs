@@ -210,6 +210,11 @@ impl Default for RealtimeSettings {
     }
 }
 
+/// The SCHED_FIFO priority of the control loop's processes under automatic placement: one
+/// priority for all four, as they hand over to each other and never run at once; in the
+/// middle of the range, below the kernel's own real-time threads.
+pub const AUTO_FIFO_PRIORITY: i32 = 50;
+
 /// How much nicer than the control loop the logger runs under automatic placement.
 const LOGGER_NICE: i32 = 10;
 
@@ -227,11 +232,14 @@ impl RealtimeSettings {
     }
 
     /// The settings `process` runs with: [`RealtimeSettings::of`] with the automatic placement
-    /// filled in on a machine of `cpus` CPUs when the run is in real time.
+    /// filled in on a machine of `cpus` CPUs when the run is in real time; where this user may
+    /// use SCHED_FIFO (`fifo_permitted`) the control loop also runs at [`AUTO_FIFO_PRIORITY`],
+    /// so no ordinary process on its CPU can delay a cycle.
     pub fn placed(
         &self,
         process: ipc_types::ProcessKind,
         cpus: usize,
+        fifo_permitted: bool,
         clock: ClockMode,
     ) -> auv_runtime::OsOptions {
         use ipc_types::ProcessKind as P;
@@ -252,7 +260,12 @@ impl RealtimeSettings {
                         options.nice = options.nice.or(Some(LOGGER_NICE));
                     }
                 }
-                _ => options.cpus = vec![0],
+                _ => {
+                    options.cpus = vec![0];
+                    if fifo_permitted {
+                        options.priority = options.priority.or(Some(AUTO_FIFO_PRIORITY));
+                    }
+                }
             }
         }
         options

@@ -250,6 +250,7 @@ pub fn run(
     let own = launch.realtime.placed(
         ProcessKind::Supervisor,
         auv_runtime::available_cpus(),
+        auv_runtime::fifo_permitted(),
         launch.mission.clock,
     );
     match own.apply() {
@@ -272,7 +273,14 @@ impl<'a> Supervisor<'a> {
         options: &'a RunOptions,
         run_id: RunId,
     ) -> Result<Supervisor<'a>, RunError> {
-        let node = Node::new(ProcessKind::Supervisor, &run_id)?;
+        let node = Node::with_settings(
+            ProcessKind::Supervisor,
+            &run_id,
+            auv_runtime::ProcessSettings {
+                poll_interval_s: crate::config::observer_poll_interval_s(launch),
+                ..Default::default()
+            },
+        )?;
         let mut services = Services::default();
         node.create_topic::<NavState>(&mut services)?;
         node.create_topic::<ObstacleTruth>(&mut services)?;
@@ -583,7 +591,9 @@ impl<'a> Supervisor<'a> {
                     self.next_cycle.saturating_sub(1),
                 ));
             }
-            let tick = TICK.min(self.hang_limit());
+            let tick = TICK
+                .min(self.hang_limit())
+                .min(self.node.settings().poll_interval().unwrap_or(TICK));
             let w = &self.watch;
             let mut wakeables: Vec<&dyn Wakeable> = vec![&w.nav, &w.truth, &w.guidance, &w.fin];
             wakeables.extend(w.timing.iter().map(|t| t as &dyn Wakeable));
