@@ -54,6 +54,53 @@ enum Command {
         #[arg(long, short)]
         output: Option<PathBuf>,
     },
+    /// Measure the transport floor beside the stack and print the table of BENCHMARKS.md
+    /// (build with --release: a debug build measures the compiler, not the stack).
+    Bench {
+        /// The scenario of the stack measurements; default: launch/fig17.toml.
+        #[arg(long)]
+        scenario: Option<PathBuf>,
+        /// Where to write the results as JSON.
+        #[arg(long, default_value = "bench.json")]
+        json: PathBuf,
+        /// A few seconds of each measurement instead of the durations the targets name.
+        #[arg(long)]
+        quick: bool,
+    },
+    /// The far end of a floor measurement of `auv bench`.
+    #[command(hide = true)]
+    BenchPeer {
+        transport: String,
+        at: String,
+        cpu: String,
+    },
+}
+
+fn bench(exe: PathBuf, scenario: Option<PathBuf>, json: &Path, quick: bool) -> ExitCode {
+    let scenario = scenario.unwrap_or_else(|| source_file("launch/fig17.toml"));
+    let scratch = std::env::temp_dir().join(format!("auv-bench-{}", std::process::id()));
+    let options = if quick {
+        auv_bench::SuiteOptions::quick(exe, scenario, scratch.clone())
+    } else {
+        auv_bench::SuiteOptions::full(exe, scenario, scratch.clone())
+    };
+    let result = auv_bench::run_suite(&options, |what| eprintln!("auv bench: {what}"));
+    let _ = std::fs::remove_dir_all(&scratch);
+    match result {
+        Ok(report) => {
+            print!("{report}");
+            if let Err(e) = auv_bench::write_json(&report, json) {
+                eprintln!("auv: {}: {e}", json.display());
+                return ExitCode::from(EXIT_FAILED);
+            }
+            println!("results: {}", json.display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("auv bench: {e}");
+            ExitCode::from(EXIT_FAILED)
+        }
+    }
 }
 
 fn recover(file: &Path, output: Option<&Path>) -> ExitCode {
@@ -87,14 +134,14 @@ fn recover(file: &Path, output: Option<&Path>) -> ExitCode {
     }
 }
 
-/// The default launch file: in the working directory, else in the source tree this was built
+/// A file of the project: in the working directory, else in the source tree this was built
 /// from.
-fn default_launch() -> PathBuf {
-    let here = PathBuf::from(DEFAULT_LAUNCH);
+fn source_file(relative: &str) -> PathBuf {
+    let here = PathBuf::from(relative);
     if here.exists() {
         return here;
     }
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(DEFAULT_LAUNCH)
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(relative)
 }
 
 fn child(name: &str) -> ExitCode {
@@ -118,17 +165,40 @@ fn main() -> ExitCode {
     }
     let cli = Cli::parse();
     auv_runtime::init_tracing();
-    let launch = match cli.command {
-        None | Some(Command::Run { launch: None }) => default_launch(),
-        Some(Command::Run { launch: Some(path) }) => path,
-        Some(Command::Recover { file, output }) => return recover(&file, output.as_deref()),
-    };
-    let exe = match std::env::current_exe() {
-        Ok(exe) => exe,
+    let exe = || match std::env::current_exe() {
+        Ok(exe) => Ok(exe),
         Err(e) => {
             eprintln!("auv: cannot find its own executable: {e}");
-            return ExitCode::from(EXIT_FAILED);
+            Err(ExitCode::from(EXIT_FAILED))
         }
+    };
+    let launch = match cli.command {
+        None | Some(Command::Run { launch: None }) => source_file(DEFAULT_LAUNCH),
+        Some(Command::Run { launch: Some(path) }) => path,
+        Some(Command::Recover { file, output }) => return recover(&file, output.as_deref()),
+        Some(Command::BenchPeer { transport, at, cpu }) => {
+            return match auv_bench::floor::peer(&transport, &at, &cpu) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("auv bench-peer: {e}");
+                    ExitCode::from(EXIT_FAILED)
+                }
+            }
+        }
+        Some(Command::Bench {
+            scenario,
+            json,
+            quick,
+        }) => {
+            return match exe() {
+                Ok(exe) => bench(exe, scenario, &json, quick),
+                Err(code) => code,
+            }
+        }
+    };
+    let exe = match exe() {
+        Ok(exe) => exe,
+        Err(code) => return code,
     };
     ExitCode::from(run_and_report(
         &launch,

@@ -9,7 +9,7 @@
 //! no iceoryx2 file behind.
 
 mod children;
-mod config;
+pub mod config;
 pub mod launch;
 pub mod metrics;
 mod run;

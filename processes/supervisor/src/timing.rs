@@ -79,7 +79,8 @@ pub struct Distribution {
 }
 
 impl Distribution {
-    fn of(values: &mut [u64]) -> Distribution {
+    /// The distribution of `values`, ns (sorted in place).
+    pub fn of(values: &mut [u64]) -> Distribution {
         if values.is_empty() {
             return Distribution::default();
         }

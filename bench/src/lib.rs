@@ -1,0 +1,535 @@
+//! `auv-bench`: the benchmark suite behind `auv bench`. [`run_suite`] measures, in one run on
+//! one machine, the transport floor ([`floor`]: raw iceoryx2 ping-pong busy-polled and
+//! event-driven, on one core and across cores, and a Unix domain socket), the stack itself
+//! ([`stack`]: `auv run` in real time at 50 Hz and 1 kHz, in lockstep, its start-up time and
+//! each process's memory), and the pieces inside one process ([`micro`]: a planner step, the
+//! logger's write path, and [`inprocess`], the whole control loop without IPC). The result is a
+//! [`BenchReport`]: rows of measurements, and every target of the project with whether it is
+//! met; `Display` prints it as a table and it serialises to JSON.
+
+pub mod floor;
+pub mod inprocess;
+pub mod micro;
+pub mod stack;
+
+use auv_supervisor::timing::Distribution;
+use auv_supervisor::LaunchFile;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// One measured line of the table.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Row {
+    pub group: &'static str,
+    pub name: String,
+    /// A latency distribution, µs, when the row is one.
+    pub latency: Option<Distribution>,
+    /// A single value (a rate, a ratio, a size) in `unit`.
+    pub value: Option<f64>,
+    pub unit: &'static str,
+    /// Deadline misses, where the row has a deadline.
+    pub misses: Option<u64>,
+}
+
+/// A target of the project and how the measurement compares.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Target {
+    pub name: String,
+    pub measured: f64,
+    pub unit: &'static str,
+    /// `true`: the measurement must be at least `bound`; `false`: at most.
+    pub at_least: bool,
+    pub bound: f64,
+    pub met: bool,
+}
+
+impl Target {
+    fn new(name: &str, measured: f64, unit: &'static str, at_least: bool, bound: f64) -> Target {
+        let met = measured.is_finite()
+            && if at_least {
+                measured >= bound
+            } else {
+                measured <= bound
+            };
+        Target {
+            name: name.to_string(),
+            measured,
+            unit,
+            at_least,
+            bound,
+            met,
+        }
+    }
+}
+
+/// Everything one `auv bench` measured.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BenchReport {
+    /// The machine: CPU model, CPU count, kernel.
+    pub machine: String,
+    pub quick: bool,
+    pub rows: Vec<Row>,
+    pub targets: Vec<Target>,
+}
+
+/// How long each measurement runs.
+#[derive(Debug, Clone)]
+pub struct SuiteOptions {
+    /// The scenario of the stack measurements (the Fig. 17 launch file).
+    pub scenario: PathBuf,
+    /// The `auv` executable (peers and runs are started from it).
+    pub exe: PathBuf,
+    /// Scratch folder for launch files and logs.
+    pub scratch: PathBuf,
+    /// Seconds of real time at 50 Hz.
+    pub realtime_50hz_s: f64,
+    /// Seconds of real time at 1 kHz.
+    pub realtime_1khz_s: f64,
+    /// Round trips of each floor measurement.
+    pub floor_rounds: usize,
+    /// Batches of the planner measurement.
+    pub planner_batches: usize,
+    /// Cycles written by the logger measurement.
+    pub logger_cycles: u64,
+    pub quick: bool,
+}
+
+impl SuiteOptions {
+    /// The full suite: the durations the targets are stated for.
+    pub fn full(exe: PathBuf, scenario: PathBuf, scratch: PathBuf) -> SuiteOptions {
+        SuiteOptions {
+            scenario,
+            exe,
+            scratch,
+            realtime_50hz_s: 60.0,
+            realtime_1khz_s: 60.0,
+            floor_rounds: 20_000,
+            planner_batches: 2_000,
+            logger_cycles: 50_000,
+            quick: false,
+        }
+    }
+
+    /// A few seconds of everything: proves the suite works, measures little.
+    pub fn quick(exe: PathBuf, scenario: PathBuf, scratch: PathBuf) -> SuiteOptions {
+        SuiteOptions {
+            realtime_50hz_s: 1.0,
+            realtime_1khz_s: 1.0,
+            floor_rounds: 500,
+            planner_batches: 20,
+            logger_cycles: 500,
+            quick: true,
+            ..SuiteOptions::full(exe, scenario, scratch)
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    #[error("floor: {0}")]
+    Floor(#[from] floor::FloorError),
+    #[error("stack: {0}")]
+    Stack(#[from] stack::StackError),
+    #[error("in process: {0}")]
+    InProcess(#[from] inprocess::InProcessError),
+    #[error("{0}")]
+    Other(String),
+}
+
+fn machine() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|c| {
+            c.lines().find_map(|l| {
+                l.strip_prefix("model name")
+                    .map(|r| r.trim_start_matches([' ', '\t', ':']).to_string())
+            })
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    let kernel = std::fs::read_to_string("/proc/sys/kernel/osrelease")
+        .map(|k| k.trim().to_string())
+        .unwrap_or_default();
+    format!(
+        "{cpu}, {} CPUs, Linux {kernel}",
+        auv_runtime::available_cpus()
+    )
+}
+
+fn latency_row(
+    group: &'static str,
+    name: impl Into<String>,
+    d: Distribution,
+    misses: Option<u64>,
+) -> Row {
+    Row {
+        group,
+        name: name.into(),
+        latency: Some(d),
+        value: None,
+        unit: "us",
+        misses,
+    }
+}
+
+fn value_row(group: &'static str, name: impl Into<String>, value: f64, unit: &'static str) -> Row {
+    Row {
+        group,
+        name: name.into(),
+        latency: None,
+        value: Some(value),
+        unit,
+        misses: None,
+    }
+}
+
+/// A distribution as the timing report's JSON writes it.
+fn distribution(value: &serde_json::Value) -> Distribution {
+    let f = |k: &str| {
+        value
+            .get(k)
+            .and_then(serde_json::Value::as_f64)
+            .unwrap_or(f64::NAN)
+    };
+    Distribution {
+        samples: value
+            .get("samples")
+            .and_then(serde_json::Value::as_u64)
+            .unwrap_or(0) as usize,
+        p50_us: f("p50_us"),
+        p99_us: f("p99_us"),
+        p999_us: f("p999_us"),
+        max_us: f("max_us"),
+        mean_us: f("mean_us"),
+    }
+}
+
+/// Rows of a real-time run: end to end, then each hop.
+fn realtime_rows(rows: &mut Vec<Row>, label: &str, run: &stack::StackRun) {
+    let misses = run
+        .timing
+        .get("end_to_end_misses")
+        .and_then(serde_json::Value::as_u64);
+    let e2e = distribution(&run.timing["end_to_end"]);
+    rows.push(latency_row(
+        "stack",
+        format!("{label}: end to end (nav -> fins at plant)"),
+        e2e,
+        misses,
+    ));
+    for stage in run.timing["stages"].as_array().into_iter().flatten() {
+        let name = stage["process"].as_str().unwrap_or("?");
+        rows.push(latency_row(
+            "stack",
+            format!("{label}: hop into {name}"),
+            distribution(&stage["transport"]),
+            None,
+        ));
+    }
+}
+
+/// Context switches per cycle of each process of a run: how often it slept and was woken
+/// (voluntary) or was preempted.
+fn switch_rows(rows: &mut Vec<Row>, label: &str, run: &stack::StackRun) {
+    let cycles = run.timing["end_to_end"]["samples"]
+        .as_u64()
+        .unwrap_or(0)
+        .max(1) as f64;
+    for (name, m) in &run.memory {
+        rows.push(value_row(
+            "switches",
+            format!(
+                "{label}: {name} (preempted {:.2})",
+                m.involuntary_switches as f64 / cycles
+            ),
+            m.voluntary_switches as f64 / cycles,
+            "wake-ups/cycle",
+        ));
+    }
+}
+
+/// Runs every measurement; `progress` hears what is being measured.
+pub fn run_suite(
+    options: &SuiteOptions,
+    mut progress: impl FnMut(&str),
+) -> Result<BenchReport, BenchError> {
+    std::fs::create_dir_all(&options.scratch)
+        .map_err(|e| BenchError::Other(format!("{}: {e}", options.scratch.display())))?;
+    let launch =
+        LaunchFile::load(&options.scenario).map_err(|e| BenchError::Other(e.to_string()))?;
+    let mut rows = Vec::new();
+    let mut targets = Vec::new();
+
+    use floor::Transport;
+    for transport in [
+        Transport::IceoryxPoll,
+        Transport::IceoryxEvent,
+        Transport::UnixSocket,
+    ] {
+        for same_core in [true, false] {
+            let place = if same_core {
+                "same core"
+            } else {
+                "across cores"
+            };
+            progress(&format!("floor: {} ({place})", transport.name()));
+            let d = floor::measure(&options.exe, transport, same_core, options.floor_rounds)?;
+            rows.push(latency_row(
+                "floor",
+                format!("{} one-way, {place}", transport.name()),
+                d,
+                None,
+            ));
+        }
+    }
+
+    let logs = options.scratch.join("logs");
+    let derived = |name: &str, variant: &stack::Variant| -> Result<PathBuf, BenchError> {
+        let path = options.scratch.join(format!("{name}.toml"));
+        stack::derive_launch(&options.scenario, variant, &logs, &path)?;
+        Ok(path)
+    };
+
+    progress("stack: real time at 50 Hz");
+    let rt50 = stack::run(
+        &options.exe,
+        &derived(
+            "realtime-50hz",
+            &stack::Variant {
+                realtime: true,
+                rate_hz: Some(50.0),
+                time_limit_s: Some(options.realtime_50hz_s),
+                end_to_end_s: None,
+            },
+        )?,
+    )?;
+    realtime_rows(&mut rows, "50 Hz", &rt50);
+    switch_rows(&mut rows, "50 Hz", &rt50);
+    let rt50_p99 = distribution(&rt50.timing["end_to_end"]).p99_us;
+    targets.push(Target::new(
+        "50 Hz end-to-end p99",
+        rt50_p99,
+        "us",
+        false,
+        100.0,
+    ));
+
+    progress("stack: real time at 1 kHz");
+    let rt1k = stack::run(
+        &options.exe,
+        &derived(
+            "realtime-1khz",
+            &stack::Variant {
+                realtime: true,
+                rate_hz: Some(1000.0),
+                time_limit_s: Some(options.realtime_1khz_s),
+                end_to_end_s: Some(1e-3),
+            },
+        )?,
+    )?;
+    realtime_rows(&mut rows, "1 kHz", &rt1k);
+    let misses_1k = rt1k.timing["end_to_end_misses"]
+        .as_u64()
+        .unwrap_or(u64::MAX) as f64;
+    targets.push(Target::new(
+        &format!(
+            "1 kHz deadline misses at 1 ms over {} s",
+            options.realtime_1khz_s
+        ),
+        misses_1k,
+        "misses",
+        false,
+        0.0,
+    ));
+
+    progress("stack: lockstep, the whole scenario");
+    let lockstep = stack::run(
+        &options.exe,
+        &derived(
+            "lockstep",
+            &stack::Variant {
+                realtime: false,
+                rate_hz: None,
+                time_limit_s: None,
+                end_to_end_s: None,
+            },
+        )?,
+    )?;
+    let sim_s = lockstep.summary["sim_time_s"].as_f64().unwrap_or(f64::NAN);
+    let speed = sim_s / lockstep.mission_wall_s;
+    rows.push(value_row(
+        "stack",
+        "lockstep speed, six processes with logging",
+        speed,
+        "x real time",
+    ));
+    switch_rows(&mut rows, "lockstep", &lockstep);
+    progress("in process: the same loop without IPC");
+    let no_ipc = micro::no_ipc(&launch, &options.scenario, &options.scratch)?;
+    let no_ipc_wall_s = no_ipc.wall_ns as f64 / 1e9;
+    rows.push(value_row(
+        "in process",
+        "lockstep speed, one process without IPC, with logging",
+        no_ipc.sim_time_s / no_ipc_wall_s,
+        "x real time",
+    ));
+    let ratio = lockstep.mission_wall_s / no_ipc_wall_s;
+    rows.push(value_row(
+        "stack",
+        "lockstep wall time / without IPC",
+        ratio,
+        "ratio",
+    ));
+    targets.push(Target::new(
+        "lockstep speed",
+        speed,
+        "x real time",
+        true,
+        1000.0,
+    ));
+    targets.push(Target::new(
+        "lockstep wall time against no IPC",
+        ratio,
+        "ratio",
+        false,
+        2.0,
+    ));
+
+    if let Some(startup) = lockstep.startup_ns {
+        let ms = startup as f64 / 1e6;
+        rows.push(value_row(
+            "stack",
+            "start-up: `auv run` to the first cycle",
+            ms,
+            "ms",
+        ));
+        targets.push(Target::new("start-up", ms, "ms", false, 200.0));
+    }
+    let mut largest = 0.0f64;
+    for (name, m) in &rt50.memory {
+        rows.push(value_row(
+            "memory",
+            format!(
+                "{name}: resident (anon {} kB, shared {} kB)",
+                m.anon_kb, m.shmem_kb
+            ),
+            m.rss_kb as f64 / 1024.0,
+            "MB",
+        ));
+        largest = largest.max(m.rss_kb as f64 / 1024.0);
+    }
+    targets.push(Target::new(
+        "largest resident set of a process",
+        largest,
+        "MB",
+        false,
+        10.0,
+    ));
+
+    for obstacles in [1, 4, 16] {
+        progress(&format!("in process: planner step, {obstacles} obstacles"));
+        let d = micro::planner_step(&launch, obstacles, options.planner_batches)
+            .map_err(BenchError::Other)?;
+        if obstacles == 16 {
+            targets.push(Target::new(
+                "planner step, 16 obstacles (p50)",
+                d.p50_us,
+                "us",
+                false,
+                10.0,
+            ));
+        }
+        rows.push(latency_row(
+            "in process",
+            format!("planner step, {obstacles} obstacles"),
+            d,
+            None,
+        ));
+    }
+    progress("in process: logger write path");
+    let (rate, bytes) = micro::logger_throughput(&options.scratch, options.logger_cycles, 2)
+        .map_err(BenchError::Other)?;
+    rows.push(value_row(
+        "in process",
+        format!(
+            "logger into compressed MCAP ({:.1} MB file)",
+            bytes as f64 / 1e6
+        ),
+        rate,
+        "samples/s",
+    ));
+    targets.push(Target::new(
+        "logger throughput",
+        rate,
+        "samples/s",
+        true,
+        200_000.0,
+    ));
+    let _ = std::fs::remove_dir_all(&logs);
+    Ok(BenchReport {
+        machine: machine(),
+        quick: options.quick,
+        rows,
+        targets,
+    })
+}
+
+impl std::fmt::Display for BenchReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "machine: {}{}",
+            self.machine,
+            if self.quick {
+                " (quick run: numbers are not the targets')"
+            } else {
+                ""
+            }
+        )?;
+        writeln!(
+            f,
+            "{:<11} {:<58} {:>9} {:>9} {:>9} {:>9} {:>7}",
+            "group", "measurement (us unless stated)", "p50", "p99", "p99.9", "max", "misses"
+        )?;
+        for row in &self.rows {
+            match (&row.latency, row.value) {
+                (Some(d), _) => writeln!(
+                    f,
+                    "{:<11} {:<58} {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>7}",
+                    row.group,
+                    row.name,
+                    d.p50_us,
+                    d.p99_us,
+                    d.p999_us,
+                    d.max_us,
+                    row.misses.map_or(String::new(), |m| m.to_string())
+                )?,
+                (None, Some(v)) => writeln!(
+                    f,
+                    "{:<11} {:<58} {:>9.3} {}",
+                    row.group, row.name, v, row.unit
+                )?,
+                (None, None) => {}
+            }
+        }
+        writeln!(f, "targets:")?;
+        for t in &self.targets {
+            writeln!(
+                f,
+                "  {:<4} {:<48} {:>12.3} {} ({} {})",
+                if t.met { "met" } else { "NOT" },
+                t.name,
+                t.measured,
+                t.unit,
+                if t.at_least { ">=" } else { "<=" },
+                t.bound
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// Writes `report` as JSON to `path`.
+pub fn write_json(report: &BenchReport, path: &Path) -> std::io::Result<()> {
+    let text = serde_json::to_string_pretty(report).map_err(std::io::Error::other)?;
+    std::fs::write(path, text)
+}
