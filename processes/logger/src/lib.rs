@@ -7,7 +7,9 @@
 //! [`LoggedMessage`]) is for our own tests and tools. Every failure is a [`LogError`].
 //! [`recover`] turns a log cut short by a crash into a finished one.
 //! [`LoggerProcessConfig`] is what the logger process is started with; [`foxglove`] holds
-//! Foxglove's well-known message types the log uses for people (`foxglove.Log`).
+//! Foxglove's well-known message types the log uses for people (`foxglove.Log`,
+//! `foxglove.SceneUpdate`, `foxglove.FrameTransform`, `foxglove.PoseInFrame`), and [`scene`]
+//! computes the run's 3D scene from the samples ([`scene::Scene`]).
 //!
 //! ```
 //! use std::io::Cursor;
@@ -31,6 +33,7 @@ pub mod foxglove;
 mod process;
 mod read;
 mod recover;
+pub mod scene;
 mod schema;
 mod sink;
 

@@ -1,9 +1,13 @@
 //! `auv-logger`: the logger process. Subscribes to every topic of `ipc-types`, writes each sample
-//! into one MCAP file ([`auv_logger::McapSink`]) under its topic name, closes a chunk at least
-//! every [`LoggerProcessConfig::flush_interval_s`], and on SIGTERM reads what is still queued
-//! and finishes the file. Its configuration ([`LoggerProcessConfig`]) comes on standard input.
+//! into one MCAP file ([`auv_logger::McapSink`]) under its topic name, with the 3D scene that
+//! [`auv_logger::scene::Scene`] draws from them, closes a chunk at least every
+//! [`LoggerProcessConfig::flush_interval_s`] of wall time and every
+//! [`LoggerProcessConfig::flush_interval_sim_s`] of simulation time, and on SIGTERM reads what
+//! is still queued and finishes the file. Its configuration ([`LoggerProcessConfig`]) comes on
+//! standard input.
 
 use anyhow::Context;
+use auv_logger::scene::{self, log_time_ns, Scene, SceneFrame, SceneSample};
 use auv_logger::{foxglove, ChannelId, LoggerProcessConfig, McapSink, SinkOptions};
 use auv_runtime::{monotonic_ns, wait_any, Input, Node, Output, WaitOutcome, Wakeable};
 use ipc_types::{
@@ -18,20 +22,36 @@ use std::time::Duration;
 
 type Sink = McapSink<BufWriter<File>>;
 
+/// What one drain of every topic wrote.
+#[derive(Default)]
+struct Batch {
+    /// The headers of the navigation samples written.
+    nav_cycles: Vec<Header>,
+    /// The newest log time written, ns.
+    newest_ns: Option<u64>,
+    /// Samples written.
+    total: usize,
+}
+
 /// One subscribed topic and its channel in the file.
 trait Tap {
-    /// Writes every queued sample; returns the cycles of the navigation samples written.
-    fn drain(&mut self, sink: &mut Sink, nav_cycles: &mut Vec<Header>) -> anyhow::Result<usize>;
+    /// Writes every queued sample and hands it to the scene; returns how many.
+    fn drain(
+        &mut self,
+        sink: &mut Sink,
+        batch: &mut Batch,
+        scene: Option<&mut Scene>,
+    ) -> anyhow::Result<usize>;
     fn wakeable(&self) -> &dyn Wakeable;
 }
 
-struct TopicTap<T: Topic> {
+struct TopicTap<T: Topic + SceneSample> {
     input: Input<T>,
     channel: ChannelId,
     sequence: u32,
 }
 
-impl<T: Topic> TopicTap<T> {
+impl<T: Topic + SceneSample> TopicTap<T> {
     fn open(node: &Node, sink: &mut Sink, from: ProcessKind) -> anyhow::Result<Box<dyn Tap>> {
         let input = node.subscriber_of::<T>(from)?;
         let channel = sink.add_json_topic_for::<T>(input.name())?;
@@ -43,13 +63,13 @@ impl<T: Topic> TopicTap<T> {
     }
 }
 
-/// Log time of a sample: its simulation time, ns.
-fn log_time_ns(header: &Header) -> u64 {
-    (header.sim_time_s * 1e9).round().max(0.0) as u64
-}
-
-impl<T: Topic> Tap for TopicTap<T> {
-    fn drain(&mut self, sink: &mut Sink, nav_cycles: &mut Vec<Header>) -> anyhow::Result<usize> {
+impl<T: Topic + SceneSample> Tap for TopicTap<T> {
+    fn drain(
+        &mut self,
+        sink: &mut Sink,
+        batch: &mut Batch,
+        mut scene: Option<&mut Scene>,
+    ) -> anyhow::Result<usize> {
         let mut result = Ok(());
         let (channel, sequence) = (self.channel, &mut self.sequence);
         let count = self.input.receive_each(|sample| {
@@ -60,8 +80,12 @@ impl<T: Topic> Tap for TopicTap<T> {
             let time = log_time_ns(header);
             result = sink.write_json(channel, *sequence, time, time, sample);
             *sequence = sequence.wrapping_add(1);
+            batch.newest_ns = batch.newest_ns.max(Some(time));
             if T::NAME == NavState::NAME {
-                nav_cycles.push(*header);
+                batch.nav_cycles.push(*header);
+            }
+            if let Some(scene) = scene.as_deref_mut() {
+                sample.feed(scene);
             }
         })?;
         result?;
@@ -103,7 +127,12 @@ impl EventTap {
 }
 
 impl Tap for EventTap {
-    fn drain(&mut self, sink: &mut Sink, _nav_cycles: &mut Vec<Header>) -> anyhow::Result<usize> {
+    fn drain(
+        &mut self,
+        sink: &mut Sink,
+        batch: &mut Batch,
+        _scene: Option<&mut Scene>,
+    ) -> anyhow::Result<usize> {
         let mut result = Ok(());
         let (channel, log_channel, sequence) = (self.channel, self.log_channel, &mut self.sequence);
         let count = self.input.receive_each(|event| {
@@ -111,6 +140,7 @@ impl Tap for EventTap {
                 return;
             }
             let time = log_time_ns(&event.header);
+            batch.newest_ns = batch.newest_ns.max(Some(time));
             let level = match ipc_types::event_kind::severity(event.kind) {
                 Severity::Info => foxglove::LogLevel::Info,
                 Severity::Warning => foxglove::LogLevel::Warning,
@@ -166,23 +196,74 @@ struct OwnTiming {
     sequence: u32,
 }
 
-/// Writes everything queued; for each navigation sample written, one timing sample of the
-/// logger's.
+/// The scene's channels in the file.
+struct SceneTap {
+    scene: Scene,
+    update: ChannelId,
+    transform: ChannelId,
+    pose: ChannelId,
+    sequence: u32,
+}
+
+impl SceneTap {
+    fn open(sink: &mut Sink, config: scene::SceneConfig) -> anyhow::Result<SceneTap> {
+        Ok(SceneTap {
+            scene: Scene::new(config)?,
+            update: sink.add_json_topic(
+                scene::SCENE_TOPIC,
+                foxglove::SCENE_UPDATE_SCHEMA_NAME,
+                &foxglove::scene_update_schema(),
+            )?,
+            transform: sink.add_json_topic(
+                scene::TRANSFORM_TOPIC,
+                foxglove::FRAME_TRANSFORM_SCHEMA_NAME,
+                &foxglove::frame_transform_schema(),
+            )?,
+            pose: sink.add_json_topic(
+                scene::POSE_TOPIC,
+                foxglove::POSE_IN_FRAME_SCHEMA_NAME,
+                &foxglove::pose_in_frame_schema(),
+            )?,
+            sequence: 0,
+        })
+    }
+
+    fn write(&mut self, sink: &mut Sink, frames: Vec<SceneFrame>) -> anyhow::Result<()> {
+        for frame in frames {
+            let t = frame.log_time_ns;
+            sink.write_json(self.update, self.sequence, t, t, &frame.update)?;
+            for transform in &frame.transforms {
+                sink.write_json(self.transform, self.sequence, t, t, transform)?;
+            }
+            sink.write_json(self.pose, self.sequence, t, t, &frame.pose)?;
+            self.sequence = self.sequence.wrapping_add(1);
+        }
+        Ok(())
+    }
+}
+
+/// Writes everything queued and the scene updates it completes; for each navigation sample
+/// written, one timing sample of the logger's.
 fn drain_all(
     taps: &mut [Box<dyn Tap>],
     sink: &mut Sink,
+    scene: &mut Option<SceneTap>,
     timing: &mut OwnTiming,
     received_ns: u64,
-) -> anyhow::Result<usize> {
-    let mut nav_cycles = Vec::new();
+) -> anyhow::Result<Batch> {
+    let mut batch = Batch::default();
     let mut total = 0;
     for tap in taps.iter_mut() {
-        total += tap.drain(sink, &mut nav_cycles)?;
+        total += tap.drain(sink, &mut batch, scene.as_mut().map(|s| &mut s.scene))?;
+    }
+    if let Some(scene) = scene.as_mut() {
+        let frames = scene.scene.ready();
+        scene.write(sink, frames)?;
     }
     let sent = monotonic_ns();
     // One batch may hold many cycles: each is charged its share of the batch's time.
-    let per_cycle_ns = sent.saturating_sub(received_ns) / (nav_cycles.len() as u64).max(1);
-    for header in nav_cycles {
+    let per_cycle_ns = sent.saturating_sub(received_ns) / (batch.nav_cycles.len() as u64).max(1);
+    for header in std::mem::take(&mut batch.nav_cycles) {
         let sample = StageTiming {
             header: Header::new(header.cycle, header.sim_time_s),
             process: ProcessKind::Logger as u32,
@@ -197,22 +278,30 @@ fn drain_all(
         timing.sequence = timing.sequence.wrapping_add(1);
         timing.output.publish(&sample)?;
     }
-    Ok(total)
+    batch.total = total;
+    Ok(batch)
+}
+
+/// A positive, finite interval in s, as ns.
+fn interval_ns(key: &str, value_s: f64) -> anyhow::Result<u64> {
+    if !(value_s.is_finite() && value_s > 0.0) {
+        anyhow::bail!("{key} must be positive, not {value_s}");
+    }
+    Ok((value_s * 1e9) as u64)
 }
 
 fn run(node: &Node, config: LoggerProcessConfig) -> anyhow::Result<()> {
-    if !(config.flush_interval_s.is_finite() && config.flush_interval_s > 0.0) {
-        anyhow::bail!(
-            "flush_interval_s must be positive, not {}",
-            config.flush_interval_s
-        );
-    }
-    let flush_ns = (config.flush_interval_s * 1e9) as u64;
+    let flush_ns = interval_ns("flush_interval_s", config.flush_interval_s)?;
+    let flush_sim_ns = interval_ns("flush_interval_sim_s", config.flush_interval_sim_s)?;
     let mut sink = McapSink::create(&config.path, SinkOptions::default())
         .with_context(|| format!("creating {}", config.path.display()))?;
     let metadata: BTreeMap<String, String> = config.metadata.clone();
     sink.add_metadata("run", metadata)?;
     let mut taps = open_taps(node, &mut sink)?;
+    let mut scene = match config.scene.clone() {
+        Some(c) => Some(SceneTap::open(&mut sink, c)?),
+        None => None,
+    };
     let output = node.publisher::<StageTiming>()?;
     let channel = sink.add_json_topic_for::<StageTiming>(output.name())?;
     let mut timing = OwnTiming {
@@ -221,13 +310,20 @@ fn run(node: &Node, config: LoggerProcessConfig) -> anyhow::Result<()> {
         sequence: 0,
     };
     let mut last_flush = monotonic_ns();
+    // The simulation time up to which everything written is on disk, ns.
+    let mut flushed_to_ns = 0;
+    let mut newest_ns = 0;
     loop {
         let received = monotonic_ns();
-        drain_all(&mut taps, &mut sink, &mut timing, received)?;
+        let batch = drain_all(&mut taps, &mut sink, &mut scene, &mut timing, received)?;
+        newest_ns = newest_ns.max(batch.newest_ns.unwrap_or(0));
         let now = monotonic_ns();
-        if now.saturating_sub(last_flush) >= flush_ns {
+        if now.saturating_sub(last_flush) >= flush_ns
+            || newest_ns.saturating_sub(flushed_to_ns) >= flush_sim_ns
+        {
             sink.flush()?;
             last_flush = now;
+            flushed_to_ns = newest_ns;
         }
         let wait = Duration::from_nanos(flush_ns.saturating_sub(now - last_flush).max(1));
         let wakeables: Vec<&dyn Wakeable> = taps.iter().map(|t| t.wakeable()).collect();
@@ -236,7 +332,20 @@ fn run(node: &Node, config: LoggerProcessConfig) -> anyhow::Result<()> {
         }
     }
     // Stopped: everything published before the stop is still queued; write it, then close.
-    while drain_all(&mut taps, &mut sink, &mut timing, monotonic_ns())? > 0 {}
+    while drain_all(
+        &mut taps,
+        &mut sink,
+        &mut scene,
+        &mut timing,
+        monotonic_ns(),
+    )?
+    .total
+        > 0
+    {}
+    if let Some(scene) = scene.as_mut() {
+        let frames = scene.scene.finish();
+        scene.write(&mut sink, frames)?;
+    }
     let summary = sink.finish()?;
     tracing::info!(messages = summary.message_count, path = %config.path.display(), "log finished");
     Ok(())

@@ -68,9 +68,14 @@ pub fn child_config(
     metadata.insert("clock".to_string(), clock.to_string());
     metadata.insert(
         "time".to_string(),
-        "log and publish times are simulation time since the start of the mission; in real time \
-         it runs with the wall clock, which header.publish_ns stamps (CLOCK_MONOTONIC)"
+        "log and publish times, and the timestamps of the foxglove messages, are simulation time \
+         since the start of the mission (in lockstep it runs ahead of the wall clock; in real \
+         time it runs with it); header.publish_ns stamps wall time (CLOCK_MONOTONIC)"
             .to_string(),
+    );
+    metadata.insert(
+        "frames".to_string(),
+        auv_logger::scene::FRAMES_NOTE.to_string(),
     );
     metadata.insert("launch_file".to_string(), launch_path.display().to_string());
     metadata.insert("launch_text".to_string(), launch_text.to_string());
@@ -80,6 +85,14 @@ pub fn child_config(
             .clone()
             .unwrap_or_else(|| log_path.to_path_buf()),
         flush_interval_s: LoggerProcessConfig::DEFAULT_FLUSH_INTERVAL_S,
+        flush_interval_sim_s: LoggerProcessConfig::DEFAULT_FLUSH_INTERVAL_SIM_S,
+        scene: Some(auv_logger::scene::SceneConfig::new(
+            period_s,
+            launch.planner.waypoints_m.clone(),
+            launch.planner.acceptance_radius_m,
+            launch.planner.vehicle_radius_m,
+            launch.planner.avoidance_radius_m,
+        )),
         metadata,
     };
     let settings = auv_runtime::ProcessSettings {
