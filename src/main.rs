@@ -2,8 +2,9 @@
 //!
 //! `auv run [LAUNCH_FILE]` runs a launch file (default `launch/default.toml`) through the
 //! supervisor and prints the run's summary; `auv recover FILE` finishes a log whose logger was
-//! killed; `cargo run --release` with no arguments does that
-//! for the default scenario. The same executable also plays every process of a run
+//! killed; `auv replay FILE --process NAME` replays one process against a recorded log
+//! ([`auv_replay::replay`]) and says where it diverges; `cargo run --release` with no
+//! arguments runs the default scenario. The same executable also plays every process of a run
 //! (`auv child plant --run-id ...`), so one build gives a complete stack: the modules below are
 //! the processes' own `main.rs` files, compiled into this command as well as into their
 //! separate executables.
@@ -54,6 +55,52 @@ enum Command {
         #[arg(long, short)]
         output: Option<PathBuf>,
     },
+    /// Replay one process against a recorded log: feed a fresh instance the recorded inputs of
+    /// every cycle and compare its outputs with the recorded ones (publish stamps aside).
+    /// Exits 0 on an exact match, 1 at the first divergence, 2 when it cannot replay.
+    Replay {
+        /// The recorded log (MCAP).
+        file: PathBuf,
+        /// The process to replay.
+        #[arg(long, value_parser = ["sonar", "planner", "autopilot"])]
+        process: String,
+        /// Configure the process from this launch file instead of the log's.
+        #[arg(long)]
+        launch: Option<PathBuf>,
+        /// Change one launch-file setting, e.g. `planner.algorithm.horizontal.gamma_gain=3.0`
+        /// (repeatable).
+        #[arg(long, value_name = "KEY.PATH=VALUE")]
+        set: Vec<String>,
+    },
+}
+
+fn replay(
+    file: PathBuf,
+    process: &str,
+    launch: Option<PathBuf>,
+    set: Vec<String>,
+    exe: PathBuf,
+) -> ExitCode {
+    let Some(kind) = ProcessKind::CHILDREN
+        .into_iter()
+        .find(|p| p.name() == process)
+    else {
+        eprintln!("auv: unknown process `{process}`");
+        return ExitCode::from(EXIT_USAGE);
+    };
+    let mut options = auv_replay::ReplayOptions::new(file.clone(), kind, Programs::MultiCall(exe));
+    options.launch = launch;
+    options.set = set;
+    match auv_replay::replay(&options) {
+        Ok(report) => {
+            println!("auv: replay of {}: {report}", file.display());
+            ExitCode::from(if report.matched() { 0 } else { EXIT_FAILED })
+        }
+        Err(e) => {
+            eprintln!("auv: replay of {}: {e}", file.display());
+            ExitCode::from(EXIT_USAGE)
+        }
+    }
 }
 
 fn recover(file: &Path, output: Option<&Path>) -> ExitCode {
@@ -118,17 +165,23 @@ fn main() -> ExitCode {
     }
     let cli = Cli::parse();
     auv_runtime::init_tracing();
-    let launch = match cli.command {
-        None | Some(Command::Run { launch: None }) => default_launch(),
-        Some(Command::Run { launch: Some(path) }) => path,
-        Some(Command::Recover { file, output }) => return recover(&file, output.as_deref()),
-    };
     let exe = match std::env::current_exe() {
         Ok(exe) => exe,
         Err(e) => {
             eprintln!("auv: cannot find its own executable: {e}");
             return ExitCode::from(EXIT_FAILED);
         }
+    };
+    let launch = match cli.command {
+        None | Some(Command::Run { launch: None }) => default_launch(),
+        Some(Command::Run { launch: Some(path) }) => path,
+        Some(Command::Recover { file, output }) => return recover(&file, output.as_deref()),
+        Some(Command::Replay {
+            file,
+            process,
+            launch,
+            set,
+        }) => return replay(file, &process, launch, set, exe),
     };
     ExitCode::from(run_and_report(
         &launch,

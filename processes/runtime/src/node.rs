@@ -273,6 +273,15 @@ impl Services {
             })
             .collect()
     }
+
+    /// The publishers and subscribers that have joined service `name` (a topic instance's
+    /// service name), or `None` when the service is not one of these.
+    pub fn joined(&self, name: &str) -> Option<(usize, usize)> {
+        self.entries
+            .iter()
+            .find(|e| e.name == name)
+            .map(|e| (e.counts)())
+    }
 }
 
 /// The publishing end of a topic.

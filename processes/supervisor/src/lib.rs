@@ -15,7 +15,8 @@ pub mod metrics;
 mod run;
 pub mod timing;
 
-pub use children::Programs;
+pub use children::{ChildProcess, Programs};
+pub use config::{child_config, Restart};
 pub use launch::{LaunchError, LaunchFile};
 pub use metrics::{Metrics, MetricsSetup, Summary};
 pub use run::{run, Incident, RunEnd, RunError, RunOptions, RunOutcome};
