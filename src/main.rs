@@ -93,7 +93,11 @@ fn replay(
     options.set = set;
     match auv_replay::replay(&options) {
         Ok(report) => {
-            println!("auv: replay of {}: {report}", file.display());
+            println!(
+                "auv: replay of {} (run {}): {report}",
+                file.display(),
+                report.run_id
+            );
             ExitCode::from(if report.matched() { 0 } else { EXIT_FAILED })
         }
         Err(e) => {

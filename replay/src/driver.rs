@@ -161,6 +161,7 @@ impl Stage<'_> {
             })?;
             let mut report = ReplayReport {
                 process,
+                run_id: self.run.to_string(),
                 cycles: 0,
                 samples_matched: 0,
                 divergence: None,

@@ -94,6 +94,8 @@ pub struct Divergence {
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReplayReport {
     pub process: ProcessKind,
+    /// The replay's run id (its iceoryx2 files' prefix; they are gone when it returns).
+    pub run_id: String,
     /// Cycles fed to the process.
     pub cycles: u64,
     /// Output samples compared and found equal.

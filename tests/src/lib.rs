@@ -1,7 +1,8 @@
 //! Helpers of the multi-process tests in `tests/tests/`: a [`Scratch`] folder per test (removed
 //! afterwards), [`run_auv`] to run the real `auv` command on a launch file and capture what it
 //! said ([`RunResult`]), [`topic_samples`] to read a run's MCAP back per topic, and
-//! [`leftovers`] to list what a run left in `/dev/shm` and the iceoryx2 root, [`wait_gone`] to
+//! [`leftovers`] to list what a run left in `/dev/shm` and the iceoryx2 root, [`replay_auv`] to
+//! replay one process against a log ([`ReplayResult`]), [`wait_gone`] to
 //! wait for a process to end, and [`SHORT_MISSION`], the quick mission most tests fly.
 
 use serde_json::Value;
@@ -206,4 +207,37 @@ pub fn wait_gone(pid: u32, timeout: std::time::Duration) -> bool {
     // SAFETY: `fd` is ours to close.
     unsafe { libc::close(fd) };
     ready == 1
+}
+
+/// What one `auv replay` said.
+#[derive(Debug)]
+pub struct ReplayResult {
+    pub code: Option<i32>,
+    pub stdout: String,
+    pub stderr: String,
+    /// From `(run ID)`: the replay's own run, whose files must be gone.
+    pub run_id: Option<String>,
+}
+
+/// Runs `auv replay LOG --process PROCESS` with `extra` arguments (`--set`, `--launch`).
+pub fn replay_auv(auv: &Path, log: &Path, process: &str, extra: &[&str]) -> ReplayResult {
+    let output = Command::new(auv)
+        .arg("replay")
+        .arg(log)
+        .args(["--process", process])
+        .args(extra)
+        .output()
+        .expect("auv runs");
+    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
+    let run_id = stdout
+        .split("(run ")
+        .nth(1)
+        .and_then(|rest| rest.split(')').next())
+        .map(str::to_string);
+    ReplayResult {
+        code: output.status.code(),
+        stdout,
+        stderr: String::from_utf8_lossy(&output.stderr).into_owned(),
+        run_id,
+    }
 }

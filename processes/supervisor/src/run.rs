@@ -815,8 +815,14 @@ impl<'a> Supervisor<'a> {
             return Ok(false);
         };
         let due = if self.lockstep() {
-            // Held at the cycle before: inject once every stage has answered it.
-            fault.cycle == 0 || self.all_answered(fault.cycle - 1)
+            // Held at the cycle before: inject once every stage has answered it (a logger to
+            // be killed has also written it, so it loses only what it had not flushed).
+            let logger_done = fault.process != ProcessKind::Logger
+                || self
+                    .answered
+                    .get(ProcessKind::Logger.name())
+                    .is_some_and(|n| *n >= fault.cycle);
+            fault.cycle == 0 || (self.all_answered(fault.cycle - 1) && logger_done)
         } else {
             self.started_at.elapsed() >= self.period() * fault.cycle as u32
         };
