@@ -66,7 +66,20 @@ pub fn replay(options: &ReplayOptions) -> Result<ReplayReport, ReplayError> {
     if !REPLAYABLE.contains(&process) {
         return Err(ReplayError::NotReplayable(process.name().to_string()));
     }
-    let recording = Recording::open(&options.log)?;
+    let (upstream, output, producer) = match process {
+        ProcessKind::Sonar => (
+            ObstacleTruth::NAME,
+            ObstacleTracks::NAME,
+            ProcessKind::Plant,
+        ),
+        ProcessKind::Planner => (ObstacleTracks::NAME, Guidance::NAME, ProcessKind::Sonar),
+        _ => (Guidance::NAME, FinCommand::NAME, ProcessKind::Planner),
+    };
+    let producer_timing = StageTiming::service_name(producer);
+    let recording = Recording::open(
+        &options.log,
+        &[NavState::NAME, upstream, output, &producer_timing],
+    )?;
     let (launch_path, text) = match &options.launch {
         Some(path) => (path.clone(), std::fs::read_to_string(path)?),
         None => (recording.launch_file.clone(), recording.launch_text.clone()),
@@ -98,9 +111,9 @@ pub fn replay(options: &ReplayOptions) -> Result<ReplayReport, ReplayError> {
         options,
     };
     match process {
-        ProcessKind::Sonar => stage.drive::<ObstacleTruth, ObstacleTracks>(ProcessKind::Plant),
-        ProcessKind::Planner => stage.drive::<ObstacleTracks, Guidance>(ProcessKind::Sonar),
-        _ => stage.drive::<Guidance, FinCommand>(ProcessKind::Planner),
+        ProcessKind::Sonar => stage.drive::<ObstacleTruth, ObstacleTracks>(producer),
+        ProcessKind::Planner => stage.drive::<ObstacleTracks, Guidance>(producer),
+        _ => stage.drive::<Guidance, FinCommand>(producer),
     }
 }
 

@@ -22,10 +22,11 @@ pub struct Recording {
 }
 
 impl Recording {
-    /// Reads the log at `path`.
-    pub fn open(path: &Path) -> Result<Recording, ReplayError> {
+    /// Reads the topics `topics` of the log at `path`.
+    pub fn open(path: &Path, topics: &[&str]) -> Result<Recording, ReplayError> {
         let log = LogFile::open(path)?;
-        Recording::from_parts(log.messages()?, log.metadata()?)
+        let messages = log.messages_on(|topic| topics.contains(&topic))?;
+        Recording::from_parts(messages, log.metadata()?)
     }
 
     /// A recording from a log's messages and metadata records.

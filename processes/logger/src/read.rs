@@ -145,12 +145,23 @@ impl LogFile {
     /// Every message in file order (the order it was written), decoded from JSON. Chunk CRCs
     /// are checked; a channel whose message encoding is not `json` is an error.
     pub fn messages(&self) -> Result<Vec<LoggedMessage>, LogError> {
+        self.messages_on(|_| true)
+    }
+
+    /// [`LogFile::messages`] of the topics `wanted` accepts only (the others are not decoded).
+    pub fn messages_on(
+        &self,
+        wanted: impl Fn(&str) -> bool,
+    ) -> Result<Vec<LoggedMessage>, LogError> {
         let stream =
             MessageStream::new_with_options(&self.bytes, Options::ValidateChunkCrcs.into())?;
         let mut messages = Vec::new();
         for message in stream {
             let message = message?;
             let channel = &message.channel;
+            if !wanted(&channel.topic) {
+                continue;
+            }
             if channel.message_encoding != MESSAGE_ENCODING {
                 return Err(LogError::NotJson {
                     topic: channel.topic.clone(),
