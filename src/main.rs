@@ -2,8 +2,8 @@
 //!
 //! `auv run [LAUNCH_FILE]` runs a launch file (default `launch/default.toml`) through the
 //! supervisor and prints the run's summary; `auv recover FILE` finishes a log whose logger was
-//! killed; `cargo run --release` with no arguments does that
-//! for the default scenario. The same executable also plays every process of a run
+//! killed; `auv report LOG [--compare OTHER] [--out DIR]` prints a logged run's metrics and
+//! draws its plots; `cargo run --release` with no arguments runs the default scenario. The same executable also plays every process of a run
 //! (`auv child plant --run-id ...`), so one build gives a complete stack: the modules below are
 //! the processes' own `main.rs` files, compiled into this command as well as into their
 //! separate executables.
@@ -54,6 +54,32 @@ enum Command {
         #[arg(long, short)]
         output: Option<PathBuf>,
     },
+    /// Print a logged run's metrics and timing and draw its plots (PNG and SVG).
+    Report {
+        /// The run's log; its continuations (`NAME-1.mcap`, ...) are read with it. Several
+        /// files: read together as one run.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Another run's log to overlay on the path and error plots and set beside it.
+        #[arg(long)]
+        compare: Option<PathBuf>,
+        /// Where the plots go; default: beside the log.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
+fn report(options: &auv_report::ReportOptions) -> ExitCode {
+    match auv_report::report(options) {
+        Ok(report) => {
+            print!("{}", report.text);
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("auv: {e}");
+            ExitCode::from(EXIT_FAILED)
+        }
+    }
 }
 
 fn recover(file: &Path, output: Option<&Path>) -> ExitCode {
@@ -122,6 +148,17 @@ fn main() -> ExitCode {
         None | Some(Command::Run { launch: None }) => default_launch(),
         Some(Command::Run { launch: Some(path) }) => path,
         Some(Command::Recover { file, output }) => return recover(&file, output.as_deref()),
+        Some(Command::Report {
+            files,
+            compare,
+            out,
+        }) => {
+            return report(&auv_report::ReportOptions {
+                files,
+                compare,
+                out,
+            })
+        }
     };
     let exe = match std::env::current_exe() {
         Ok(exe) => exe,

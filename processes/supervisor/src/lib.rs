@@ -12,6 +12,7 @@ mod children;
 mod config;
 pub mod launch;
 pub mod metrics;
+pub mod progress;
 mod run;
 pub mod timing;
 

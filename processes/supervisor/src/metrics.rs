@@ -3,7 +3,9 @@
 //! [`Metrics`] is fed the samples of each cycle in cycle order and yields a [`Summary`]. It reads
 //! samples, not processes, so a log read back gives the same numbers as the live run.
 
-use ipc_types::{FinCommand, Guidance, NavState, ObstacleTracks, ObstacleTruth, MAX_OBSTACLES};
+use ipc_types::{
+    FinCommand, Guidance, NavState, Obstacle, ObstacleTracks, ObstacleTruth, MAX_OBSTACLES,
+};
 use nalgebra::Vector3;
 use serde::Serialize;
 
@@ -186,7 +188,7 @@ impl Metrics {
         self.cycles = self.cycles.max(nav.header.cycle + 1);
         self.sim_time_s = self.sim_time_s.max(nav.header.sim_time_s);
         for o in truth.active().iter().take(MAX_OBSTACLES) {
-            let clearance = (Vector3::from(o.position_m) - p).norm() - o.radius_m;
+            let clearance = clearance_m(&p, o);
             let entry = match self
                 .clearances
                 .iter_mut()
@@ -303,6 +305,12 @@ impl Metrics {
     }
 }
 
+/// Clearance of the vehicle at `p` to obstacle `o`: centre distance minus the obstacle's
+/// radius, m (negative inside the sphere).
+pub fn clearance_m(p: &Vector3<f64>, o: &Obstacle) -> f64 {
+    (Vector3::from(o.position_m) - p).norm() - o.radius_m
+}
+
 /// Distance from `p` to the polyline through `waypoints` (to the point itself when there is
 /// only one).
 pub fn distance_to_polyline(p: &Vector3<f64>, waypoints: &[[f64; 3]]) -> f64 {
@@ -385,7 +393,7 @@ impl std::fmt::Display for Summary {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use ipc_types::{Header, Obstacle};
+    use ipc_types::Header;
 
     fn setup() -> MetricsSetup {
         MetricsSetup {

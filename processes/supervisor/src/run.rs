@@ -561,9 +561,17 @@ impl<'a> Supervisor<'a> {
         /// Longest sleep between checks of the children.
         const TICK: Duration = Duration::from_millis(20);
         let mut last_progress = Instant::now();
+        // Lockstep runs go as fast as they can: show how far, in cycles of the time limit.
+        let mut bar = self.lockstep().then(|| {
+            let cycles = self.launch.mission.time_limit_s / self.launch.control_period_s();
+            crate::progress::Progress::new(cycles.ceil() as u64, "cycles")
+        });
         loop {
             if self.drain()? {
                 last_progress = Instant::now();
+            }
+            if let Some(bar) = &mut bar {
+                bar.set(self.next_cycle);
             }
             if let Some(end) = self.finished() {
                 return Ok(end);

@@ -246,6 +246,11 @@ impl TimingReport {
         })
     }
 
+    /// The end-to-end latencies paired so far, ns, in the order they were paired.
+    pub fn end_to_end_ns(&self) -> &[u64] {
+        &self.end_to_end
+    }
+
     /// Counts a restart of `process`.
     pub fn restarted(&mut self, process: ProcessKind) {
         *self.restarts.entry(process.name()).or_default() += 1;

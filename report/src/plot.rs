@@ -1,0 +1,863 @@
+//! Drawing: every [`Figure`] of a report as PNG and SVG, for one run or a run and the runs it is
+//! compared with ([`Trace`]). Long series are thinned for drawing only ([`decimate`],
+//! [`stride`]); the numbers of the report never see that.
+
+use crate::series::{along_track_m, Analysis};
+use crate::ReportError;
+use nalgebra::Vector3;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+use std::path::{Path, PathBuf};
+
+/// Points a line is drawn with at most; a longer series is thinned to this many.
+pub const DRAW_POINTS: usize = 4000;
+
+/// The font every text of a plot is set in (embedded, so no system font is needed).
+const FONT: &str = "sans-serif";
+const FONT_BYTES: &[u8] = epaint_default_fonts::HACK_REGULAR;
+
+/// Points of a circle drawn as a polygon.
+const CIRCLE_POINTS: usize = 72;
+
+/// Bars of the latency histogram.
+const HISTOGRAM_BINS: usize = 60;
+
+/// Colours of the runs, in order: the run reported, then the runs compared with it.
+const RUN_COLOURS: [RGBColor; 3] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+];
+const OBSTACLE_COLOUR: RGBColor = RGBColor(255, 127, 14);
+const TRACK_COLOUR: RGBColor = RGBColor(90, 90, 90);
+const COMMAND_COLOUR: RGBColor = RGBColor(148, 103, 189);
+const LIMIT_COLOUR: RGBColor = RGBColor(200, 0, 0);
+
+/// One run to draw: its analysis and the name its lines carry.
+pub struct Trace<'a> {
+    pub label: String,
+    pub analysis: &'a Analysis,
+}
+
+/// The plots of a report.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Figure {
+    /// x-y path seen from above, north up, with track, waypoints and obstacles.
+    Top,
+    /// Depth against along-track distance.
+    Side,
+    /// A fixed oblique view of path, track and obstacle spheres.
+    Perspective,
+    /// Fin angles and commands with their limits over time.
+    Fins,
+    /// Cross-track error and clearance over time.
+    Errors,
+    /// The planner's alpha, beta and gamma over time.
+    Forces,
+    /// The end-to-end latency histogram with the deadline.
+    Latency,
+}
+
+impl Figure {
+    pub const ALL: [Figure; 7] = [
+        Figure::Top,
+        Figure::Side,
+        Figure::Perspective,
+        Figure::Fins,
+        Figure::Errors,
+        Figure::Forces,
+        Figure::Latency,
+    ];
+
+    /// The file name part: `<stem>.<name>.png`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Figure::Top => "top",
+            Figure::Side => "side",
+            Figure::Perspective => "perspective",
+            Figure::Fins => "fins",
+            Figure::Errors => "errors",
+            Figure::Forces => "forces",
+            Figure::Latency => "latency",
+        }
+    }
+
+    /// Picture size, pixels.
+    fn size(self) -> (u32, u32) {
+        match self {
+            Figure::Top => (900, 900),
+            Figure::Side => (1200, 600),
+            Figure::Perspective => (1000, 900),
+            Figure::Fins | Figure::Errors | Figure::Forces => (1200, 800),
+            Figure::Latency => (1000, 600),
+        }
+    }
+}
+
+type DrawResult = Result<(), Box<dyn std::error::Error>>;
+
+/// Registers the embedded font once.
+fn fonts() -> Result<(), ReportError> {
+    static REGISTERED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    let ok = *REGISTERED.get_or_init(|| {
+        plotters::style::register_font(FONT, FontStyle::Normal, FONT_BYTES).is_ok()
+    });
+    if ok {
+        Ok(())
+    } else {
+        Err(ReportError::Font)
+    }
+}
+
+/// Writes `figure` of `traces` (the first is the run reported) as `<dir>/<stem>.<name>.svg`
+/// and `.png`; returns both paths.
+pub fn write_figure(
+    figure: Figure,
+    traces: &[Trace],
+    dir: &Path,
+    stem: &str,
+) -> Result<[PathBuf; 2], ReportError> {
+    fonts()?;
+    let svg = dir.join(format!("{stem}.{}.svg", figure.name()));
+    let png = dir.join(format!("{stem}.{}.png", figure.name()));
+    let failed = |path: &Path, e: Box<dyn std::error::Error>| ReportError::Plot {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    {
+        let root = SVGBackend::new(&svg, figure.size()).into_drawing_area();
+        draw(figure, traces, &root).map_err(|e| failed(&svg, e))?;
+        root.present().map_err(|e| failed(&svg, e.into()))?;
+    }
+    {
+        let root = BitMapBackend::new(&png, figure.size()).into_drawing_area();
+        draw(figure, traces, &root).map_err(|e| failed(&png, e))?;
+        root.present().map_err(|e| failed(&png, e.into()))?;
+    }
+    Ok([svg, png])
+}
+
+fn draw<DB: DrawingBackend>(
+    figure: Figure,
+    traces: &[Trace],
+    root: &DrawingArea<DB, Shift>,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    match figure {
+        Figure::Top => top(traces, root),
+        Figure::Side => side(traces, root),
+        Figure::Perspective => perspective(traces, root),
+        Figure::Fins => fins(&traces[..1], root),
+        Figure::Errors => errors(traces, root),
+        Figure::Forces => forces(&traces[..1], root),
+        Figure::Latency => latency(&traces[..1], root),
+    }
+}
+
+/// At most `max` points of the finite values of `points` (in x order): per bucket its first,
+/// smallest and largest, so peaks survive.
+pub fn decimate(points: &[(f64, f64)], max: usize) -> Vec<(f64, f64)> {
+    let finite: Vec<(f64, f64)> = points
+        .iter()
+        .copied()
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+        .collect();
+    let buckets = (max / 3).max(1);
+    if finite.len() <= max {
+        return finite;
+    }
+    let size = finite.len().div_ceil(buckets);
+    let mut out = Vec::with_capacity(max);
+    for bucket in finite.chunks(size) {
+        let mut keep = [0, 0, 0];
+        for (i, (_, y)) in bucket.iter().enumerate() {
+            if *y < bucket[keep[1]].1 {
+                keep[1] = i;
+            }
+            if *y > bucket[keep[2]].1 {
+                keep[2] = i;
+            }
+        }
+        keep.sort_unstable();
+        let mut last = usize::MAX;
+        for i in keep {
+            if i != last {
+                out.push(bucket[i]);
+                last = i;
+            }
+        }
+    }
+    out
+}
+
+/// Every n-th of `items` so that at most `max` remain, and the last.
+pub fn stride<T: Copy>(items: &[T], max: usize) -> Vec<T> {
+    let step = items.len().div_ceil(max.max(1)).max(1);
+    let mut out: Vec<T> = items.iter().step_by(step).copied().collect();
+    if let Some(last) = items.last() {
+        if (items.len() - 1) % step != 0 {
+            out.push(*last);
+        }
+    }
+    out
+}
+
+/// The smallest and largest finite value, padded by `pad` of the span (by 1 when flat).
+fn bounds(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let span = hi - lo;
+    if span <= 0.0 {
+        (lo - 1.0, hi + 1.0)
+    } else {
+        (lo - pad * span, hi + pad * span)
+    }
+}
+
+/// Widens `(x, y)` bounds so that one metre is as long on both axes of a `pixels` plot area.
+fn equal_aspect(x: (f64, f64), y: (f64, f64), pixels: (f64, f64)) -> ((f64, f64), (f64, f64)) {
+    let per_pixel = ((x.1 - x.0) / pixels.0).max((y.1 - y.0) / pixels.1);
+    let widen = |(lo, hi): (f64, f64), px: f64| {
+        let mid = (lo + hi) / 2.0;
+        (mid - per_pixel * px / 2.0, mid + per_pixel * px / 2.0)
+    };
+    (widen(x, pixels.0), widen(y, pixels.1))
+}
+
+/// A circle of `radius` about `centre` as a closed polyline.
+fn circle(centre: (f64, f64), radius: f64) -> Vec<(f64, f64)> {
+    (0..=CIRCLE_POINTS)
+        .map(|i| {
+            let a = i as f64 / CIRCLE_POINTS as f64 * std::f64::consts::TAU;
+            (centre.0 + radius * a.cos(), centre.1 + radius * a.sin())
+        })
+        .collect()
+}
+
+fn colour(i: usize) -> RGBColor {
+    RUN_COLOURS[i % RUN_COLOURS.len()]
+}
+
+fn legend_line(c: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+}
+
+/// Label areas and margins of a 2D chart, pixels: what the plot area leaves of the picture.
+const MARGIN: u32 = 15;
+const X_LABELS: u32 = 45;
+const Y_LABELS: u32 = 70;
+const CAPTION: u32 = 40;
+
+fn chart_2d<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    caption: &str,
+    x: (f64, f64),
+    y: (f64, f64),
+) -> Result<
+    ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
+    Box<dyn std::error::Error>,
+>
+where
+    DB::ErrorType: 'static,
+{
+    Ok(ChartBuilder::on(area)
+        .caption(caption, (FONT, 22))
+        .margin(MARGIN)
+        .x_label_area_size(X_LABELS)
+        .y_label_area_size(Y_LABELS)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)?)
+}
+
+fn plot_pixels(size: (u32, u32)) -> (f64, f64) {
+    (
+        f64::from(size.0 - 2 * MARGIN - Y_LABELS),
+        f64::from(size.1 - 2 * MARGIN - X_LABELS - CAPTION),
+    )
+}
+
+fn top<DB: DrawingBackend>(traces: &[Trace], root: &DrawingArea<DB, Shift>) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let main = traces[0].analysis;
+    // Horizontal: east (y), vertical: north (x).
+    let mut east = Vec::new();
+    let mut north = Vec::new();
+    for t in traces {
+        east.extend(t.analysis.series.position_m.iter().map(|p| p[1]));
+        north.extend(t.analysis.series.position_m.iter().map(|p| p[0]));
+        for c in &t.analysis.closest {
+            east.extend([c.obstacle_m[1] - c.radius_m, c.obstacle_m[1] + c.radius_m]);
+            north.extend([c.obstacle_m[0] - c.radius_m, c.obstacle_m[0] + c.radius_m]);
+        }
+    }
+    east.extend(main.waypoints_m.iter().map(|w| w[1]));
+    north.extend(main.waypoints_m.iter().map(|w| w[0]));
+    let (x, y) = equal_aspect(
+        bounds(east.into_iter(), 0.05),
+        bounds(north.into_iter(), 0.05),
+        plot_pixels(Figure::Top.size()),
+    );
+    let mut chart = chart_2d(root, "Path from above (north up)", x, y)?;
+    chart
+        .configure_mesh()
+        .x_desc("east y (m)")
+        .y_desc("north x (m)")
+        .label_style((FONT, 14))
+        .draw()?;
+    let track: Vec<(f64, f64)> = main.waypoints_m.iter().map(|w| (w[1], w[0])).collect();
+    chart
+        .draw_series(DashedLineSeries::new(
+            track.clone(),
+            8,
+            6,
+            TRACK_COLOUR.stroke_width(2),
+        ))?
+        .label("track")
+        .legend(legend_line(TRACK_COLOUR));
+    chart.draw_series(
+        track
+            .iter()
+            .map(|p| Cross::new(*p, 8, TRACK_COLOUR.stroke_width(2))),
+    )?;
+    for (i, t) in traces.iter().enumerate() {
+        for c in &t.analysis.closest {
+            let ring = circle((c.obstacle_m[1], c.obstacle_m[0]), c.radius_m);
+            chart.draw_series(std::iter::once(Polygon::new(
+                ring.clone(),
+                OBSTACLE_COLOUR.mix(0.25).filled(),
+            )))?;
+            chart.draw_series(std::iter::once(PathElement::new(
+                ring,
+                colour(i).stroke_width(1),
+            )))?;
+            chart.draw_series(std::iter::once(Circle::new(
+                (c.vehicle_m[1], c.vehicle_m[0]),
+                4,
+                colour(i).filled(),
+            )))?;
+        }
+        let path: Vec<(f64, f64)> = stride(&t.analysis.series.position_m, DRAW_POINTS)
+            .iter()
+            .map(|p| (p[1], p[0]))
+            .collect();
+        chart
+            .draw_series(LineSeries::new(path, colour(i).stroke_width(2)))?
+            .label(t.label.clone())
+            .legend(legend_line(colour(i)));
+    }
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 14))
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.85))
+        .draw()?;
+    Ok(())
+}
+
+fn side<DB: DrawingBackend>(traces: &[Trace], root: &DrawingArea<DB, Shift>) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let main = traces[0].analysis;
+    let waypoints = &main.waypoints_m;
+    let along_of = |p: &[f64; 3]| along_track_m(&Vector3::from(*p), waypoints);
+    // Vertical: up is -depth, labelled as depth.
+    let mut along = Vec::new();
+    let mut up = Vec::new();
+    for t in traces {
+        along.extend(t.analysis.series.along_track_m.iter().copied());
+        up.extend(t.analysis.series.position_m.iter().map(|p| -p[2]));
+        for c in &t.analysis.closest {
+            let a = along_of(&c.obstacle_m);
+            along.extend([a - c.radius_m, a + c.radius_m]);
+            up.extend([-c.obstacle_m[2] - c.radius_m, -c.obstacle_m[2] + c.radius_m]);
+        }
+    }
+    along.extend(waypoints.iter().map(along_of));
+    up.extend(waypoints.iter().map(|w| -w[2]));
+    let (x, y) = equal_aspect(
+        bounds(along.into_iter(), 0.05),
+        bounds(up.into_iter(), 0.05),
+        plot_pixels(Figure::Side.size()),
+    );
+    let mut chart = chart_2d(root, "Side view: depth along the track", x, y)?;
+    chart
+        .configure_mesh()
+        .x_desc("along track (m)")
+        .y_desc("depth (m)")
+        .y_label_formatter(&|v| format!("{:.0}", -v))
+        .label_style((FONT, 14))
+        .draw()?;
+    let track: Vec<(f64, f64)> = waypoints.iter().map(|w| (along_of(w), -w[2])).collect();
+    chart
+        .draw_series(DashedLineSeries::new(
+            track.clone(),
+            8,
+            6,
+            TRACK_COLOUR.stroke_width(2),
+        ))?
+        .label("track")
+        .legend(legend_line(TRACK_COLOUR));
+    chart.draw_series(
+        track
+            .iter()
+            .map(|p| Cross::new(*p, 8, TRACK_COLOUR.stroke_width(2))),
+    )?;
+    for (i, t) in traces.iter().enumerate() {
+        for c in &t.analysis.closest {
+            let ring = circle((along_of(&c.obstacle_m), -c.obstacle_m[2]), c.radius_m);
+            chart.draw_series(std::iter::once(Polygon::new(
+                ring.clone(),
+                OBSTACLE_COLOUR.mix(0.25).filled(),
+            )))?;
+            chart.draw_series(std::iter::once(PathElement::new(
+                ring,
+                colour(i).stroke_width(1),
+            )))?;
+        }
+        let s = &t.analysis.series;
+        let path: Vec<(f64, f64)> = stride(
+            &s.along_track_m
+                .iter()
+                .zip(&s.position_m)
+                .map(|(a, p)| (*a, -p[2]))
+                .collect::<Vec<_>>(),
+            DRAW_POINTS,
+        );
+        chart
+            .draw_series(LineSeries::new(path, colour(i).stroke_width(2)))?
+            .label(t.label.clone())
+            .legend(legend_line(colour(i)));
+    }
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 14))
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.85))
+        .draw()?;
+    Ok(())
+}
+
+/// The oblique view: plot x is north, plot y is up (-depth), plot z is east.
+fn perspective<DB: DrawingBackend>(traces: &[Trace], root: &DrawingArea<DB, Shift>) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let main = traces[0].analysis;
+    let view = |p: &[f64; 3]| (p[0], -p[2], p[1]);
+    let mut points: Vec<(f64, f64, f64)> = main.waypoints_m.iter().map(view).collect();
+    for t in traces {
+        points.extend(t.analysis.series.position_m.iter().map(view));
+        for c in &t.analysis.closest {
+            let (x, y, z) = view(&c.obstacle_m);
+            let r = c.radius_m;
+            points.extend([(x - r, y - r, z - r), (x + r, y + r, z + r)]);
+        }
+    }
+    let bx = bounds(points.iter().map(|p| p.0), 0.05);
+    let by = bounds(points.iter().map(|p| p.1), 0.05);
+    let bz = bounds(points.iter().map(|p| p.2), 0.05);
+    // One scale on every axis: the widest span for all.
+    let span = (bx.1 - bx.0).max(by.1 - by.0).max(bz.1 - bz.0);
+    let cube = |(lo, hi): (f64, f64)| {
+        let mid = (lo + hi) / 2.0;
+        (mid - span / 2.0)..(mid + span / 2.0)
+    };
+    let mut chart = ChartBuilder::on(root)
+        .caption("Path, track and obstacles in 3D", (FONT, 22))
+        .margin(MARGIN)
+        .build_cartesian_3d(cube(bx), cube(by), cube(bz))?;
+    chart.with_projection(|mut p| {
+        p.yaw = 0.7;
+        p.pitch = 0.35;
+        p.scale = 0.85;
+        p.into_matrix()
+    });
+    chart
+        .configure_axes()
+        .label_style((FONT, 13))
+        .y_formatter(&|v| format!("{:.0}", -v))
+        .max_light_lines(3)
+        .draw()?;
+    let track: Vec<(f64, f64, f64)> = main.waypoints_m.iter().map(view).collect();
+    chart
+        .draw_series(LineSeries::new(track, TRACK_COLOUR.stroke_width(2)))?
+        .label("track (x north, y up = -depth, z east)")
+        .legend(legend_line(TRACK_COLOUR));
+    for (i, t) in traces.iter().enumerate() {
+        for c in &t.analysis.closest {
+            let (cx, cy, cz) = view(&c.obstacle_m);
+            let r = c.radius_m;
+            // Three great circles and two parallels make a wire sphere.
+            let rings: [Box<dyn Fn(f64) -> (f64, f64, f64)>; 5] = [
+                Box::new(|a: f64| (cx + r * a.cos(), cy + r * a.sin(), cz)),
+                Box::new(|a: f64| (cx + r * a.cos(), cy, cz + r * a.sin())),
+                Box::new(|a: f64| (cx, cy + r * a.cos(), cz + r * a.sin())),
+                Box::new(|a: f64| {
+                    let (rr, h) = (r * 0.7071, r * 0.7071);
+                    (cx + rr * a.cos(), cy + h, cz + rr * a.sin())
+                }),
+                Box::new(|a: f64| {
+                    let (rr, h) = (r * 0.7071, r * 0.7071);
+                    (cx + rr * a.cos(), cy - h, cz + rr * a.sin())
+                }),
+            ];
+            for ring in &rings {
+                let line: Vec<(f64, f64, f64)> = (0..=CIRCLE_POINTS)
+                    .map(|k| ring(k as f64 / CIRCLE_POINTS as f64 * std::f64::consts::TAU))
+                    .collect();
+                chart.draw_series(LineSeries::new(line, OBSTACLE_COLOUR.stroke_width(1)))?;
+            }
+            chart.draw_series(std::iter::once(Circle::new(
+                view(&c.vehicle_m),
+                4,
+                colour(i).filled(),
+            )))?;
+        }
+        let path: Vec<(f64, f64, f64)> = stride(&t.analysis.series.position_m, DRAW_POINTS)
+            .iter()
+            .map(view)
+            .collect();
+        chart
+            .draw_series(LineSeries::new(path, colour(i).stroke_width(2)))?
+            .label(t.label.clone())
+            .legend(legend_line(colour(i)));
+    }
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 14))
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.85))
+        .draw()?;
+    Ok(())
+}
+
+/// One line of a time plot.
+struct Line<'a> {
+    label: String,
+    time_s: &'a [f64],
+    values: Vec<f64>,
+    colour: RGBColor,
+}
+
+/// A panel of lines against time, with dashed horizontal `marks` (value, label).
+fn time_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    caption: &str,
+    y_desc: &str,
+    lines: &[Line],
+    marks: &[(f64, &str)],
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let t = bounds(
+        lines
+            .iter()
+            .flat_map(|l| [l.time_s.first(), l.time_s.last()])
+            .flatten()
+            .copied(),
+        0.0,
+    );
+    let y = bounds(
+        lines
+            .iter()
+            .flat_map(|l| l.values.iter().copied())
+            .chain(marks.iter().map(|m| m.0)),
+        0.05,
+    );
+    let mut chart = chart_2d(area, caption, t, y)?;
+    chart
+        .configure_mesh()
+        .x_desc("time (s)")
+        .y_desc(y_desc)
+        .label_style((FONT, 14))
+        .draw()?;
+    for (value, label) in marks {
+        let drawn = chart.draw_series(DashedLineSeries::new(
+            vec![(t.0, *value), (t.1, *value)],
+            8,
+            6,
+            LIMIT_COLOUR.stroke_width(1),
+        ))?;
+        if !label.is_empty() {
+            drawn
+                .label(label.to_string())
+                .legend(legend_line(LIMIT_COLOUR));
+        }
+    }
+    for line in lines {
+        let points: Vec<(f64, f64)> = line
+            .time_s
+            .iter()
+            .copied()
+            .zip(line.values.iter().copied())
+            .collect();
+        chart
+            .draw_series(LineSeries::new(
+                decimate(&points, DRAW_POINTS),
+                line.colour.stroke_width(2),
+            ))?
+            .label(line.label.clone())
+            .legend(legend_line(line.colour));
+    }
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 14))
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.85))
+        .draw()?;
+    Ok(())
+}
+
+fn degrees(values: &[f64]) -> Vec<f64> {
+    values.iter().map(|v| v.to_degrees()).collect()
+}
+
+fn fins<DB: DrawingBackend>(traces: &[Trace], root: &DrawingArea<DB, Shift>) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let a = traces[0].analysis;
+    let s = &a.series;
+    let limit = a.fin_limit_rad.to_degrees();
+    let panels = root.split_evenly((2, 1));
+    for (panel, (name, angle, command)) in panels.iter().zip([
+        ("Rudder", &s.rudder_rad, &s.rudder_cmd_rad),
+        ("Stern plane", &s.stern_rad, &s.stern_cmd_rad),
+    ]) {
+        time_panel(
+            panel,
+            name,
+            "deflection (deg)",
+            &[
+                Line {
+                    label: "command".into(),
+                    time_s: &s.time_s,
+                    values: degrees(command),
+                    colour: COMMAND_COLOUR,
+                },
+                Line {
+                    label: "angle".into(),
+                    time_s: &s.time_s,
+                    values: degrees(angle),
+                    colour: colour(0),
+                },
+            ],
+            &[(limit, "limit"), (-limit, "")],
+        )?;
+    }
+    Ok(())
+}
+
+fn errors<DB: DrawingBackend>(traces: &[Trace], root: &DrawingArea<DB, Shift>) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let panels = root.split_evenly((2, 1));
+    let cross: Vec<Line> = traces
+        .iter()
+        .enumerate()
+        .map(|(i, t)| Line {
+            label: t.label.clone(),
+            time_s: &t.analysis.series.time_s,
+            values: t.analysis.series.cross_track_m.clone(),
+            colour: colour(i),
+        })
+        .collect();
+    time_panel(&panels[0], "Cross-track error", "distance to the track (m)", &cross, &[])?;
+    let mut clearance_lines = Vec::new();
+    let mut clearance_times = Vec::new();
+    for (i, t) in traces.iter().enumerate() {
+        for (id, values) in &t.analysis.series.clearance_m {
+            clearance_times.push((
+                i,
+                format!("{}: obstacle {id}", t.label),
+                values.iter().map(|v| v.0).collect::<Vec<f64>>(),
+                values.iter().map(|v| v.1).collect::<Vec<f64>>(),
+            ));
+        }
+    }
+    for (n, (i, label, time, values)) in clearance_times.iter().enumerate() {
+        // Runs keep their colour; a run's second obstacle a lighter shade.
+        let c = colour(*i);
+        let shade = (n % 2) as u8 * 60;
+        clearance_lines.push(Line {
+            label: label.clone(),
+            time_s: time,
+            values: values.clone(),
+            colour: RGBColor(
+                c.0.saturating_add(shade),
+                c.1.saturating_add(shade),
+                c.2.saturating_add(shade),
+            ),
+        });
+    }
+    let radius = traces[0].analysis.vehicle_radius_m;
+    time_panel(
+        &panels[1],
+        "Clearance to each obstacle (centre distance minus radius)",
+        "clearance (m)",
+        &clearance_lines,
+        &[(radius, "vehicle circle"), (0.0, "")],
+    )
+}
+
+fn forces<DB: DrawingBackend>(traces: &[Trace], root: &DrawingArea<DB, Shift>) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let s = &traces[0].analysis.series;
+    let panels = root.split_evenly((2, 1));
+    for (plane, (panel, name)) in panels
+        .iter()
+        .zip(["horizontal plane", "vertical plane"])
+        .enumerate()
+    {
+        time_panel(
+            panel,
+            &format!("Force magnitudes, {name}"),
+            "magnitude",
+            &[
+                Line {
+                    label: "alpha (attraction)".into(),
+                    time_s: &s.time_s,
+                    values: s.alpha[plane].clone(),
+                    colour: RUN_COLOURS[0],
+                },
+                Line {
+                    label: "beta (track keeping)".into(),
+                    time_s: &s.time_s,
+                    values: s.beta[plane].clone(),
+                    colour: RUN_COLOURS[2],
+                },
+                Line {
+                    label: "gamma (repulsion, largest)".into(),
+                    time_s: &s.time_s,
+                    values: s.gamma_max[plane].clone(),
+                    colour: RUN_COLOURS[1],
+                },
+            ],
+            &[],
+        )?;
+    }
+    Ok(())
+}
+
+/// Histogram counts of `values` in `bins` equal bins over `range`; values beyond it go to the
+/// last bin.
+pub fn histogram(values: &[f64], range: (f64, f64), bins: usize) -> Vec<u64> {
+    let mut counts = vec![0; bins.max(1)];
+    let width = (range.1 - range.0) / counts.len() as f64;
+    for v in values.iter().filter(|v| v.is_finite()) {
+        let i = if width > 0.0 {
+            (((v - range.0) / width).floor().max(0.0) as usize).min(counts.len() - 1)
+        } else {
+            0
+        };
+        counts[i] += 1;
+    }
+    counts
+}
+
+fn latency<DB: DrawingBackend>(traces: &[Trace], root: &DrawingArea<DB, Shift>) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let a = traces[0].analysis;
+    let deadline = a.timing.end_to_end_deadline_us;
+    let largest = a.end_to_end_us.iter().copied().fold(0.0, f64::max);
+    let top = largest.max(deadline) * 1.05;
+    let top = if top > 0.0 { top } else { 1.0 };
+    let counts = histogram(&a.end_to_end_us, (0.0, top), HISTOGRAM_BINS);
+    let width = top / HISTOGRAM_BINS as f64;
+    let highest = counts.iter().copied().max().unwrap_or(0).max(1) as f64;
+    let caption = format!(
+        "End-to-end latency, {} cycles (p50 {:.1} us, p99 {:.1} us, {} misses)",
+        a.end_to_end_us.len(),
+        a.timing.end_to_end.p50_us,
+        a.timing.end_to_end.p99_us,
+        a.timing.end_to_end_misses
+    );
+    let mut chart = chart_2d(root, &caption, (0.0, top), (0.0, highest * 1.1))?;
+    chart
+        .configure_mesh()
+        .x_desc("navigation state published to fin command received (us)")
+        .y_desc("cycles")
+        .label_style((FONT, 14))
+        .draw()?;
+    chart
+        .draw_series(counts.iter().enumerate().map(|(i, n)| {
+            let x0 = i as f64 * width;
+            Rectangle::new([(x0, 0.0), (x0 + width, *n as f64)], colour(0).filled())
+        }))?
+        .label("cycles")
+        .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], colour(0).filled()));
+    chart
+        .draw_series(DashedLineSeries::new(
+            vec![(deadline, 0.0), (deadline, highest * 1.1)],
+            8,
+            6,
+            LIMIT_COLOUR.stroke_width(2),
+        ))?
+        .label(format!("deadline {deadline:.0} us"))
+        .legend(legend_line(LIMIT_COLOUR));
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 14))
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.85))
+        .draw()?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Thins `n` points of y = f(i) to at most `max` and checks the count, the order and that
+    /// the extremes survive.
+    fn check(n: usize, max: usize, f: impl Fn(usize) -> f64) {
+        let points: Vec<(f64, f64)> = (0..n).map(|i| (i as f64, f(i))).collect();
+        let thin = decimate(&points, max);
+        assert!(thin.len() <= max.max(n.min(max)), "{} > {max}", thin.len());
+        assert!(thin.windows(2).all(|w| w[0].0 < w[1].0), "out of order");
+        let finite = points.iter().filter(|p| p.1.is_finite());
+        let lo = finite.clone().map(|p| p.1).fold(f64::INFINITY, f64::min);
+        let hi = finite.map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+        assert!(thin.iter().any(|p| p.1 == lo) && thin.iter().any(|p| p.1 == hi));
+        assert!(thin.iter().all(|p| p.1.is_finite()));
+    }
+
+    #[test]
+    fn thinning_keeps_order_and_peaks() {
+        check(10, 100, |i| i as f64);
+        check(17_000, DRAW_POINTS, |i| (i as f64 * 0.01).sin());
+        // One spike in a flat series survives.
+        check(17_000, 300, |i| if i == 12_345 { 9.0 } else { 0.0 });
+        // Gaps (NaN) are left out.
+        check(5_000, 300, |i| if i % 7 == 0 { f64::NAN } else { i as f64 });
+        let s = stride(&(0..10).collect::<Vec<_>>(), 4);
+        assert_eq!(s, [0, 3, 6, 9]);
+        assert_eq!(stride(&(0..11).collect::<Vec<_>>(), 4), [0, 3, 6, 9, 10]);
+    }
+
+    #[test]
+    fn histogram_bins() {
+        assert_eq!(
+            histogram(&[0.0, 0.5, 1.0, 3.9, 10.0, f64::NAN], (0.0, 4.0), 4),
+            [2, 1, 0, 2]
+        );
+    }
+}
