@@ -216,21 +216,24 @@ pub fn side_by_side(a: (&str, &Summary), b: (&str, &Summary)) -> String {
             .map_or_else(|| "not reached".to_string(), |t| format!("{t:.1}"))
     });
     row("path length (m)", &|s| format!("{:.1}", s.path_length_m));
-    row("cross-track RMS (m)", &|s| format!("{:.2}", s.cross_track.rms_m));
-    row("cross-track max (m)", &|s| format!("{:.2}", s.cross_track.max_m));
+    row("cross-track RMS (m)", &|s| {
+        format!("{:.2}", s.cross_track.rms_m)
+    });
+    row("cross-track max (m)", &|s| {
+        format!("{:.2}", s.cross_track.max_m)
+    });
     row("  outside avoidance RMS", &|s| {
         format!("{:.2}", s.cross_track_outside_avoidance.rms_m)
     });
     row("  outside avoidance max", &|s| {
         format!("{:.2}", s.cross_track_outside_avoidance.max_m)
     });
-    let mut ids: Vec<u32> = a
-        .1
-        .clearances
-        .iter()
-        .chain(&b.1.clearances)
-        .map(|c| c.obstacle_id)
-        .collect();
+    let mut ids: Vec<u32> =
+        a.1.clearances
+            .iter()
+            .chain(&b.1.clearances)
+            .map(|c| c.obstacle_id)
+            .collect();
     ids.sort_unstable();
     ids.dedup();
     for id in ids {
@@ -247,10 +250,18 @@ pub fn side_by_side(a: (&str, &Summary), b: (&str, &Summary)) -> String {
     }
     row("collision", &|s| s.collision.to_string());
     row("circles met", &|s| s.circles_met.to_string());
-    row("rudder mean |deg|", &|s| format!("{:.2}", s.rudder.mean_abs_deg));
-    row("rudder saturated (s)", &|s| format!("{:.1}", s.rudder.saturated_s));
-    row("stern mean |deg|", &|s| format!("{:.2}", s.stern.mean_abs_deg));
-    row("stern saturated (s)", &|s| format!("{:.1}", s.stern.saturated_s));
+    row("rudder mean |deg|", &|s| {
+        format!("{:.2}", s.rudder.mean_abs_deg)
+    });
+    row("rudder saturated (s)", &|s| {
+        format!("{:.1}", s.rudder.saturated_s)
+    });
+    row("stern mean |deg|", &|s| {
+        format!("{:.2}", s.stern.mean_abs_deg)
+    });
+    row("stern saturated (s)", &|s| {
+        format!("{:.1}", s.stern.saturated_s)
+    });
     let width = rows
         .iter()
         .map(|r| r.1.len())

@@ -199,7 +199,7 @@ pub fn stride<T: Copy>(items: &[T], max: usize) -> Vec<T> {
     let step = items.len().div_ceil(max.max(1)).max(1);
     let mut out: Vec<T> = items.iter().step_by(step).copied().collect();
     if let Some(last) = items.last() {
-        if (items.len() - 1) % step != 0 {
+        if !(items.len() - 1).is_multiple_of(step) {
             out.push(*last);
         }
     }
@@ -264,7 +264,11 @@ fn chart_2d<'a, DB: DrawingBackend>(
     x: (f64, f64),
     y: (f64, f64),
 ) -> Result<
-    ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
+    ChartContext<
+        'a,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
     Box<dyn std::error::Error>,
 >
 where
@@ -346,6 +350,11 @@ where
                 4,
                 colour(i).filled(),
             )))?;
+            chart.draw_series(std::iter::once(Text::new(
+                format!("obstacle {} at {:.1} s", c.obstacle_id, c.at_time_s),
+                (c.obstacle_m[1], c.obstacle_m[0]),
+                (FONT, 13),
+            )))?;
         }
         let path: Vec<(f64, f64)> = stride(&t.analysis.series.position_m, DRAW_POINTS)
             .iter()
@@ -425,6 +434,11 @@ where
                 ring,
                 colour(i).stroke_width(1),
             )))?;
+            chart.draw_series(std::iter::once(Text::new(
+                format!("obstacle {}", c.obstacle_id),
+                (along_of(&c.obstacle_m), -c.obstacle_m[2]),
+                (FONT, 13),
+            )))?;
         }
         let s = &t.analysis.series;
         let path: Vec<(f64, f64)> = stride(
@@ -497,27 +511,8 @@ where
         .legend(legend_line(TRACK_COLOUR));
     for (i, t) in traces.iter().enumerate() {
         for c in &t.analysis.closest {
-            let (cx, cy, cz) = view(&c.obstacle_m);
-            let r = c.radius_m;
-            // Three great circles and two parallels make a wire sphere.
-            let rings: [Box<dyn Fn(f64) -> (f64, f64, f64)>; 5] = [
-                Box::new(|a: f64| (cx + r * a.cos(), cy + r * a.sin(), cz)),
-                Box::new(|a: f64| (cx + r * a.cos(), cy, cz + r * a.sin())),
-                Box::new(|a: f64| (cx, cy + r * a.cos(), cz + r * a.sin())),
-                Box::new(|a: f64| {
-                    let (rr, h) = (r * 0.7071, r * 0.7071);
-                    (cx + rr * a.cos(), cy + h, cz + rr * a.sin())
-                }),
-                Box::new(|a: f64| {
-                    let (rr, h) = (r * 0.7071, r * 0.7071);
-                    (cx + rr * a.cos(), cy - h, cz + rr * a.sin())
-                }),
-            ];
-            for ring in &rings {
-                let line: Vec<(f64, f64, f64)> = (0..=CIRCLE_POINTS)
-                    .map(|k| ring(k as f64 / CIRCLE_POINTS as f64 * std::f64::consts::TAU))
-                    .collect();
-                chart.draw_series(LineSeries::new(line, OBSTACLE_COLOUR.stroke_width(1)))?;
+            for ring in wire_sphere(view(&c.obstacle_m), c.radius_m) {
+                chart.draw_series(LineSeries::new(ring, OBSTACLE_COLOUR.stroke_width(1)))?;
             }
             chart.draw_series(std::iter::once(Circle::new(
                 view(&c.vehicle_m),
@@ -541,6 +536,23 @@ where
         .background_style(WHITE.mix(0.85))
         .draw()?;
     Ok(())
+}
+
+/// Three great circles and two parallels of a sphere about `c` of radius `r`: a wire sphere.
+fn wire_sphere(c: (f64, f64, f64), r: f64) -> Vec<Vec<(f64, f64, f64)>> {
+    let ring = |f: &dyn Fn(f64) -> (f64, f64, f64)| -> Vec<(f64, f64, f64)> {
+        (0..=CIRCLE_POINTS)
+            .map(|k| f(k as f64 / CIRCLE_POINTS as f64 * std::f64::consts::TAU))
+            .collect()
+    };
+    let s = std::f64::consts::FRAC_1_SQRT_2 * r;
+    vec![
+        ring(&|a| (c.0 + r * a.cos(), c.1 + r * a.sin(), c.2)),
+        ring(&|a| (c.0 + r * a.cos(), c.1, c.2 + r * a.sin())),
+        ring(&|a| (c.0, c.1 + r * a.cos(), c.2 + r * a.sin())),
+        ring(&|a| (c.0 + s * a.cos(), c.1 + s, c.2 + s * a.sin())),
+        ring(&|a| (c.0 + s * a.cos(), c.1 - s, c.2 + s * a.sin())),
+    ]
 }
 
 /// One line of a time plot.
@@ -605,9 +617,10 @@ where
             .zip(line.values.iter().copied())
             .collect();
         chart
+            // One pixel wide: plotters' wider lines grow spikes where a series jumps.
             .draw_series(LineSeries::new(
                 decimate(&points, DRAW_POINTS),
-                line.colour.stroke_width(2),
+                line.colour.stroke_width(1),
             ))?
             .label(line.label.clone())
             .legend(legend_line(line.colour));
@@ -676,7 +689,13 @@ where
             colour: colour(i),
         })
         .collect();
-    time_panel(&panels[0], "Cross-track error", "distance to the track (m)", &cross, &[])?;
+    time_panel(
+        &panels[0],
+        "Cross-track error",
+        "distance to the track (m)",
+        &cross,
+        &[],
+    )?;
     let mut clearance_lines = Vec::new();
     let mut clearance_times = Vec::new();
     for (i, t) in traces.iter().enumerate() {

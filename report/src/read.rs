@@ -94,7 +94,10 @@ fn kind_of(topic: &str) -> Option<Kind> {
 impl RunLog {
     /// Reads `files` as one run: the first file's continuations are added when `files` holds
     /// the first file alone. `progress` is told the bytes read after each file.
-    pub fn read(files: &[PathBuf], progress: &mut dyn FnMut(u64, u64)) -> Result<Self, ReportError> {
+    pub fn read(
+        files: &[PathBuf],
+        progress: &mut dyn FnMut(u64, u64),
+    ) -> Result<Self, ReportError> {
         let Some(first) = files.first() else {
             return Err(ReportError::NoFile);
         };
@@ -165,19 +168,23 @@ impl RunLog {
         self.metadata.get("run_id").map(String::as_str)
     }
 
-    /// Cycle ranges, inclusive, that have no navigation state between the first and the last
-    /// cycle that has one.
+    /// Cycle ranges, inclusive, that have no navigation state, from the run's first cycle (0)
+    /// to the last cycle that has one.
     pub fn gaps(&self) -> Vec<(u64, u64)> {
-        let navs: Vec<u64> = self
+        let mut gaps = Vec::new();
+        let mut next = 0;
+        for k in self
             .cycles
             .iter()
             .filter(|(_, c)| c.nav.is_some())
             .map(|(k, _)| *k)
-            .collect();
-        navs.windows(2)
-            .filter(|w| w[1] > w[0] + 1)
-            .map(|w| (w[0] + 1, w[1] - 1))
-            .collect()
+        {
+            if k > next {
+                gaps.push((next, k - 1));
+            }
+            next = k + 1;
+        }
+        gaps
     }
 }
 
@@ -216,9 +223,7 @@ impl Builder {
         match kind {
             Kind::Nav => self.keep(kind, topic, data, |c, s: NavState| c.nav = Some(s)),
             Kind::Truth => self.keep(kind, topic, data, |c, s: ObstacleTruth| c.truth = Some(s)),
-            Kind::Tracks => {
-                self.keep(kind, topic, data, |c, s: ObstacleTracks| c.tracks = Some(s))
-            }
+            Kind::Tracks => self.keep(kind, topic, data, |c, s: ObstacleTracks| c.tracks = Some(s)),
             Kind::Guidance => self.keep(kind, topic, data, |c, s: Guidance| c.guidance = Some(s)),
             Kind::Fin => self.keep(kind, topic, data, |c, s: FinCommand| c.fin = Some(s)),
             Kind::Timing(_) => {
@@ -302,13 +307,14 @@ mod tests {
             let mut sink = McapSink::create(&path, SinkOptions::default()).expect("sink");
             let mut run = BTreeMap::new();
             run.insert("mission".to_string(), "unit".to_string());
-            run.insert(
-                "launch_text".to_string(),
-                crate::tests::LAUNCH.to_string(),
-            );
+            run.insert("launch_text".to_string(), crate::tests::LAUNCH.to_string());
             sink.add_metadata(RUN_METADATA, run).expect("metadata");
             let nav = sink
-                .add_json_topic(NavState::NAME, "auv.NavState.v1", &json_schema_of::<NavState>())
+                .add_json_topic(
+                    NavState::NAME,
+                    "auv.NavState.v1",
+                    &json_schema_of::<NavState>(),
+                )
                 .expect("topic");
             for (seq, k) in cycles.iter().enumerate() {
                 let sample = NavState {
@@ -335,5 +341,7 @@ mod tests {
         // A restarted logger's file repeats the newest sample it was handed and leaves a gap.
         check(&[&[0, 1, 2], &[2, 5, 6]], &[0, 1, 2, 5, 6], &[(3, 4)], 1);
         check(&[&[0, 1], &[1, 2], &[2, 3]], &[0, 1, 2, 3], &[], 2);
+        // A logger killed before its first flush leaves a first file without samples.
+        check(&[&[], &[4, 5]], &[4, 5], &[(0, 3)], 0);
     }
 }

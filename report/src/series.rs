@@ -135,7 +135,8 @@ pub fn series(run: &RunLog, waypoints: &[[f64; 3]]) -> Series {
         s.stern_rad.push(nav.stern_rad);
         s.rudder_cmd_rad
             .push(cycle.fin.map_or(nan, |f| f.rudder_cmd_rad));
-        s.stern_cmd_rad.push(cycle.fin.map_or(nan, |f| f.stern_cmd_rad));
+        s.stern_cmd_rad
+            .push(cycle.fin.map_or(nan, |f| f.stern_cmd_rad));
         for plane in 0..2 {
             let g = cycle.guidance.as_ref();
             s.alpha[plane].push(g.map_or(nan, |g| g.alpha[plane]));
