@@ -104,8 +104,7 @@ fn load(files: &[PathBuf], progress: &mut Progress) -> Result<Loaded, ReportErro
 pub fn report(options: &ReportOptions) -> Result<Report, ReportError> {
     let first = options.files.first().ok_or(ReportError::NoFile)?;
     // Percent: reading takes the first half, drawing the second.
-    let mut progress = Progress::new(100, "%");
-    progress.set_message("reading");
+    let mut progress = Progress::new(100, "reading", "%");
     let main = load(&options.files, &mut progress)?;
     let other = match &options.compare {
         Some(path) => Some(load(std::slice::from_ref(path), &mut progress)?),

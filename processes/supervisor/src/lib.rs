@@ -6,7 +6,8 @@
 //! plant, feeds every cycle's samples to [`Metrics`], notices a child that dies or a run that
 //! stalls, stops the children in order (logger last to see data, first to be stopped) and
 //! returns a [`RunOutcome`] with the [`Summary`]. Whatever happens, a run leaves no process and
-//! no iceoryx2 file behind.
+//! no iceoryx2 file behind. [`progress::Progress`] is the progress bar a lockstep run (and a
+//! report) shows on a terminal.
 
 mod children;
 mod config;

@@ -18,13 +18,14 @@ pub struct Progress {
 }
 
 impl Progress {
-    /// A bar for `total` units of what `unit` names ("cycles", "MB").
-    pub fn new(total: u64, unit: &str) -> Progress {
+    /// A bar for `total` units of what `unit` names ("cycles", "%"), headed by `message`.
+    pub fn new(total: u64, message: &str, unit: &str) -> Progress {
         let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
         let template = format!("{{msg}} [{{bar:40}}] {{pos}}/{{len}} {unit} ({{eta}} left)");
         if let Ok(style) = ProgressStyle::with_template(&template) {
             bar.set_style(style.progress_chars("=> "));
         }
+        bar.set_message(message.to_string());
         Progress {
             bar,
             started: Instant::now(),

@@ -564,7 +564,7 @@ impl<'a> Supervisor<'a> {
         // Lockstep runs go as fast as they can: show how far, in cycles of the time limit.
         let mut bar = self.lockstep().then(|| {
             let cycles = self.launch.mission.time_limit_s / self.launch.control_period_s();
-            crate::progress::Progress::new(cycles.ceil() as u64, "cycles")
+            crate::progress::Progress::new(cycles.ceil() as u64, "lockstep run", "cycles")
         });
         loop {
             if self.drain()? {
