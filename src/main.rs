@@ -2,7 +2,8 @@
 //!
 //! `auv run [LAUNCH_FILE]` runs a launch file (default `launch/default.toml`) through the
 //! supervisor and prints the run's summary; `auv recover FILE` finishes a log whose logger was
-//! killed; `auv replay FILE --process NAME` replays one process against a recorded log
+//! killed; `auv report LOG [--compare OTHER] [--out DIR]` prints a logged run's metrics and
+//! draws its plots; `auv replay FILE --process NAME` replays one process against a recorded log
 //! ([`auv_replay::replay`]) and says where it diverges; `auv bench` measures the transport
 //! floor beside the stack (BENCHMARKS.md); `cargo run --release` with no arguments runs the
 //! default scenario. The same executable also plays every process of a run
@@ -93,6 +94,19 @@ enum Command {
         #[arg(long, value_name = "KEY.PATH=VALUE")]
         set: Vec<String>,
     },
+    /// Print a logged run's metrics and timing and draw its plots (PNG and SVG).
+    Report {
+        /// The run's log; its continuations (`NAME-1.mcap`, ...) are read with it. Several
+        /// files: read together as one run.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Another run's log to overlay on the path and error plots and set beside it.
+        #[arg(long)]
+        compare: Option<PathBuf>,
+        /// Where the plots go; default: beside the log.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 fn bench(exe: PathBuf, scenario: Option<PathBuf>, json: &Path, quick: bool) -> ExitCode {
@@ -151,6 +165,19 @@ fn replay(
         Err(e) => {
             eprintln!("auv: replay of {}: {e}", file.display());
             ExitCode::from(EXIT_USAGE)
+        }
+    }
+}
+
+fn report(options: &auv_report::ReportOptions) -> ExitCode {
+    match auv_report::report(options) {
+        Ok(report) => {
+            print!("{}", report.text);
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("auv: {e}");
+            ExitCode::from(EXIT_FAILED)
         }
     }
 }
@@ -228,6 +255,17 @@ fn main() -> ExitCode {
         None | Some(Command::Run { launch: None }) => source_file(DEFAULT_LAUNCH),
         Some(Command::Run { launch: Some(path) }) => path,
         Some(Command::Recover { file, output }) => return recover(&file, output.as_deref()),
+        Some(Command::Report {
+            files,
+            compare,
+            out,
+        }) => {
+            return report(&auv_report::ReportOptions {
+                files,
+                compare,
+                out,
+            })
+        }
         Some(Command::Replay {
             file,
             process,
