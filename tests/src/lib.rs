@@ -1,8 +1,10 @@
 //! Helpers of the multi-process tests in `tests/tests/`: a [`Scratch`] folder per test (removed
 //! afterwards), [`run_auv`] to run the real `auv` command on a launch file and capture what it
 //! said ([`RunResult`]), [`topic_samples`] to read a run's MCAP back per topic, and
-//! [`leftovers`] to list what a run left in `/dev/shm` and the iceoryx2 root, [`wait_gone`] to
-//! wait for a process to end, and [`SHORT_MISSION`], the quick mission most tests fly.
+//! [`leftovers`] to list what a run left in `/dev/shm` and the iceoryx2 root
+//! ([`files_of_supervisor`]: of every run a supervisor process started), [`processes_of_run`]
+//! to find a run's processes, [`wait_gone`] to wait for a process to end, and
+//! [`SHORT_MISSION`], the quick mission most tests fly.
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -153,6 +155,50 @@ pub fn leftovers(run_id: &str) -> Vec<PathBuf> {
         found.push(root);
     }
     found
+}
+
+/// The iceoryx2 files of every run supervisor process `pid` started: run ids begin with the
+/// supervisor's pid (`<pid>-<nanoseconds>`), so this finds them without knowing the id.
+pub fn files_of_supervisor(pid: u32) -> Vec<PathBuf> {
+    let prefix = format!("{pid}-");
+    let mut found: Vec<PathBuf> = Vec::new();
+    for (dir, strip) in [("/dev/shm", "auv_"), ("/tmp/iceoryx2/auv", "")] {
+        if let Ok(entries) = std::fs::read_dir(dir) {
+            found.extend(
+                entries
+                    .flatten()
+                    .filter(|e| {
+                        e.file_name()
+                            .to_string_lossy()
+                            .strip_prefix(strip)
+                            .is_some_and(|n| n.starts_with(&prefix))
+                    })
+                    .map(|e| e.path()),
+            );
+        }
+    }
+    found.sort();
+    found
+}
+
+/// The command lines of the live processes that belong to run `run_id` (its children are
+/// started with `--run-id RUN_ID`); a `run_id` ending in `-` matches every run id it begins.
+pub fn processes_of_run(run_id: &str) -> Vec<String> {
+    let needle = if run_id.ends_with('-') {
+        format!("--run-id\0{run_id}")
+    } else {
+        format!("--run-id\0{run_id}\0")
+    };
+    let Ok(entries) = std::fs::read_dir("/proc") else {
+        return Vec::new();
+    };
+    entries
+        .flatten()
+        .filter_map(|e| std::fs::read(e.path().join("cmdline")).ok())
+        .map(|c| String::from_utf8_lossy(&c).into_owned())
+        .filter(|c| c.contains(&needle))
+        .map(|c| c.replace('\0', " "))
+        .collect()
 }
 
 /// Runs the independent strict MCAP reader (`tests/python/check_mcap.py`) on `log`. Returns

@@ -4,9 +4,9 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-/// The largest fin deflection any configuration may command, deg (the fins' mechanical range;
-/// the same bound as the plant's `FIN_HARDWARE_LIMIT_DEG`).
-pub const FIN_HARDWARE_LIMIT_DEG: f64 = 30.0;
+/// The largest fin deflection any configuration may command, deg: a fact of the vehicle,
+/// stated once in the plant's vehicle data.
+pub use auv_plant::FIN_HARDWARE_LIMIT_DEG;
 
 /// One PID loop: gains and the limits of the fin it drives.
 ///

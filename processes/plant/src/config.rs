@@ -13,6 +13,12 @@ use crate::coefficients::{
 /// model 20 deg). A configured `fin_limit_deg` above this is a typo, not a vehicle.
 pub const FIN_HARDWARE_LIMIT_DEG: f64 = 30.0;
 
+/// The radius of the vehicle's tightest turn, m: full rudder at [`FIN_HARDWARE_LIMIT_DEG`] at
+/// the paper's 3 m/s: 11.48 m measured by the model's turning-circle test, rounded down (the
+/// paper's 23 deg give 14.25 m). No fin limit a launch file may set turns tighter, so two waypoints
+/// closer than this cannot be flown as a track.
+pub const MIN_TURNING_RADIUS_M: f64 = 11.0;
+
 /// The largest RK4 substep accepted, s. The hull's fastest mode (pitch-rate damping,
 /// `-Muq (rho/2) L^4 u / (Iy - Mqdot (rho/2) L^5)` about 1.6 1/s at 3 m/s) needs h well below
 /// 1/1.6 s for RK4 to be accurate; 0.05 s keeps the local error below 1e-6 of the state.

@@ -76,6 +76,7 @@ mod world;
 pub use config::{
     radps_to_rpm, rpm_to_radps, self_propulsion_rpm, InitialCondition, PlantConfig,
     PlantConfigError, FIN_HARDWARE_LIMIT_DEG, MAX_RK4_SUBSTEP_S, MIN_SUBSTEPS_PER_TIME_CONSTANT,
+    MIN_TURNING_RADIUS_M,
 };
 pub use plant::{wrap_angle_rad, FinDemand, Plant, StepError, VehicleState};
 pub use process::{ClockMode, PlantProcessConfig, ProcessConfigError, ResumePoint, WorldObstacle};

@@ -886,3 +886,36 @@ fn accelerations_match_independent_transcription() {
         );
     }
 }
+
+/// The tightest turn the vehicle can make: full rudder at the fins' hardware limit, at the
+/// paper's 3 m/s. [`MIN_TURNING_RADIUS_M`] is this measurement rounded down, so it must lie
+/// at or just below what the model turns.
+#[test]
+fn the_minimum_turning_radius_is_the_tightest_turn() {
+    let config = PlantConfig {
+        fin_limit_deg: FIN_HARDWARE_LIMIT_DEG,
+        ..PlantConfig::default()
+    };
+    let case = Case {
+        name: "rudder at the hardware limit",
+        start_speed_mps: 3.0,
+        demand: |_| FinDemand {
+            rudder_rad: deg(FIN_HARDWARE_LIMIT_DEG),
+            stern_rad: 0.0,
+        },
+        duration_s: TURN_STEADY_S + 35.0,
+        checks: &[],
+    };
+    let run = simulate(config, &case);
+    let radii_m = [
+        run.turning_diameter_m(TURN_STEADY_S) / 2.0,
+        diameter_from_rates_m(&run) / 2.0,
+    ];
+    println!("{}: turning radius {radii_m:?} m", case.name);
+    let tightest_m = radii_m.iter().copied().fold(f64::MAX, f64::min);
+    // Rounded down to the metre: at most 1 m below the measurement.
+    assert!(
+        (tightest_m - 1.0..=tightest_m).contains(&MIN_TURNING_RADIUS_M),
+        "MIN_TURNING_RADIUS_M = {MIN_TURNING_RADIUS_M} m, measured {radii_m:?} m"
+    );
+}

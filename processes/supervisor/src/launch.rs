@@ -475,10 +475,22 @@ impl LaunchFile {
             }
         };
         let launch: LaunchFile = toml::from_str(text).map_err(|e| {
-            let (line, key) = match e.span() {
+            let (line, mut key) = match e.span() {
                 Some(span) => (line_of(text, span.start), key_at(text, span.start)),
                 None => (1, String::new()),
             };
+            // A missing key is reported at its table; name the key itself.
+            if let Some(missing) = e
+                .message()
+                .strip_prefix("missing field `")
+                .and_then(|rest| rest.split('`').next())
+            {
+                key = if key.is_empty() {
+                    missing.to_string()
+                } else {
+                    format!("{key}.{missing}")
+                };
+            }
             LaunchError::Invalid {
                 file: path.to_path_buf(),
                 line,
@@ -538,13 +550,17 @@ impl LaunchFile {
                 f.at_s,
                 self.mission.time_limit_s,
             )?;
-            if f.kind == FaultKind::Hang {
-                positive_at_most(
-                    &format!("faults[{i}].duration_s"),
-                    f.duration_s,
-                    MAX_DEADLINE_S,
-                )?;
+            let duration = format!("faults[{i}].duration_s");
+            match f.kind {
+                // A hang is wall time the whole run waits through.
+                FaultKind::Hang => positive_at_most(&duration, f.duration_s, MAX_DEADLINE_S)?,
+                _ => non_negative_at_most(&duration, f.duration_s, self.mission.time_limit_s)?,
             }
+            non_negative_at_most(
+                &format!("faults[{i}].latency_s"),
+                f.latency_s,
+                MAX_DEADLINE_S,
+            )?;
         }
         for process in ipc_types::ProcessKind::CHILDREN {
             self.realtime
@@ -554,16 +570,18 @@ impl LaunchFile {
         }
         self.plant
             .validate()
-            .map_err(|e| ("plant".to_string(), e.to_string()))?;
+            .map_err(|e| section_error("plant", e.to_string()))?;
         self.autopilot
             .validate()
-            .map_err(|e| ("autopilot".to_string(), e.to_string()))?;
+            .map_err(|e| section_error("autopilot", e.to_string()))?;
         self.planner
             .validate()
-            .map_err(|e| ("planner".to_string(), e.to_string()))?;
+            .map_err(|e| section_error("planner", e.to_string()))?;
+        self.validate_legs()?;
         self.sonar
             .validate()
-            .map_err(|e| ("sonar".to_string(), e.to_string()))?;
+            .map_err(|e| section_error("sonar", e.to_string()))?;
+        self.logger.validate()?;
         if self.obstacles.len() > MAX_OBSTACLES {
             return Err((
                 "obstacles".into(),
@@ -591,10 +609,86 @@ impl LaunchFile {
         Ok(())
     }
 
+    /// Every leg of the track at least as long as the vehicle's tightest turn
+    /// ([`auv_plant::MIN_TURNING_RADIUS_M`]): a shorter one cannot be flown as a track.
+    fn validate_legs(&self) -> Result<(), (String, String)> {
+        let radius_m = auv_plant::MIN_TURNING_RADIUS_M;
+        for (i, leg) in self.planner.waypoints_m.windows(2).enumerate() {
+            let length_m = leg[0]
+                .iter()
+                .zip(&leg[1])
+                .map(|(a, b)| (b - a) * (b - a))
+                .sum::<f64>()
+                .sqrt();
+            if length_m < radius_m {
+                return Err((
+                    format!("planner.waypoints_m[{}]", i + 1),
+                    format!(
+                        "{length_m:.2} m from waypoint {i}, closer than the vehicle's minimum \
+                         turning radius of {radius_m} m"
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// The control period, s.
     pub fn control_period_s(&self) -> f64 {
         1.0 / self.mission.control_rate_hz
     }
+}
+
+impl LogSettings {
+    /// The log folder is created when missing, but its parent must be a folder already: a
+    /// folder that does not exist there is a typo, found before any process starts.
+    fn validate(&self) -> Result<(), (String, String)> {
+        let refuse = |message: String| Err(("logger.dir".to_string(), message));
+        let dir = &self.dir;
+        if dir.as_os_str().is_empty() {
+            return refuse("must name a folder".into());
+        }
+        if dir.exists() {
+            return if dir.is_dir() {
+                Ok(())
+            } else {
+                refuse(format!("{} exists and is not a folder", dir.display()))
+            };
+        }
+        let parent = match dir.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        if parent.is_dir() {
+            Ok(())
+        } else {
+            refuse(format!(
+                "{} cannot be created: {} is not an existing folder",
+                dir.display(),
+                parent.display()
+            ))
+        }
+    }
+}
+
+/// The error of a section's own check, keyed by the first key path its message names in
+/// backquotes, or by its leading word when it starts `KEY must`, within `section`.
+fn section_error(section: &str, message: String) -> (String, String) {
+    let quoted = message.split('`').nth(1);
+    let leading = message
+        .split_whitespace()
+        .next()
+        .filter(|w| message[w.len()..].starts_with(" must"));
+    let is_key = |k: &&str| {
+        !k.is_empty()
+            && k.chars()
+                .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '.' | '[' | ']'))
+    };
+    let key = match quoted.filter(is_key).or(leading.filter(is_key)) {
+        Some(k) => format!("{section}.{k}"),
+        None => section.to_string(),
+    };
+    (key, message)
 }
 
 fn finite(key: &str, value: f64) -> Result<(), (String, String)> {
@@ -654,23 +748,22 @@ fn line_of(text: &str, offset: usize) -> usize {
 }
 
 /// The key path (`section.key`) of the line holding byte `offset`: the nearest table header
-/// above it and the key on the line.
+/// above it (with its index when it is an array of tables) and the key on the line.
 fn key_at(text: &str, offset: usize) -> String {
     let offset = offset.min(text.len());
     let line_start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
     let line = text[line_start..].lines().next().unwrap_or("").trim();
     if line.starts_with('[') {
-        return line
-            .trim_matches(|c| c == '[' || c == ']')
-            .trim()
-            .to_string();
+        return header_key(&text[..line_start], line);
     }
-    let section = text[..line_start]
-        .lines()
-        .rev()
-        .map(str::trim)
-        .find(|l| l.starts_with('['))
-        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_string());
+    let mut start = 0;
+    let mut section = None;
+    for l in text[..line_start].split_inclusive('\n') {
+        if l.trim().starts_with('[') {
+            section = Some(header_key(&text[..start], l.trim()));
+        }
+        start += l.len();
+    }
     let key = line
         .split_once('=')
         .map(|(k, _)| k.trim().to_string())
@@ -681,6 +774,27 @@ fn key_at(text: &str, offset: usize) -> String {
         (Some(s), None) => s,
         (None, None) => String::new(),
     }
+}
+
+/// The key of table header `header` (a comment after it aside); `[[name]]` gets its index,
+/// the count of the same header in `above`.
+fn header_key(above: &str, header: &str) -> String {
+    let header = header.split('#').next().unwrap_or("").trim();
+    let name = header
+        .trim_matches(|c| c == '[' || c == ']')
+        .trim()
+        .to_string();
+    if !header.starts_with("[[") {
+        return name;
+    }
+    let index = above
+        .lines()
+        .filter(|l| {
+            let l = l.split('#').next().unwrap_or("").trim();
+            l.starts_with("[[") && l.trim_matches(|c| c == '[' || c == ']').trim() == name
+        })
+        .count();
+    format!("{name}[{index}]")
 }
 
 /// The line where key path `key` (`a.b[2].c`, indices and all) is written; the line of the

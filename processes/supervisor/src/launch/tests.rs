@@ -120,16 +120,57 @@ fn errors_name_line_and_key() {
     );
     check(
         &[("", "\n[plant]\nfin_limit_deg = 80.0\n")],
-        Err((23, "plant", "fin_limit_deg")),
+        Err((24, "plant.fin_limit_deg", "beyond")),
     );
     check(
         &[("", "\n[sonar]\nmodel = \"ideal\"\nrange_m = -1.0\n")],
-        Err((23, "sonar", "range_m")),
+        Err((25, "sonar.range_m", "range_m")),
     );
     check(
         &[("[mission]\n", "[mission\n")],
         Err((1, "mission", "invalid table header")),
     );
+    check(
+        &[("id = 1", "id = -1")],
+        Err((19, "obstacles[0].id", "invalid value")),
+    );
+    check(
+        &[("[vehicle]", "[vehicles]  # a comment")],
+        Err((6, "vehicles", "unknown field")),
+    );
+    check(
+        &[("time_limit_s = 100.0\n", "")],
+        Err((1, "mission.time_limit_s", "missing field")),
+    );
+    check(
+        &[(
+            "[300.0, 0.0, 50.0]]",
+            "[300.0, 0.0, 50.0], [305.0, 0.0, 50.0]]",
+        )],
+        Err((11, "planner.waypoints_m[2]", "minimum turning radius")),
+    );
+    check(
+        &[(
+            "",
+            "\n[[faults]]\nat_s = 1.0\nprocess = \"sonar\"\nkind = \"kill\"\nduration_s = nan\n",
+        )],
+        Err((27, "faults[0].duration_s", "finite")),
+    );
+}
+
+#[test]
+fn odd_text_never_panics() {
+    // CRLF line ends and multi-byte characters around an error: still a line and a key.
+    let text = BASE.replace('\n', "\r\n").replace(
+        "name = \"t\"",
+        "name = \"t\" # \u{e9}\u{e9}\r\nnom\u{e9} = 1",
+    );
+    match LaunchFile::parse(Path::new("z.toml"), &text) {
+        Err(LaunchError::Invalid { line, key, .. }) => {
+            assert_eq!((line, key.as_str()), (3, "mission.nom\u{e9}"))
+        }
+        other => panic!("{other:?}"),
+    }
 }
 
 #[test]
