@@ -157,28 +157,33 @@ pub fn leftovers(run_id: &str) -> Vec<PathBuf> {
     found
 }
 
-/// The iceoryx2 files of every run supervisor process `pid` started: run ids begin with the
-/// supervisor's pid (`<pid>-<nanoseconds>`), so this finds them without knowing the id.
-pub fn files_of_supervisor(pid: u32) -> Vec<PathBuf> {
-    let prefix = format!("{pid}-");
-    let mut found: Vec<PathBuf> = Vec::new();
+/// Every file of this stack in `/dev/shm` and every run folder in the iceoryx2 root, with the
+/// pid of the supervisor whose run it belongs to: run ids begin with the supervisor's pid
+/// (`<pid>-<nanoseconds>`).
+pub fn all_run_files() -> Vec<(u32, PathBuf)> {
+    let mut found = Vec::new();
     for (dir, strip) in [("/dev/shm", "auv_"), ("/tmp/iceoryx2/auv", "")] {
-        if let Ok(entries) = std::fs::read_dir(dir) {
-            found.extend(
-                entries
-                    .flatten()
-                    .filter(|e| {
-                        e.file_name()
-                            .to_string_lossy()
-                            .strip_prefix(strip)
-                            .is_some_and(|n| n.starts_with(&prefix))
-                    })
-                    .map(|e| e.path()),
-            );
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            continue;
+        };
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            let pid = name
+                .strip_prefix(strip)
+                .and_then(|n| n.split_once('-'))
+                .and_then(|(pid, _)| pid.parse::<u32>().ok());
+            if let Some(pid) = pid {
+                found.push((pid, e.path()));
+            }
         }
     }
     found.sort();
     found
+}
+
+/// The iceoryx2 files of every run supervisor process `pid` started (see [`all_run_files`]).
+pub fn files_of_supervisor(pid: u32) -> Vec<PathBuf> {
+    files_of_supervisors(&[pid])
 }
 
 /// The command lines of the live processes that belong to run `run_id` (its children are
@@ -252,4 +257,69 @@ pub fn wait_gone(pid: u32, timeout: std::time::Duration) -> bool {
     // SAFETY: `fd` is ours to close.
     unsafe { libc::close(fd) };
     ready == 1
+}
+
+/// Makes this process the reaper of its orphaned descendants (`PR_SET_CHILD_SUBREAPER`): the
+/// children of a supervisor killed by a test become the test's, so [`orphans`] finds every one,
+/// even one started a moment before the kill.
+pub fn become_subreaper() {
+    // SAFETY: prctl with PR_SET_CHILD_SUBREAPER takes a flag and has no memory effects.
+    let result = unsafe { libc::prctl(libc::PR_SET_CHILD_SUBREAPER, 1 as libc::c_ulong) };
+    assert_eq!(result, 0, "prctl: {}", std::io::Error::last_os_error());
+}
+
+/// The processes whose parent is this process, except `except`: after a supervisor is killed,
+/// its orphaned children (see [`become_subreaper`]).
+pub fn orphans(except: &[u32]) -> Vec<u32> {
+    let me = std::process::id();
+    let Ok(entries) = std::fs::read_dir("/proc") else {
+        return Vec::new();
+    };
+    entries
+        .flatten()
+        .filter_map(|e| e.file_name().to_str()?.parse::<u32>().ok())
+        .filter(|pid| !except.contains(pid))
+        .filter(|pid| {
+            std::fs::read_to_string(format!("/proc/{pid}/status")).is_ok_and(|s| {
+                s.lines()
+                    .find_map(|l| l.strip_prefix("PPid:"))
+                    .and_then(|p| p.trim().parse::<u32>().ok())
+                    == Some(me)
+            })
+        })
+        .collect()
+}
+
+/// Collects the exit status of child `pid` that has ended (or ends it first with SIGKILL when
+/// `kill` is set), so no zombie is left.
+pub fn reap(pid: u32, kill: bool) {
+    let pid = pid as libc::pid_t;
+    if kill {
+        // SAFETY: kill sends a signal to a process of ours.
+        unsafe { libc::kill(pid, libc::SIGKILL) };
+    }
+    let mut status = 0;
+    // SAFETY: waitpid on our own child with a valid status pointer.
+    unsafe { libc::waitpid(pid, &mut status, 0) };
+}
+
+/// The effective user id of this process.
+pub fn effective_uid() -> u32 {
+    // SAFETY: geteuid cannot fail.
+    unsafe { libc::geteuid() }
+}
+
+/// Sends SIGTERM to process `pid`.
+pub fn terminate(pid: u32) {
+    // SAFETY: kill sends a signal and touches no memory.
+    unsafe { libc::kill(pid as libc::pid_t, libc::SIGTERM) };
+}
+
+/// The iceoryx2 files of the runs of every supervisor in `pids` (see [`all_run_files`]).
+pub fn files_of_supervisors(pids: &[u32]) -> Vec<PathBuf> {
+    all_run_files()
+        .into_iter()
+        .filter(|(pid, _)| pids.contains(pid))
+        .map(|(_, path)| path)
+        .collect()
 }

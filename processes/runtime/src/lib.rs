@@ -31,7 +31,8 @@ pub use node::{
 };
 pub use os::{available_cpus, OsOptions, MAX_FIFO_PRIORITY};
 pub use run::{
-    claim_run, cleanup_run, iceoryx_config, sweep_stale_runs, CleanupReport, RunId, RunIdError,
+    claim_run, cleanup_run, iceoryx_config, restrict_to_owner, sweep_stale_runs, CleanupReport,
+    RunId, RunIdError,
 };
 pub use settings::{FaultEffect, InjectedFault, ProcessSettings};
 pub use signals::{install_stop_handlers, request_stop, stop_requested};

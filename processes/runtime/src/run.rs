@@ -175,6 +175,32 @@ pub fn cleanup_run(run: &RunId) -> std::io::Result<CleanupReport> {
     Ok(report)
 }
 
+/// Takes group and others' access away from the run's shared memory; returns how many files
+/// had it. iceoryx2 creates a domain's node-counter segment (`*.global_mgmt`) readable and
+/// writable by every user, so that users can share a domain; a run's domain is one user's.
+/// Called by the supervisor once its node exists, before any child starts.
+pub fn restrict_to_owner(run: &RunId) -> std::io::Result<usize> {
+    use std::os::unix::fs::PermissionsExt;
+    const OWNER_READ_WRITE: u32 = 0o600;
+    const GROUP_AND_OTHERS: u32 = 0o077;
+    let prefix = run.prefix();
+    let mut changed = 0;
+    for entry in std::fs::read_dir(SHM_DIR)?.flatten() {
+        if !entry.file_name().to_string_lossy().starts_with(&prefix) {
+            continue;
+        }
+        let mode = entry.metadata()?.permissions().mode();
+        if mode & GROUP_AND_OTHERS != 0 {
+            std::fs::set_permissions(
+                entry.path(),
+                std::fs::Permissions::from_mode(OWNER_READ_WRITE),
+            )?;
+            changed += 1;
+        }
+    }
+    Ok(changed)
+}
+
 fn remove_if_present(path: &Path) -> std::io::Result<()> {
     match std::fs::remove_file(path) {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(e),

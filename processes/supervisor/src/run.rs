@@ -257,6 +257,8 @@ pub fn run(
         Err(e) => tracing::warn!("placing the supervisor: {e}"),
     }
     let mut supervisor = Supervisor::new(launch, launch_path, launch_text, options, run_id)?;
+    auv_runtime::restrict_to_owner(&supervisor.run_id)
+        .map_err(|e| RunError::Config(format!("restricting the run's shared memory: {e}")))?;
     let result = supervisor.run();
     if result.is_err() {
         supervisor.stop_all();
