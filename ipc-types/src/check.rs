@@ -1,11 +1,25 @@
-//! Validation of received samples: a consumer never acts on a non-finite number or a count
-//! beyond capacity.
+//! Validation of received samples: a consumer never acts on a non-finite number, a count
+//! beyond capacity or a number beyond what the vehicle and its world can show
+//! ([`MAX_COORDINATE_M`], [`MAX_SPEED_MPS`], [`MAX_RATE_RADPS`], angles, fins).
 
 use crate::*;
 
 /// No fin of a vehicle of this class deflects beyond 45 degrees: a larger commanded angle is a
 /// corrupt sample, whatever limit the launch file sets.
 pub const FIN_ANGLE_SANITY_LIMIT_RAD: f64 = core::f64::consts::FRAC_PI_4;
+
+/// No place of the run's world is farther than this from the origin of its NED frame, m: the
+/// Earth's radius is 6.4e6 m, so a larger coordinate (or radius) is a corrupt sample. The bound
+/// also keeps every product of two coordinates far from overflow.
+pub const MAX_COORDINATE_M: f64 = 1.0e7;
+
+/// Nothing under water moves faster than sound does in it (about 1500 m/s): a larger velocity
+/// component is a corrupt sample.
+pub const MAX_SPEED_MPS: f64 = 1500.0;
+
+/// No vehicle of this class turns a full turn per second about any axis (its tightest turn
+/// takes about 30 s): a larger body rate is a corrupt sample.
+pub const MAX_RATE_RADPS: f64 = core::f64::consts::TAU;
 
 /// Why a sample was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -20,7 +34,7 @@ pub enum SampleError {
 
 /// A sample that can check itself.
 pub trait Validate {
-    /// `Ok` when every number is finite and every count within capacity.
+    /// `Ok` when every number is finite and within its range, and every count within capacity.
     fn validate(&self) -> Result<(), SampleError>;
 }
 
@@ -29,6 +43,18 @@ fn finite(field: &'static str, values: &[f64]) -> Result<(), SampleError> {
         Ok(())
     } else {
         Err(SampleError::NotFinite(field))
+    }
+}
+
+/// Every value finite and of magnitude at most `max`.
+fn bounded(field: &'static str, values: &[f64], max: f64) -> Result<(), SampleError> {
+    finite(field, values)?;
+    match values.iter().find(|v| v.abs() > max) {
+        Some(value) => Err(SampleError::OutOfRange {
+            field,
+            value: *value,
+        }),
+        None => Ok(()),
     }
 }
 
@@ -52,23 +78,28 @@ impl Validate for Header {
 impl Validate for NavState {
     fn validate(&self) -> Result<(), SampleError> {
         self.header.validate()?;
-        finite("position_m", &self.position_m)?;
-        finite("euler_rad", &self.euler_rad)?;
-        finite("velocity_body_mps", &self.velocity_body_mps)?;
-        finite("velocity_ned_mps", &self.velocity_ned_mps)?;
-        finite("rates_body_radps", &self.rates_body_radps)?;
-        finite(
+        bounded("position_m", &self.position_m, MAX_COORDINATE_M)?;
+        // Roll and yaw are wrapped to [-pi, pi], pitch lies within [-pi/2, pi/2] (zyx Euler).
+        let [roll, pitch, yaw] = self.euler_rad;
+        bounded("euler_rad", &[roll, yaw], core::f64::consts::PI)?;
+        bounded("euler_rad", &[pitch], core::f64::consts::FRAC_PI_2)?;
+        bounded("velocity_body_mps", &self.velocity_body_mps, MAX_SPEED_MPS)?;
+        bounded("velocity_ned_mps", &self.velocity_ned_mps, MAX_SPEED_MPS)?;
+        bounded("rates_body_radps", &self.rates_body_radps, MAX_RATE_RADPS)?;
+        bounded(
             "fins",
-            &[self.rudder_rad, self.stern_rad, self.propeller_radps],
-        )
+            &[self.rudder_rad, self.stern_rad],
+            FIN_ANGLE_SANITY_LIMIT_RAD,
+        )?;
+        finite("propeller_radps", &[self.propeller_radps])
     }
 }
 
 impl Validate for Obstacle {
     fn validate(&self) -> Result<(), SampleError> {
-        finite("obstacle.position_m", &self.position_m)?;
-        finite("obstacle.velocity_mps", &self.velocity_mps)?;
-        finite("obstacle.radius_m", &[self.radius_m])?;
+        bounded("obstacle.position_m", &self.position_m, MAX_COORDINATE_M)?;
+        bounded("obstacle.velocity_mps", &self.velocity_mps, MAX_SPEED_MPS)?;
+        bounded("obstacle.radius_m", &[self.radius_m], MAX_COORDINATE_M)?;
         if self.radius_m < 0.0 {
             return Err(SampleError::OutOfRange {
                 field: "obstacle.radius_m",
@@ -89,9 +120,10 @@ impl Validate for ObstacleTruth {
 
 impl Validate for Track {
     fn validate(&self) -> Result<(), SampleError> {
-        finite("track.position_m", &self.position_m)?;
-        finite("track.velocity_mps", &self.velocity_mps)?;
-        finite("track.radius_m", &[self.radius_m, self.age_s])?;
+        bounded("track.position_m", &self.position_m, MAX_COORDINATE_M)?;
+        bounded("track.velocity_mps", &self.velocity_mps, MAX_SPEED_MPS)?;
+        bounded("track.radius_m", &[self.radius_m], MAX_COORDINATE_M)?;
+        finite("track.age_s", &[self.age_s])?;
         for row in &self.covariance {
             finite("track.covariance", row)?;
         }
@@ -117,7 +149,11 @@ impl Validate for Guidance {
     fn validate(&self) -> Result<(), SampleError> {
         self.header.validate()?;
         within(self.obstacle_count)?;
-        finite("heading_cmd_rad", &[self.heading_cmd_rad])?;
+        bounded(
+            "heading_cmd_rad",
+            &[self.heading_cmd_rad],
+            core::f64::consts::PI,
+        )?;
         finite("pitch_cmd_rad", &[self.pitch_cmd_rad])?;
         if self.pitch_cmd_rad.abs() > core::f64::consts::FRAC_PI_2 {
             return Err(SampleError::OutOfRange {

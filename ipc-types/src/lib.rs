@@ -18,7 +18,10 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 mod check;
-pub use check::{SampleError, Validate};
+pub use check::{
+    SampleError, Validate, FIN_ANGLE_SANITY_LIMIT_RAD, MAX_COORDINATE_M, MAX_RATE_RADPS,
+    MAX_SPEED_MPS,
+};
 
 /// Capacity of every obstacle and track array. A world or a tracker with more entries than this
 /// is refused when the launch file is read.
@@ -852,5 +855,7 @@ impl<'de> Deserialize<'de> for SupervisorEvent {
     }
 }
 
+#[cfg(test)]
+mod properties;
 #[cfg(test)]
 mod tests;
