@@ -1,9 +1,11 @@
 //! Helpers of the multi-process tests in `tests/tests/`: a [`Scratch`] folder per test (removed
 //! afterwards), [`run_auv`] to run the real `auv` command on a launch file and capture what it
 //! said ([`RunResult`]), [`topic_samples`] to read a run's MCAP back per topic, and
-//! [`leftovers`] to list what a run left in `/dev/shm` and the iceoryx2 root, [`replay_auv`] to
-//! replay one process against a log ([`ReplayResult`]), [`wait_gone`] to
-//! wait for a process to end, and [`SHORT_MISSION`], the quick mission most tests fly.
+//! [`leftovers`] to list what a run left in `/dev/shm` and the iceoryx2 root
+//! ([`files_of_supervisors`]: of every run a supervisor process started), [`processes_of_run`]
+//! to find a run's processes, [`replay_auv`] to replay one process against a log
+//! ([`ReplayResult`]), [`wait_gone`] to wait for a process to end, and [`SHORT_MISSION`], the
+//! quick mission most tests fly.
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -156,6 +158,55 @@ pub fn leftovers(run_id: &str) -> Vec<PathBuf> {
     found
 }
 
+/// Every file of this stack in `/dev/shm` and every run folder in the iceoryx2 root, with the
+/// pid of the supervisor whose run it belongs to: run ids begin with the supervisor's pid
+/// (`<pid>-<nanoseconds>`).
+pub fn all_run_files() -> Vec<(u32, PathBuf)> {
+    let mut found = Vec::new();
+    for (dir, strip) in [("/dev/shm", "auv_"), ("/tmp/iceoryx2/auv", "")] {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            continue;
+        };
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            let pid = name
+                .strip_prefix(strip)
+                .and_then(|n| n.split_once('-'))
+                .and_then(|(pid, _)| pid.parse::<u32>().ok());
+            if let Some(pid) = pid {
+                found.push((pid, e.path()));
+            }
+        }
+    }
+    found.sort();
+    found
+}
+
+/// The iceoryx2 files of every run supervisor process `pid` started (see [`all_run_files`]).
+pub fn files_of_supervisor(pid: u32) -> Vec<PathBuf> {
+    files_of_supervisors(&[pid])
+}
+
+/// The command lines of the live processes that belong to run `run_id` (its children are
+/// started with `--run-id RUN_ID`); a `run_id` ending in `-` matches every run id it begins.
+pub fn processes_of_run(run_id: &str) -> Vec<String> {
+    let needle = if run_id.ends_with('-') {
+        format!("--run-id\0{run_id}")
+    } else {
+        format!("--run-id\0{run_id}\0")
+    };
+    let Ok(entries) = std::fs::read_dir("/proc") else {
+        return Vec::new();
+    };
+    entries
+        .flatten()
+        .filter_map(|e| std::fs::read(e.path().join("cmdline")).ok())
+        .map(|c| String::from_utf8_lossy(&c).into_owned())
+        .filter(|c| c.contains(&needle))
+        .map(|c| c.replace('\0', " "))
+        .collect()
+}
+
 /// Runs the independent strict MCAP reader (`tests/python/check_mcap.py`) on `log`. Returns
 /// `None` when Python's `mcap` package is missing and `AUV_REQUIRE_PYTHON_MCAP` is not set;
 /// panics when it is set and the package is missing.
@@ -240,4 +291,69 @@ pub fn replay_auv(auv: &Path, log: &Path, process: &str, extra: &[&str]) -> Repl
         stderr: String::from_utf8_lossy(&output.stderr).into_owned(),
         run_id,
     }
+}
+
+/// Makes this process the reaper of its orphaned descendants (`PR_SET_CHILD_SUBREAPER`): the
+/// children of a supervisor killed by a test become the test's, so [`orphans`] finds every one,
+/// even one started a moment before the kill.
+pub fn become_subreaper() {
+    // SAFETY: prctl with PR_SET_CHILD_SUBREAPER takes a flag and has no memory effects.
+    let result = unsafe { libc::prctl(libc::PR_SET_CHILD_SUBREAPER, 1 as libc::c_ulong) };
+    assert_eq!(result, 0, "prctl: {}", std::io::Error::last_os_error());
+}
+
+/// The processes whose parent is this process, except `except`: after a supervisor is killed,
+/// its orphaned children (see [`become_subreaper`]).
+pub fn orphans(except: &[u32]) -> Vec<u32> {
+    let me = std::process::id();
+    let Ok(entries) = std::fs::read_dir("/proc") else {
+        return Vec::new();
+    };
+    entries
+        .flatten()
+        .filter_map(|e| e.file_name().to_str()?.parse::<u32>().ok())
+        .filter(|pid| !except.contains(pid))
+        .filter(|pid| {
+            std::fs::read_to_string(format!("/proc/{pid}/status")).is_ok_and(|s| {
+                s.lines()
+                    .find_map(|l| l.strip_prefix("PPid:"))
+                    .and_then(|p| p.trim().parse::<u32>().ok())
+                    == Some(me)
+            })
+        })
+        .collect()
+}
+
+/// Collects the exit status of child `pid` that has ended (or ends it first with SIGKILL when
+/// `kill` is set), so no zombie is left.
+pub fn reap(pid: u32, kill: bool) {
+    let pid = pid as libc::pid_t;
+    if kill {
+        // SAFETY: kill sends a signal to a process of ours.
+        unsafe { libc::kill(pid, libc::SIGKILL) };
+    }
+    let mut status = 0;
+    // SAFETY: waitpid on our own child with a valid status pointer.
+    unsafe { libc::waitpid(pid, &mut status, 0) };
+}
+
+/// The effective user id of this process.
+pub fn effective_uid() -> u32 {
+    // SAFETY: geteuid cannot fail.
+    unsafe { libc::geteuid() }
+}
+
+/// Sends SIGTERM to process `pid`.
+pub fn terminate(pid: u32) {
+    // SAFETY: kill sends a signal and touches no memory.
+    unsafe { libc::kill(pid as libc::pid_t, libc::SIGTERM) };
+}
+
+/// The iceoryx2 files of the runs of every supervisor in `pids` (see [`all_run_files`]).
+pub fn files_of_supervisors(pids: &[u32]) -> Vec<PathBuf> {
+    all_run_files()
+        .into_iter()
+        .filter(|(pid, _)| pids.contains(pid))
+        .map(|(_, path)| path)
+        .collect()
 }

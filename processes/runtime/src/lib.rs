@@ -33,7 +33,8 @@ pub use node::{
 pub use os::{available_cpus, fifo_permitted, OsOptions, MAX_FIFO_PRIORITY};
 pub use pingpong::{FloorEnd, FloorRole, FloorWait, PING_SERVICE, PONG_SERVICE};
 pub use run::{
-    claim_run, cleanup_run, iceoryx_config, sweep_stale_runs, CleanupReport, RunId, RunIdError,
+    claim_run, cleanup_run, iceoryx_config, restrict_to_owner, sweep_stale_runs, CleanupReport,
+    RunId, RunIdError,
 };
 pub use settings::{FaultEffect, InjectedFault, ProcessSettings};
 pub use signals::{install_stop_handlers, request_stop, stop_requested};
