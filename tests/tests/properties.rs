@@ -7,7 +7,7 @@
 //! fin command the plant gets (it must pass `Validate` itself) and the vehicle state.
 
 use auv_autopilot::{Autopilot, AutopilotConfig, AutopilotInput};
-use auv_planner::{Algorithm, MvffConfig, ObstacleInput, Planner, PlannerConfig, VehicleInput};
+use auv_planner::{Algorithm, ObstacleInput, Planner, PlannerConfig, VehicleInput};
 use auv_plant::{FinDemand, InitialCondition, Plant, PlantConfig};
 use auv_sonar::{RealisticConfig, Sonar, SonarConfig, SonarModel, TruthObstacle, VehiclePose};
 use ipc_types::{
@@ -239,7 +239,7 @@ fn the_sonar_reports_only_finite_tracks_within_capacity() {
 #[test]
 fn the_planner_commands_only_finite_headings_and_pitches_within_its_limit() {
     let mvff = PlannerConfig {
-        algorithm: Algorithm::Mvff(Box::new(MvffConfig::default())),
+        algorithm: Algorithm::Mvff(Box::default()),
         ..PlannerConfig::default()
     };
     for (name, config) in [("vff", PlannerConfig::default()), ("mvff", mvff)] {

@@ -19,10 +19,11 @@ const AUV: &str = env!("CARGO_BIN_EXE_auv");
 const RUNS: usize = 50;
 const KILLED: usize = 25;
 /// Seed of the kill schedule; a failure names the run and its kill moment.
-const SEED: u64 = 0x5eed_0f_dead_be1f;
-/// Kill moments are drawn in [0, this) after the start: the killed runs fly [`SHORT_MISSION`],
-/// which takes about 2.5 s in a debug build, so every moment falls inside the run, from the
-/// sweep and set-up through the children's start to the mission itself.
+const SEED: u64 = 0x005e_ed0f_dead_be1f;
+/// Kill moments are drawn in [0, this) after the start: the killed runs fly [`SHORT_MISSION`]
+/// stretched to a 1200 m leg, many times longer than this window even in an optimised build,
+/// so every moment falls inside the run, from the sweep and set-up through the children's
+/// start to the mission itself.
 const KILL_WINDOW: Duration = Duration::from_millis(1500);
 /// How long a killed supervisor's children may outlive it.
 const CHILD_GRACE: Duration = Duration::from_secs(1);
@@ -64,7 +65,12 @@ fn schedule(rng: &mut Rng) -> Vec<bool> {
 fn fifty_runs_half_killed_leave_nothing_behind() {
     become_subreaper();
     let scratch = Scratch::new("stale-runs");
-    let long = scratch.write("long.toml", SHORT_MISSION);
+    let long = scratch.write(
+        "long.toml",
+        &SHORT_MISSION
+            .replace("[120.0, 0.0, 30.0]", "[1200.0, 0.0, 30.0]")
+            .replace("time_limit_s = 120.0", "time_limit_s = 1200.0"),
+    );
     // The completed runs fly a 50 m leg: quicker, the same processes and files.
     let quick = scratch.write(
         "quick.toml",
