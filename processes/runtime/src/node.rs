@@ -27,6 +27,10 @@ const SUBSCRIBER_BUFFER: usize = 64;
 /// Nodes that may use one service: the run's six processes, the spares, and slack for a
 /// restarted process's predecessor.
 const MAX_NODES: usize = 12;
+/// The largest event id of a topic's wake-up service. Every wake-up uses the default id 0, and a
+/// listener's drain visits every id up to this one (iceoryx2's default is 255: 256 atomic swaps
+/// per drain, a few microseconds on every read of every input).
+pub(crate) const EVENT_ID_MAX: usize = 0;
 
 #[derive(Debug, thiserror::Error)]
 pub enum RuntimeError {
@@ -118,6 +122,7 @@ impl Node {
             .max_notifiers(1)
             .max_listeners(readers)
             .max_nodes(MAX_NODES)
+            .event_id_max_value(EVENT_ID_MAX)
             .open_or_create()
             .map_err(|e| topic_error(name, e))?;
         Ok((data, wake))
@@ -190,6 +195,7 @@ impl Node {
         Ok(Input {
             subscriber,
             listener,
+            wake_pending: core::cell::Cell::new(true),
             name,
             latest: None,
             received: 0,
@@ -337,6 +343,8 @@ pub trait Wakeable {
     /// The file descriptor that becomes readable when a sample was published (negative: none,
     /// the input never wakes a wait).
     fn wake_fd(&self) -> i32;
+    /// Told by [`wait_any`] that its descriptor was readable: a wake-up is pending.
+    fn woken(&self) {}
 }
 
 /// The reading end of a topic. Samples that fail [`ipc_types::Validate`] are counted and dropped.
@@ -344,6 +352,9 @@ pub struct Input<T: Topic> {
     subscriber: Subscriber<Ipc, T, ()>,
     /// `None` for an observer's input, which no publisher wakes.
     listener: Option<Listener<Ipc>>,
+    /// A wake-up may be pending: set by [`wait_any`] and at the start, cleared by the drain.
+    /// An input drains its listener only then, as a drain costs system calls.
+    wake_pending: core::cell::Cell<bool>,
     name: String,
     latest: Option<T>,
     received: u64,
@@ -362,6 +373,10 @@ impl<T: Topic> Wakeable for Input<T> {
             None => -1,
         }
     }
+
+    fn woken(&self) {
+        self.wake_pending.set(true);
+    }
 }
 
 impl<T: Topic> Input<T> {
@@ -369,8 +384,10 @@ impl<T: Topic> Input<T> {
     /// the newest as [`Input::latest`]. Returns how many valid samples arrived.
     pub fn receive_each(&mut self, mut each: impl FnMut(&T)) -> Result<usize, RuntimeError> {
         // Drain the wake-ups before reading, so a sample that lands after the read leaves its
-        // wake-up pending and the next wait returns at once.
-        if let Some(listener) = &self.listener {
+        // wake-up pending and the next wait returns at once. A wake-up that came without a
+        // sample (the sample was read before it) is drained when the wait reports it, at the
+        // cost of one wait that returns at once.
+        if let Some(listener) = self.listener.as_ref().filter(|_| self.wake_pending.take()) {
             listener
                 .try_wait(|_| {})
                 .map_err(|e| topic_error(&self.name, e))?;
@@ -494,6 +511,11 @@ pub fn wait_any(
             });
         }
         return Err(RuntimeError::Wait(error));
+    }
+    for (slot, input) in fds.iter().zip(inputs) {
+        if slot.revents != 0 {
+            input.woken();
+        }
     }
     if stop_requested() {
         return Ok(WaitOutcome::Stop);

@@ -75,6 +75,7 @@ impl FloorEnd {
             let event = node
                 .service_builder(&name)
                 .event()
+                .event_id_max_value(crate::node::EVENT_ID_MAX)
                 .open_or_create()
                 .map_err(|e| floor_error("event", e))?;
             Ok((data, event))

@@ -98,8 +98,7 @@ pub fn child_config(
     let settings = auv_runtime::ProcessSettings {
         os: launch.realtime.placed(
             process,
-            auv_runtime::available_cpus(),
-            auv_runtime::fifo_permitted(),
+            &crate::launch::Machine::this(),
             launch.mission.clock,
         ),
         input_timeout_s: match launch.mission.clock {

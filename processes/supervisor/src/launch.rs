@@ -184,11 +184,13 @@ fn default_corruption() -> ipc_types::Corruption {
 #[serde(deny_unknown_fields, default)]
 pub struct RealtimeSettings {
     /// Place the processes on the machine's CPUs unless their own table says otherwise: the
-    /// control loop (plant, sonar, planner, autopilot) shares the first CPU, where a hand-over
-    /// from one stage to the next wakes a process on the same core (microseconds, against tens
-    /// of microseconds across cores); the logger and the supervisor take the last CPU, and the
-    /// logger runs nicer, so compressing a chunk never delays a cycle. Needs two CPUs, and
-    /// applies in real time only (lockstep runs, often several at once, use every CPU).
+    /// control loop (plant, sonar, planner, autopilot) shares one CPU, where a hand-over from
+    /// one stage to the next wakes a process on the same core (microseconds, against tens of
+    /// microseconds across cores), and the observers (logger and supervisor) take another. In
+    /// real time the loop has the first CPU and the observers the last, the logger runs nicer
+    /// so compressing a chunk never delays a cycle, and the loop runs SCHED_FIFO where
+    /// permitted. In lockstep the loop's CPU follows the supervisor's process id, so runs that
+    /// go at once spread over the machine, and the observers take the next CPU. Needs two CPUs.
     pub auto_placement: bool,
     pub plant: auv_runtime::OsOptions,
     pub sonar: auv_runtime::OsOptions,
@@ -231,15 +233,14 @@ impl RealtimeSettings {
         }
     }
 
-    /// The settings `process` runs with: [`RealtimeSettings::of`] with the automatic placement
-    /// filled in on a machine of `cpus` CPUs when the run is in real time; where this user may
-    /// use SCHED_FIFO (`fifo_permitted`) the control loop also runs at [`AUTO_FIFO_PRIORITY`],
-    /// so no ordinary process on its CPU can delay a cycle.
+    /// The settings `process` runs with on `machine`: [`RealtimeSettings::of`] with the
+    /// automatic placement filled in; where this user may use SCHED_FIFO the control loop of a
+    /// real-time run also runs at [`AUTO_FIFO_PRIORITY`], so no ordinary process on its CPU can
+    /// delay a cycle.
     pub fn placed(
         &self,
         process: ipc_types::ProcessKind,
-        cpus: usize,
-        fifo_permitted: bool,
+        machine: &Machine,
         clock: ClockMode,
     ) -> auv_runtime::OsOptions {
         use ipc_types::ProcessKind as P;
@@ -248,27 +249,55 @@ impl RealtimeSettings {
             P::Supervisor => auv_runtime::OsOptions::default(),
             _ => self.of(process).clone(),
         };
-        if self.auto_placement
-            && clock == ClockMode::Realtime
-            && cpus >= 2
-            && options.cpus.is_empty()
-        {
-            match process {
-                P::Logger | P::Supervisor => {
-                    options.cpus = vec![cpus - 1];
-                    if process == P::Logger {
-                        options.nice = options.nice.or(Some(LOGGER_NICE));
-                    }
+        let cpus = machine.cpus;
+        if !self.auto_placement || cpus < 2 || !options.cpus.is_empty() {
+            return options;
+        }
+        let (home, observers) = match clock {
+            ClockMode::Realtime => (0, cpus - 1),
+            ClockMode::Lockstep => {
+                let home = machine.lockstep_cpu % cpus;
+                (home, (home + 1) % cpus)
+            }
+        };
+        let realtime = clock == ClockMode::Realtime;
+        match process {
+            P::Logger | P::Supervisor => {
+                options.cpus = vec![observers];
+                if realtime && process == P::Logger {
+                    options.nice = options.nice.or(Some(LOGGER_NICE));
                 }
-                _ => {
-                    options.cpus = vec![0];
-                    if fifo_permitted {
-                        options.priority = options.priority.or(Some(AUTO_FIFO_PRIORITY));
-                    }
+            }
+            _ => {
+                options.cpus = vec![home];
+                if realtime && machine.fifo_permitted {
+                    options.priority = options.priority.or(Some(AUTO_FIFO_PRIORITY));
                 }
             }
         }
         options
+    }
+}
+
+/// What the automatic placement needs to know of the machine a run goes on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Machine {
+    /// CPUs configured.
+    pub cpus: usize,
+    /// Whether this user may use SCHED_FIFO.
+    pub fifo_permitted: bool,
+    /// Where a lockstep run's control loop goes (modulo `cpus`).
+    pub lockstep_cpu: usize,
+}
+
+impl Machine {
+    /// This machine, for a run supervised by this process.
+    pub fn this() -> Machine {
+        Machine {
+            cpus: auv_runtime::available_cpus(),
+            fifo_permitted: auv_runtime::fifo_permitted(),
+            lockstep_cpu: std::process::id() as usize,
+        }
     }
 }
 

@@ -249,8 +249,7 @@ pub fn run(
     // The supervisor itself goes where the automatic placement puts it (beside the logger).
     let own = launch.realtime.placed(
         ProcessKind::Supervisor,
-        auv_runtime::available_cpus(),
-        auv_runtime::fifo_permitted(),
+        &crate::launch::Machine::this(),
         launch.mission.clock,
     );
     match own.apply() {

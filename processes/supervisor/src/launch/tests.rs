@@ -1,4 +1,5 @@
 use super::*;
+use ipc_types::ProcessKind;
 
 const BASE: &str = r#"[mission]
 name = "t"
@@ -205,4 +206,105 @@ fn missing_sections_are_named() {
         }
         other => panic!("{other:?}"),
     }
+}
+
+/// A process and where it should run: CPUs, SCHED_FIFO priority, nice.
+type Placement<'a> = (ProcessKind, &'a [usize], Option<i32>, Option<i32>);
+
+/// `placed` for each process on `machine`.
+fn check_placement(
+    settings: &RealtimeSettings,
+    machine: Machine,
+    clock: ClockMode,
+    want: &[Placement],
+) {
+    for (process, cpus, priority, nice) in want {
+        let got = settings.placed(*process, &machine, clock);
+        assert_eq!(
+            (got.cpus.as_slice(), got.priority, got.nice),
+            (*cpus, *priority, *nice),
+            "{process:?} on {machine:?} in {clock:?}"
+        );
+    }
+}
+
+#[test]
+fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
+    use ProcessKind as P;
+    let auto = RealtimeSettings::default();
+    let two = |fifo, lockstep_cpu| Machine {
+        cpus: 2,
+        fifo_permitted: fifo,
+        lockstep_cpu,
+    };
+    let fifo = Some(AUTO_FIFO_PRIORITY);
+    let nice = Some(LOGGER_NICE);
+    check_placement(
+        &auto,
+        two(true, 7),
+        ClockMode::Realtime,
+        &[
+            (P::Plant, &[0], fifo, None),
+            (P::Sonar, &[0], fifo, None),
+            (P::Planner, &[0], fifo, None),
+            (P::Autopilot, &[0], fifo, None),
+            (P::Logger, &[1], None, nice),
+            (P::Supervisor, &[1], None, None),
+        ],
+    );
+    // Without the privilege: the same CPUs at normal priority.
+    check_placement(
+        &auto,
+        two(false, 0),
+        ClockMode::Realtime,
+        &[(P::Plant, &[0], None, None), (P::Logger, &[1], None, nice)],
+    );
+    // Lockstep: the loop's CPU follows the supervisor, never real-time priority or nice.
+    for (lockstep_cpu, home, observers) in [(7, 1, 0), (4, 0, 1)] {
+        check_placement(
+            &auto,
+            two(true, lockstep_cpu),
+            ClockMode::Lockstep,
+            &[
+                (P::Plant, &[home], None, None),
+                (P::Autopilot, &[home], None, None),
+                (P::Logger, &[observers], None, None),
+                (P::Supervisor, &[observers], None, None),
+            ],
+        );
+    }
+    // One CPU, automatic placement off, or a process's own CPUs: nothing is filled in.
+    let one = Machine {
+        cpus: 1,
+        ..two(true, 0)
+    };
+    check_placement(
+        &auto,
+        one,
+        ClockMode::Realtime,
+        &[(P::Plant, &[], None, None)],
+    );
+    let off = RealtimeSettings {
+        auto_placement: false,
+        ..RealtimeSettings::default()
+    };
+    check_placement(
+        &off,
+        two(true, 0),
+        ClockMode::Realtime,
+        &[(P::Plant, &[], None, None)],
+    );
+    let own = RealtimeSettings {
+        sonar: auv_runtime::OsOptions {
+            cpus: vec![1],
+            ..Default::default()
+        },
+        ..RealtimeSettings::default()
+    };
+    check_placement(
+        &own,
+        two(true, 0),
+        ClockMode::Realtime,
+        &[(P::Sonar, &[1], None, None), (P::Plant, &[0], fifo, None)],
+    );
 }
