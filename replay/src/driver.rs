@@ -257,12 +257,15 @@ impl Stage<'_> {
         let mut replayed = Vec::new();
         loop {
             // Timing first: a stage publishes its output before its timing sample, so once the
-            // timing of the cycle is in, so is the output.
+            // timing of the cycle is in, so is the output. A stage publishes one output per
+            // cycle, and its timing sample wakes no one unless the output was dropped: the
+            // cycle's output is an answer as well.
             let mut done = false;
             timing.receive_each(|t| done |= t.header.cycle >= cycle)?;
             let mut encoded = Ok(());
             outputs.receive_each(|o| {
                 if o.header().cycle == cycle {
+                    done = true;
                     match serde_json::to_value(o) {
                         Ok(v) => replayed.push(v),
                         Err(e) => encoded = Err(e),

@@ -177,7 +177,7 @@ fn run(node: &auv_runtime::Node, config: PlantProcessConfig) -> anyhow::Result<(
             world.step(period)?;
         }
         let done = monotonic_ns();
-        timing.publish(&StageTiming {
+        timing.publish_timing(&StageTiming {
             header,
             process: ProcessKind::Plant as u32,
             end_reason: end,
@@ -219,7 +219,7 @@ fn safe_state(
     world.step(period)?;
     let next = Header::new(header.cycle + 1, header.sim_time_s + period);
     nav_out.publish(&nav_sample(next, plant.state()))?;
-    timing.publish(&StageTiming {
+    timing.publish_timing(&StageTiming {
         header: next,
         process: ProcessKind::Plant as u32,
         end_reason: end_reason::ABORTED,

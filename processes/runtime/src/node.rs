@@ -8,7 +8,7 @@ use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use iceoryx2::service::port_factory::{event, publish_subscribe};
-use ipc_types::{ProcessKind, Topic};
+use ipc_types::{ProcessKind, StageTiming, Topic};
 use std::time::Duration;
 
 type Ipc = iceoryx2::service::ipc::Service;
@@ -302,9 +302,28 @@ pub struct Output<T: Topic> {
     name: String,
 }
 
+impl Output<StageTiming> {
+    /// Publishes a timing sample. It wakes its readers only when it reports a dropped output:
+    /// that is the one thing a downstream stage must learn at once (it then goes on without
+    /// the output instead of waiting for it); everything else in it is read when the reader
+    /// next runs, so a cycle costs one wake-up per stage and not two.
+    pub fn publish_timing(&self, timing: &StageTiming) -> Result<(), RuntimeError> {
+        self.publish_waking(
+            timing,
+            timing.flags & ipc_types::timing_flags::OUTPUT_DROPPED != 0,
+        )
+    }
+}
+
 impl<T: Topic> Output<T> {
     /// Sends a copy of `sample` with its publish stamp set, then wakes the readers.
     pub fn publish(&self, sample: &T) -> Result<(), RuntimeError> {
+        self.publish_waking(sample, true)
+    }
+
+    /// [`Output::publish`] that wakes the readers only when `wake` is set: for a sample that is
+    /// telemetry, read when the reader next looks, rather than a reason to run.
+    pub fn publish_waking(&self, sample: &T, wake: bool) -> Result<(), RuntimeError> {
         let mut value = *sample;
         value.header_mut().publish_ns = crate::clock::monotonic_ns();
         let slot = self
@@ -314,9 +333,11 @@ impl<T: Topic> Output<T> {
         slot.write_payload(value)
             .send()
             .map_err(|e| topic_error(&self.name, e))?;
-        self.notifier
-            .notify()
-            .map_err(|e| topic_error(&self.name, e))?;
+        if wake {
+            self.notifier
+                .notify()
+                .map_err(|e| topic_error(&self.name, e))?;
+        }
         Ok(())
     }
 

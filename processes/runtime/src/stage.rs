@@ -83,11 +83,19 @@ pub fn run_stage<A: Topic, B: Topic, O: Topic>(
         let ready = match (a.latest(), b.latest()) {
             (Some(x), y) if last_done.is_none_or(|done| x.header().cycle > done) => {
                 let k = x.header().cycle;
+                // The wait for the second input counts from when the first was published: a
+                // stage that did not wake for it may see it late.
                 let since = match waiting_since {
                     Some((cycle, t)) if cycle == k => t,
                     _ => {
-                        waiting_since = Some((k, now));
-                        now
+                        let published = x.header().publish_ns;
+                        let t = if published == 0 || published > now {
+                            now
+                        } else {
+                            published
+                        };
+                        waiting_since = Some((k, t));
+                        t
                     }
                 };
                 match y {
@@ -118,7 +126,7 @@ pub fn run_stage<A: Topic, B: Topic, O: Topic>(
                 output.publish(&sample)?;
             }
             let sent = monotonic_ns();
-            timing.publish(&StageTiming {
+            timing.publish_timing(&StageTiming {
                 header: Header::new(hx.cycle, hx.sim_time_s),
                 process: node.process() as u32,
                 input_received_ns: received,
@@ -134,12 +142,30 @@ pub fn run_stage<A: Topic, B: Topic, O: Topic>(
         }
         // With a last good B to fall back on, wake when the timeout runs out; without one
         // there is nothing to do but wait for B.
-        let wait = waiting_since
-            .filter(|_| b.latest().is_some())
-            .map(|(_, since)| {
+        // The second input (the upstream stage's output) is what completes a cycle, so that is
+        // what wakes the stage; the first (the navigation state) was published before it and
+        // is read then. Only a second input ahead of the first makes the first worth a
+        // wake-up. Until a cycle's first input is seen the wait still ends after the input
+        // timeout, so a stage whose upstream died notices the new cycle and goes on without it.
+        let b_ahead = match (a.latest(), b.latest()) {
+            (Some(x), Some(y)) => y.header().cycle > x.header().cycle,
+            (None, Some(_)) => true,
+            _ => false,
+        };
+        let wait = match waiting_since.filter(|_| b.latest().is_some()) {
+            Some((_, since)) => {
                 timeout.saturating_sub(Duration::from_nanos(now.saturating_sub(since)))
-            });
-        if wait_any(&[&a, &b, control.input(), &producer_timing], wait)? == WaitOutcome::Stop {
+            }
+            None if b.latest().is_some() => timeout,
+            None => Duration::MAX,
+        };
+        let wait = (wait != Duration::MAX).then_some(wait);
+        let outcome = if b_ahead {
+            wait_any(&[&a, &b, control.input(), &producer_timing], wait)?
+        } else {
+            wait_any(&[&b, control.input(), &producer_timing], wait)?
+        };
+        if outcome == WaitOutcome::Stop {
             return Ok(());
         }
     }
