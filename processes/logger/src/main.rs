@@ -242,13 +242,49 @@ impl SceneTap {
     }
 }
 
-/// Writes everything queued and the scene updates it completes; for each navigation sample
-/// written, one timing sample of the logger's.
+/// When the logger flushes: at least every `wall_ns` of wall time and every `sim_ns` of
+/// simulation time.
+struct Flushing {
+    wall_ns: u64,
+    sim_ns: u64,
+    last_ns: u64,
+    /// The simulation time up to which everything written is in the file, ns.
+    flushed_to_ns: u64,
+    newest_ns: u64,
+}
+
+impl Flushing {
+    /// Flushes when one of the intervals has passed since the last flush.
+    fn flush_if_due(&mut self, sink: &mut Sink, newest_ns: Option<u64>) -> anyhow::Result<()> {
+        self.newest_ns = self.newest_ns.max(newest_ns.unwrap_or(0));
+        let now = monotonic_ns();
+        if now.saturating_sub(self.last_ns) >= self.wall_ns
+            || self.newest_ns.saturating_sub(self.flushed_to_ns) >= self.sim_ns
+        {
+            sink.flush()?;
+            self.last_ns = now;
+            self.flushed_to_ns = self.newest_ns;
+        }
+        Ok(())
+    }
+
+    /// Wall time until the next flush is due.
+    fn until_due(&self) -> Duration {
+        let since = monotonic_ns().saturating_sub(self.last_ns);
+        Duration::from_nanos(self.wall_ns.saturating_sub(since).max(1))
+    }
+}
+
+/// Writes everything queued and the scene updates it completes, flushes when a flush is due,
+/// and then, for each navigation sample written, publishes one timing sample of the logger's:
+/// a cycle the logger reports written is in the file (up to the flush interval), so a logger
+/// killed right after it loses no more than that.
 fn drain_all(
     taps: &mut [Box<dyn Tap>],
     sink: &mut Sink,
     scene: &mut Option<SceneTap>,
     timing: &mut OwnTiming,
+    flushing: &mut Flushing,
     received_ns: u64,
 ) -> anyhow::Result<Batch> {
     let mut batch = Batch::default();
@@ -260,6 +296,7 @@ fn drain_all(
         let frames = scene.scene.ready();
         scene.write(sink, frames)?;
     }
+    flushing.flush_if_due(sink, batch.newest_ns)?;
     let sent = monotonic_ns();
     // One batch may hold many cycles: each is charged its share of the batch's time.
     let per_cycle_ns = sent.saturating_sub(received_ns) / (batch.nav_cycles.len() as u64).max(1);
@@ -276,7 +313,7 @@ fn drain_all(
         let time = log_time_ns(&sample.header);
         sink.write_json(timing.channel, timing.sequence, time, time, &sample)?;
         timing.sequence = timing.sequence.wrapping_add(1);
-        timing.output.publish(&sample)?;
+        timing.output.publish_timing(&sample)?;
     }
     batch.total = total;
     Ok(batch)
@@ -309,23 +346,24 @@ fn run(node: &Node, config: LoggerProcessConfig) -> anyhow::Result<()> {
         channel,
         sequence: 0,
     };
-    let mut last_flush = monotonic_ns();
-    // The simulation time up to which everything written is on disk, ns.
-    let mut flushed_to_ns = 0;
-    let mut newest_ns = 0;
+    let mut flushing = Flushing {
+        wall_ns: flush_ns,
+        sim_ns: flush_sim_ns,
+        last_ns: monotonic_ns(),
+        flushed_to_ns: 0,
+        newest_ns: 0,
+    };
     loop {
         let received = monotonic_ns();
-        let batch = drain_all(&mut taps, &mut sink, &mut scene, &mut timing, received)?;
-        newest_ns = newest_ns.max(batch.newest_ns.unwrap_or(0));
-        let now = monotonic_ns();
-        if now.saturating_sub(last_flush) >= flush_ns
-            || newest_ns.saturating_sub(flushed_to_ns) >= flush_sim_ns
-        {
-            sink.flush()?;
-            last_flush = now;
-            flushed_to_ns = newest_ns;
-        }
-        let mut wait = Duration::from_nanos(flush_ns.saturating_sub(now - last_flush).max(1));
+        drain_all(
+            &mut taps,
+            &mut sink,
+            &mut scene,
+            &mut timing,
+            &mut flushing,
+            received,
+        )?;
+        let mut wait = flushing.until_due();
         if let Some(poll) = node.settings().poll_interval() {
             wait = wait.min(poll);
         }
@@ -340,6 +378,7 @@ fn run(node: &Node, config: LoggerProcessConfig) -> anyhow::Result<()> {
         &mut sink,
         &mut scene,
         &mut timing,
+        &mut flushing,
         monotonic_ns(),
     )?
     .total

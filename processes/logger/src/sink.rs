@@ -39,6 +39,10 @@ pub struct SinkOptions {
     pub chunk_size_bytes: u64,
     /// Chunk compression. Default [`Compression::Zstd`].
     pub compression: Compression,
+    /// The compressor's level: for zstd 1 (its fastest standard level, which keeps up with a
+    /// lockstep run many hundred times faster than real time on one CPU) up to 22; 0 is the
+    /// library's default (3 for zstd). Default [`SinkOptions::DEFAULT_COMPRESSION_LEVEL`].
+    pub compression_level: u32,
     /// Number of zstd worker threads; 0 compresses on the calling thread. Default 0 (the
     /// logger shares the vehicle's CPUs with the control loop). Ignored unless zstd is used.
     pub compression_threads: u32,
@@ -52,6 +56,8 @@ pub struct SinkOptions {
 impl SinkOptions {
     /// The default target chunk size: 1 MiB.
     pub const DEFAULT_CHUNK_SIZE_BYTES: u64 = 1024 * 1024;
+    /// The default compression level: zstd's fastest standard level.
+    pub const DEFAULT_COMPRESSION_LEVEL: u32 = 1;
     /// The default library string written into the MCAP header.
     pub const DEFAULT_LIBRARY: &'static str = concat!("auv-logger/", env!("CARGO_PKG_VERSION"));
 
@@ -65,6 +71,7 @@ impl SinkOptions {
         // indexes, statistics, summary offsets, metadata/attachment indexes and all CRCs.
         WriteOptions::new()
             .compression(compression)
+            .compression_level(self.compression_level)
             .chunk_size(Some(self.chunk_size_bytes))
             .compression_threads(self.compression_threads)
             .profile(self.profile.clone())
@@ -77,6 +84,7 @@ impl Default for SinkOptions {
         Self {
             chunk_size_bytes: Self::DEFAULT_CHUNK_SIZE_BYTES,
             compression: Compression::Zstd,
+            compression_level: Self::DEFAULT_COMPRESSION_LEVEL,
             compression_threads: 0,
             profile: String::new(),
             library: Self::DEFAULT_LIBRARY.to_owned(),
