@@ -1,10 +1,12 @@
 //! The control loop of a run in one process, without IPC: the same library calls the five
 //! processes make each cycle, in the same order, on the configurations the supervisor would
-//! give them, with every sample logged into an MCAP file as the logger writes it. What the
+//! give them, with every sample logged into an MCAP file as the logger writes it, the 3D scene
+//! included. What the
 //! stack costs beyond this is the cost of being six processes.
 
 use auv_autopilot::{AutopilotProcessConfig, AutopilotStage};
-use auv_logger::{ChannelId, McapSink};
+use auv_logger::scene::{Scene, SceneSample};
+use auv_logger::{ChannelId, LoggerProcessConfig, McapSink, SceneLog};
 use auv_planner::{PlannerConfig, PlannerStage};
 use auv_plant::{nav_sample, truth_sample, FinDemand, Plant, PlantProcessConfig};
 use auv_runtime::{monotonic_ns, RunId};
@@ -94,6 +96,7 @@ pub fn run_in_process<W: Write + Seek>(
     let planner_config: PlannerConfig = config(launch, launch_path, ProcessKind::Planner)?;
     let autopilot_config: AutopilotProcessConfig =
         config(launch, launch_path, ProcessKind::Autopilot)?;
+    let logger_config: LoggerProcessConfig = config(launch, launch_path, ProcessKind::Logger)?;
     plant_config
         .validate()
         .map_err(|e| InProcessError::Config("plant", e.to_string()))?;
@@ -127,6 +130,13 @@ pub fn run_in_process<W: Write + Seek>(
             sink.add_json_topic_for::<StageTiming>(&StageTiming::service_name(TIMED[3]))?,
         ],
     };
+    let mut scene = match logger_config.scene {
+        Some(c) => Some(SceneLog::open(
+            sink,
+            Scene::new(c).map_err(|e| InProcessError::Config("logger", e.to_string()))?,
+        )?),
+        None => None,
+    };
     let period = plant_config.control_period_s;
     let max_cycles = plant_config.max_cycles();
     let start = monotonic_ns();
@@ -146,6 +156,13 @@ pub fn run_in_process<W: Write + Seek>(
         let fins = stamped(fins);
         log(sink, &mut sequence, channels.fins, &fins)?;
         each(&nav, &tracks, &guidance, &fins);
+        if let Some(scene) = scene.as_mut() {
+            nav.feed(&mut scene.scene);
+            truth.feed(&mut scene.scene);
+            tracks.feed(&mut scene.scene);
+            guidance.feed(&mut scene.scene);
+            scene.write_ready(sink)?;
+        }
         let end = if fins.status == mission_status::COMPLETE {
             end_reason::MISSION_COMPLETE
         } else if k + 1 == max_cycles {
@@ -187,6 +204,9 @@ pub fn run_in_process<W: Write + Seek>(
             run.end_reason = end;
             break;
         }
+    }
+    if let Some(scene) = scene.as_mut() {
+        scene.write_finished(sink)?;
     }
     sink.flush()?;
     run.wall_ns = monotonic_ns() - start;

@@ -9,7 +9,8 @@
 //! [`LoggerProcessConfig`] is what the logger process is started with; [`foxglove`] holds
 //! Foxglove's well-known message types the log uses for people (`foxglove.Log`,
 //! `foxglove.SceneUpdate`, `foxglove.FrameTransform`, `foxglove.PoseInFrame`), and [`scene`]
-//! computes the run's 3D scene from the samples ([`scene::Scene`]).
+//! computes the run's 3D scene from the samples ([`scene::Scene`]), which [`SceneLog`] writes
+//! into a sink.
 //!
 //! ```
 //! use std::io::Cursor;
@@ -34,6 +35,7 @@ mod process;
 mod read;
 mod recover;
 pub mod scene;
+mod scene_log;
 mod schema;
 mod sink;
 
@@ -47,5 +49,6 @@ pub use read::{
     LoggedMetadata,
 };
 pub use recover::{recover, recover_in_place, Recovered};
+pub use scene_log::SceneLog;
 pub use schema::json_schema_of;
 pub use sink::{ChannelId, Compression, McapSink, SinkOptions, MESSAGE_ENCODING, SCHEMA_ENCODING};

@@ -7,8 +7,8 @@
 //! standard input.
 
 use anyhow::Context;
-use auv_logger::scene::{self, log_time_ns, Scene, SceneFrame, SceneSample};
-use auv_logger::{foxglove, ChannelId, LoggerProcessConfig, McapSink, SinkOptions};
+use auv_logger::scene::{log_time_ns, Scene, SceneSample};
+use auv_logger::{foxglove, ChannelId, LoggerProcessConfig, McapSink, SceneLog, SinkOptions};
 use auv_runtime::{monotonic_ns, wait_any, Input, Node, Output, WaitOutcome, Wakeable};
 use ipc_types::{
     FinCommand, Guidance, Header, NavState, ObstacleTracks, ObstacleTruth, ProcessKind, RunControl,
@@ -196,52 +196,6 @@ struct OwnTiming {
     sequence: u32,
 }
 
-/// The scene's channels in the file.
-struct SceneTap {
-    scene: Scene,
-    update: ChannelId,
-    transform: ChannelId,
-    pose: ChannelId,
-    sequence: u32,
-}
-
-impl SceneTap {
-    fn open(sink: &mut Sink, config: scene::SceneConfig) -> anyhow::Result<SceneTap> {
-        Ok(SceneTap {
-            scene: Scene::new(config)?,
-            update: sink.add_json_topic(
-                scene::SCENE_TOPIC,
-                foxglove::SCENE_UPDATE_SCHEMA_NAME,
-                &foxglove::scene_update_schema(),
-            )?,
-            transform: sink.add_json_topic(
-                scene::TRANSFORM_TOPIC,
-                foxglove::FRAME_TRANSFORM_SCHEMA_NAME,
-                &foxglove::frame_transform_schema(),
-            )?,
-            pose: sink.add_json_topic(
-                scene::POSE_TOPIC,
-                foxglove::POSE_IN_FRAME_SCHEMA_NAME,
-                &foxglove::pose_in_frame_schema(),
-            )?,
-            sequence: 0,
-        })
-    }
-
-    fn write(&mut self, sink: &mut Sink, frames: Vec<SceneFrame>) -> anyhow::Result<()> {
-        for frame in frames {
-            let t = frame.log_time_ns;
-            sink.write_json(self.update, self.sequence, t, t, &frame.update)?;
-            for transform in &frame.transforms {
-                sink.write_json(self.transform, self.sequence, t, t, transform)?;
-            }
-            sink.write_json(self.pose, self.sequence, t, t, &frame.pose)?;
-            self.sequence = self.sequence.wrapping_add(1);
-        }
-        Ok(())
-    }
-}
-
 /// When the logger flushes: at least every `wall_ns` of wall time and every `sim_ns` of
 /// simulation time.
 struct Flushing {
@@ -282,7 +236,7 @@ impl Flushing {
 fn drain_all(
     taps: &mut [Box<dyn Tap>],
     sink: &mut Sink,
-    scene: &mut Option<SceneTap>,
+    scene: &mut Option<SceneLog>,
     timing: &mut OwnTiming,
     flushing: &mut Flushing,
     received_ns: u64,
@@ -293,8 +247,7 @@ fn drain_all(
         total += tap.drain(sink, &mut batch, scene.as_mut().map(|s| &mut s.scene))?;
     }
     if let Some(scene) = scene.as_mut() {
-        let frames = scene.scene.ready();
-        scene.write(sink, frames)?;
+        scene.write_ready(sink)?;
     }
     flushing.flush_if_due(sink, batch.newest_ns)?;
     let sent = monotonic_ns();
@@ -336,7 +289,7 @@ fn run(node: &Node, config: LoggerProcessConfig) -> anyhow::Result<()> {
     sink.add_metadata("run", metadata)?;
     let mut taps = open_taps(node, &mut sink)?;
     let mut scene = match config.scene.clone() {
-        Some(c) => Some(SceneTap::open(&mut sink, c)?),
+        Some(c) => Some(SceneLog::open(&mut sink, Scene::new(c)?)?),
         None => None,
     };
     let output = node.publisher::<StageTiming>()?;
@@ -385,8 +338,7 @@ fn run(node: &Node, config: LoggerProcessConfig) -> anyhow::Result<()> {
         > 0
     {}
     if let Some(scene) = scene.as_mut() {
-        let frames = scene.scene.finish();
-        scene.write(&mut sink, frames)?;
+        scene.write_finished(&mut sink)?;
     }
     let summary = sink.finish()?;
     tracing::info!(messages = summary.message_count, path = %config.path.display(), "log finished");
