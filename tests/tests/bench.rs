@@ -2,8 +2,12 @@
 //! and every target of the project is in its JSON with finite, ordered numbers, and nothing of
 //! its runs is left behind. It proves the benchmark works; the numbers of a quick run on a test
 //! machine measure nothing and are not checked against the targets (BENCHMARKS.md holds those).
+//! And the benchmark's loop without IPC computes what the six processes compute: the same
+//! samples, cycle by cycle, as a lockstep run of the same launch file.
 
-use auv_tests::{all_run_files, files_of_supervisor, Scratch, SHORT_MISSION};
+use auv_tests::{
+    all_run_files, files_of_supervisor, run_auv, topic_samples, Scratch, SHORT_MISSION,
+};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -137,4 +141,66 @@ fn a_quick_bench_measures_every_row_and_target_and_leaves_nothing() {
     let after = stale_files();
     let new: Vec<&PathBuf> = after.iter().filter(|f| !before.contains(f)).collect();
     assert!(new.is_empty(), "files of ended runs left: {new:?}");
+}
+
+/// A sample as JSON without its publish stamp, the one field that differs between two runs.
+fn unstamped(mut sample: Value) -> Value {
+    if let Some(header) = sample.get_mut("header").and_then(Value::as_object_mut) {
+        header.remove("publish_ns");
+    }
+    sample
+}
+
+#[test]
+fn the_loop_without_ipc_computes_what_the_six_processes_compute() {
+    let scratch = Scratch::new("bench-same");
+    let path = scratch.write("short.toml", SHORT_MISSION);
+    let run = run_auv(Path::new(AUV), &path, &scratch.path);
+    assert_eq!(run.code, Some(0), "{}\n{}", run.stdout, run.stderr);
+    let logged = topic_samples(&run.log.expect("the run's log"));
+
+    let launch = auv_supervisor::LaunchFile::parse(&path, SHORT_MISSION).expect("launch file");
+    let file = std::fs::File::create(scratch.path.join("inprocess.mcap")).expect("file");
+    let mut sink =
+        auv_logger::McapSink::new(std::io::BufWriter::new(file), Default::default()).expect("sink");
+    let mut computed: Vec<[Value; 4]> = Vec::new();
+    let done = auv_bench::inprocess::run_in_process(&launch, &path, &mut sink, |n, t, g, f| {
+        let json = |v: serde_json::Result<Value>| unstamped(v.expect("JSON"));
+        computed.push([
+            json(serde_json::to_value(n)),
+            json(serde_json::to_value(t)),
+            json(serde_json::to_value(g)),
+            json(serde_json::to_value(f)),
+        ]);
+    })
+    .expect("the loop runs");
+    sink.finish().expect("the log closes");
+    assert!(done.cycles > 100, "{done:?}");
+
+    let topics = [
+        "auv/nav_state",
+        "auv/obstacle_tracks",
+        "auv/guidance",
+        "auv/fin_command",
+    ];
+    for (i, topic) in topics.iter().enumerate() {
+        let recorded: Vec<Value> = logged
+            .get(*topic)
+            .unwrap_or_else(|| panic!("no {topic} in the log: {:?}", logged.keys()))
+            .iter()
+            .cloned()
+            .map(unstamped)
+            .collect();
+        // The plant publishes one navigation state more than the loop computes from: the state
+        // after the last cycle.
+        assert!(
+            recorded.len() >= computed.len(),
+            "{topic}: {} against {}",
+            recorded.len(),
+            computed.len()
+        );
+        for (cycle, row) in computed.iter().enumerate() {
+            assert_eq!(row[i], recorded[cycle], "{topic}, cycle {cycle}");
+        }
+    }
 }
