@@ -91,6 +91,8 @@ pub struct SuiteOptions {
     pub planner_batches: usize,
     /// Cycles written by the logger measurement.
     pub logger_cycles: u64,
+    /// Lockstep runs of the whole scenario, with the stack and without IPC (the median counts).
+    pub lockstep_runs: usize,
     pub quick: bool,
 }
 
@@ -106,6 +108,7 @@ impl SuiteOptions {
             floor_rounds: 20_000,
             planner_batches: 2_000,
             logger_cycles: 50_000,
+            lockstep_runs: 5,
             quick: false,
         }
     }
@@ -118,6 +121,7 @@ impl SuiteOptions {
             floor_rounds: 500,
             planner_batches: 20,
             logger_cycles: 500,
+            lockstep_runs: 1,
             quick: true,
             ..SuiteOptions::full(exe, scenario, scratch)
         }
@@ -341,34 +345,60 @@ pub fn run_suite(
         0.0,
     ));
 
-    progress("stack: lockstep, the whole scenario");
-    let lockstep = stack::run(
-        &options.exe,
-        &derived(
-            "lockstep",
-            &stack::Variant {
-                realtime: false,
-                rate_hz: None,
-                time_limit_s: None,
-                end_to_end_s: None,
-            },
-        )?,
+    // Single lockstep runs vary by a third from one to the next on a shared machine: the
+    // median of several, for the stack and for the loop without IPC alike.
+    let lockstep_launch = derived(
+        "lockstep",
+        &stack::Variant {
+            realtime: false,
+            rate_hz: None,
+            time_limit_s: None,
+            end_to_end_s: None,
+        },
     )?;
+    let mut lockstep_runs = Vec::new();
+    for i in 0..options.lockstep_runs {
+        progress(&format!(
+            "stack: lockstep, the whole scenario ({}/{})",
+            i + 1,
+            options.lockstep_runs
+        ));
+        lockstep_runs.push(stack::run(&options.exe, &lockstep_launch)?);
+    }
+    lockstep_runs.sort_by(|a, b| a.mission_wall_s.total_cmp(&b.mission_wall_s));
+    let lockstep = lockstep_runs
+        .get(lockstep_runs.len() / 2)
+        .ok_or_else(|| BenchError::Other("no lockstep run".into()))?;
     let sim_s = lockstep.summary["sim_time_s"].as_f64().unwrap_or(f64::NAN);
     let speed = sim_s / lockstep.mission_wall_s;
     rows.push(value_row(
         "stack",
-        "lockstep speed, six processes with logging",
+        format!(
+            "lockstep speed, six processes with logging (median of {})",
+            lockstep_runs.len()
+        ),
         speed,
         "x real time",
     ));
-    switch_rows(&mut rows, "lockstep", &lockstep);
-    progress("in process: the same loop without IPC");
-    let no_ipc = micro::no_ipc(&launch, &options.scenario, &options.scratch)?;
+    switch_rows(&mut rows, "lockstep", lockstep);
+    let mut no_ipc_runs = Vec::new();
+    for i in 0..options.lockstep_runs {
+        progress(&format!(
+            "in process: the same loop without IPC ({}/{})",
+            i + 1,
+            options.lockstep_runs
+        ));
+        no_ipc_runs.push(micro::no_ipc(&launch, &options.scenario, &options.scratch)?);
+    }
+    no_ipc_runs.sort_by_key(|r| r.wall_ns);
+    let no_ipc = &no_ipc_runs[no_ipc_runs.len() / 2];
     let no_ipc_wall_s = no_ipc.wall_ns as f64 / 1e9;
     rows.push(value_row(
         "in process",
-        "lockstep speed, one process without IPC, with logging",
+        format!(
+            "lockstep speed, one process without IPC, with logging (median of {})",
+            no_ipc_runs.len()
+        ),
         no_ipc.sim_time_s / no_ipc_wall_s,
         "x real time",
     ));
