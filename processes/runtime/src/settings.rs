@@ -26,6 +26,10 @@ pub struct ProcessSettings {
     /// or the supervisor, which keeps their wake-ups (and on another core the inter-processor
     /// interrupts) off the control loop's path.
     pub poll_interval_s: f64,
+    /// The wall time between two cycles, s: the control period in real time, 0 in lockstep
+    /// (a cycle comes when the last is done). A stage waiting for the next cycle then sleeps
+    /// until that cycle is due instead of looking every input timeout.
+    pub cycle_period_s: f64,
 }
 
 /// A fault a process injects into itself over a window of cycles.
@@ -64,6 +68,7 @@ impl Default for ProcessSettings {
             delivery_give_up_s: DEFAULT_DELIVERY_GIVE_UP_S,
             faults: Vec::new(),
             poll_interval_s: 0.0,
+            cycle_period_s: 0.0,
         }
     }
 }
@@ -75,6 +80,7 @@ impl ProcessSettings {
             ("input_timeout_s", self.input_timeout_s),
             ("delivery_give_up_s", self.delivery_give_up_s),
             ("poll_interval_s", self.poll_interval_s),
+            ("cycle_period_s", self.cycle_period_s),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(format!("{key} must be a finite number >= 0, not {v}"));
@@ -97,6 +103,11 @@ impl ProcessSettings {
 
     pub fn delivery_give_up(&self) -> Duration {
         Duration::from_secs_f64(self.delivery_give_up_s)
+    }
+
+    /// The wall time between two cycles; `None` in lockstep.
+    pub fn cycle_period(&self) -> Option<Duration> {
+        (self.cycle_period_s > 0.0).then(|| Duration::from_secs_f64(self.cycle_period_s))
     }
 
     /// How often an observing process reads its inputs; `None` when its inputs wake it.

@@ -156,7 +156,20 @@ pub fn run_stage<A: Topic, B: Topic, O: Topic>(
             Some((_, since)) => {
                 timeout.saturating_sub(Duration::from_nanos(now.saturating_sub(since)))
             }
-            None if b.latest().is_some() => timeout,
+            // Between cycles: in real time the next first input is due a period after the
+            // last one was published, and only a first input that is later than that by the
+            // input timeout needs a look; in lockstep, look every input timeout.
+            None if b.latest().is_some() => {
+                let due = node
+                    .settings()
+                    .cycle_period()
+                    .zip(a.latest())
+                    .map(|(period, x)| {
+                        let due_ns = x.header().publish_ns + period.as_nanos() as u64;
+                        Duration::from_nanos(due_ns.saturating_sub(now)) + timeout
+                    });
+                due.unwrap_or(timeout).max(timeout)
+            }
             None => Duration::MAX,
         };
         let wait = (wait != Duration::MAX).then_some(wait);

@@ -110,6 +110,10 @@ pub fn child_config(
             ClockMode::Realtime => 0.0,
         },
         faults: injected_faults(launch, process),
+        cycle_period_s: match launch.mission.clock {
+            ClockMode::Lockstep => 0.0,
+            ClockMode::Realtime => period_s,
+        },
         poll_interval_s: match process {
             ProcessKind::Logger | ProcessKind::Supervisor => observer_poll_interval_s(launch),
             _ => 0.0,
