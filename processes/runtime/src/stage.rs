@@ -165,7 +165,10 @@ pub fn run_stage<A: Topic, B: Topic, O: Topic>(
                     .cycle_period()
                     .zip(a.latest())
                     .map(|(period, x)| {
-                        let due_ns = x.header().publish_ns + period.as_nanos() as u64;
+                        let due_ns = x
+                            .header()
+                            .publish_ns
+                            .saturating_add(period.as_nanos() as u64);
                         Duration::from_nanos(due_ns.saturating_sub(now)) + timeout
                     });
                 due.unwrap_or(timeout).max(timeout)
