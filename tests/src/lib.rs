@@ -4,13 +4,16 @@
 //! [`leftovers`] to list what a run left in `/dev/shm` and the iceoryx2 root
 //! ([`files_of_supervisors`]: of every run a supervisor process started), [`processes_of_run`]
 //! to find a run's processes, [`replay_auv`] to replay one process against a log
-//! ([`ReplayResult`]), [`wait_gone`] to wait for a process to end, and [`SHORT_MISSION`], the
-//! quick mission most tests fly.
+//! ([`ReplayResult`]), [`wait_gone`] to wait for a process to end, [`SHORT_MISSION`], the
+//! quick mission most tests fly, and [`soak`], the long real-time run that `scripts/soak` and
+//! the `soak` test share.
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::{AtomicU32, Ordering};
+
+pub mod soak;
 
 /// A straight 120 m leg at 30 m depth with one static obstacle beside it.
 pub const SHORT_MISSION: &str = r#"
