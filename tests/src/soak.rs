@@ -445,7 +445,7 @@ const TIME_LIMIT_EXIT: i32 = 3;
 /// Measured at 50 Hz on a machine busy enough to stall them, in 2-minute runs of the debug
 /// build and an hour of the release build: the plant, sonar, planner and autopilot gained
 /// exactly nothing after the warm-up. They are allowed [`NOISE_KB`], less than what a leak of
-/// 12 bytes per cycle would add in the CI test's 5,400 measured cycles. Two processes keep
+/// 12 bytes per cycle would add in a two-minute soak's 5,400 measured cycles. Two processes keep
 /// something for every cycle or chunk by design, and are allowed that on top:
 /// - the supervisor keeps every timing sample until the run ends, for exact percentiles in
 ///   the timing report: [`TIMING_BYTES_PER_CYCLE`], times three for the vectors' doubling (a

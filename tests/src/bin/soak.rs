@@ -1,8 +1,9 @@
 //! `auv-soak`: the soak of `scripts/soak`. Runs `auv run` in real time on the Fig. 17 mission
 //! made as long as the soak ([`auv_tests::soak`]), prints the report (memory of every process
 //! at start-up and at the end, deadline misses, log size, what the machine itself did), writes
-//! it as JSON beside the log (`<log>.soak.json`) and exits 0 when the run passes the checks the
-//! CI test makes, 1 when it does not, 2 when the soak could not be run.
+//! it as JSON beside the log (`<log>.soak.json`) and exits 0 when the run passes the soak's
+//! checks ([`auv_tests::soak::SoakReport::problems`]), 1 when it does not, 2 when the soak could
+//! not be run.
 
 use auv_tests::soak::{run_soak, SoakOptions};
 use clap::Parser;
