@@ -189,8 +189,8 @@ pub struct RealtimeSettings {
     /// microseconds across cores), and the observers (logger and supervisor) take another. In
     /// real time the loop has the first CPU and the observers the last, the logger runs nicer
     /// so compressing a chunk never delays a cycle, and the loop runs SCHED_FIFO where
-    /// permitted. In lockstep the loop's CPU follows the supervisor's process id, so runs that
-    /// go at once spread over the machine, and the observers take the next CPU. Needs two CPUs.
+    /// permitted. Needs two CPUs, and applies in real time only: lockstep runs, often several at
+    /// once, use every CPU (pinned, their observers would share one CPU).
     pub auto_placement: bool,
     pub plant: auv_runtime::OsOptions,
     pub sonar: auv_runtime::OsOptions,
@@ -253,24 +253,21 @@ impl RealtimeSettings {
         if !self.auto_placement || cpus < 2 || !options.cpus.is_empty() {
             return options;
         }
-        let (home, observers) = match clock {
-            ClockMode::Realtime => (0, cpus - 1),
-            ClockMode::Lockstep => {
-                let home = machine.lockstep_cpu % cpus;
-                (home, (home + 1) % cpus)
-            }
-        };
-        let realtime = clock == ClockMode::Realtime;
+        // Lockstep runs keep every CPU: several often go at once, and pinning each run's
+        // observers beside its loop piles them onto one CPU.
+        if clock != ClockMode::Realtime {
+            return options;
+        }
         match process {
             P::Logger | P::Supervisor => {
-                options.cpus = vec![observers];
-                if realtime && process == P::Logger {
+                options.cpus = vec![cpus - 1];
+                if process == P::Logger {
                     options.nice = options.nice.or(Some(LOGGER_NICE));
                 }
             }
             _ => {
-                options.cpus = vec![home];
-                if realtime && machine.fifo_permitted {
+                options.cpus = vec![0];
+                if machine.fifo_permitted {
                     options.priority = options.priority.or(Some(AUTO_FIFO_PRIORITY));
                 }
             }
@@ -286,17 +283,14 @@ pub struct Machine {
     pub cpus: usize,
     /// Whether this user may use SCHED_FIFO.
     pub fifo_permitted: bool,
-    /// Where a lockstep run's control loop goes (modulo `cpus`).
-    pub lockstep_cpu: usize,
 }
 
 impl Machine {
-    /// This machine, for a run supervised by this process.
+    /// This machine.
     pub fn this() -> Machine {
         Machine {
             cpus: auv_runtime::available_cpus(),
             fifo_permitted: auv_runtime::fifo_permitted(),
-            lockstep_cpu: std::process::id() as usize,
         }
     }
 }

@@ -232,16 +232,15 @@ fn check_placement(
 fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
     use ProcessKind as P;
     let auto = RealtimeSettings::default();
-    let two = |fifo, lockstep_cpu| Machine {
+    let two = |fifo| Machine {
         cpus: 2,
         fifo_permitted: fifo,
-        lockstep_cpu,
     };
     let fifo = Some(AUTO_FIFO_PRIORITY);
     let nice = Some(LOGGER_NICE);
     check_placement(
         &auto,
-        two(true, 7),
+        two(true),
         ClockMode::Realtime,
         &[
             (P::Plant, &[0], fifo, None),
@@ -255,28 +254,26 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
     // Without the privilege: the same CPUs at normal priority.
     check_placement(
         &auto,
-        two(false, 0),
+        two(false),
         ClockMode::Realtime,
         &[(P::Plant, &[0], None, None), (P::Logger, &[1], None, nice)],
     );
-    // Lockstep: the loop's CPU follows the supervisor, never real-time priority or nice.
-    for (lockstep_cpu, home, observers) in [(7, 1, 0), (4, 0, 1)] {
-        check_placement(
-            &auto,
-            two(true, lockstep_cpu),
-            ClockMode::Lockstep,
-            &[
-                (P::Plant, &[home], None, None),
-                (P::Autopilot, &[home], None, None),
-                (P::Logger, &[observers], None, None),
-                (P::Supervisor, &[observers], None, None),
-            ],
-        );
-    }
+    // Lockstep: nothing is filled in, whatever the machine.
+    check_placement(
+        &auto,
+        two(true),
+        ClockMode::Lockstep,
+        &[
+            (P::Plant, &[], None, None),
+            (P::Autopilot, &[], None, None),
+            (P::Logger, &[], None, None),
+            (P::Supervisor, &[], None, None),
+        ],
+    );
     // One CPU, automatic placement off, or a process's own CPUs: nothing is filled in.
     let one = Machine {
         cpus: 1,
-        ..two(true, 0)
+        ..two(true)
     };
     check_placement(
         &auto,
@@ -290,7 +287,7 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
     };
     check_placement(
         &off,
-        two(true, 0),
+        two(true),
         ClockMode::Realtime,
         &[(P::Plant, &[], None, None)],
     );
@@ -303,7 +300,7 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
     };
     check_placement(
         &own,
-        two(true, 0),
+        two(true),
         ClockMode::Realtime,
         &[(P::Sonar, &[1], None, None), (P::Plant, &[0], fifo, None)],
     );
