@@ -19,6 +19,7 @@
 //! also counts the executable's pages and the shared-memory pages a process has touched.
 
 use crate::{leftovers, processes_of_run};
+use auv_runtime::monotonic_ns;
 use ipc_types::event_kind;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -689,16 +690,6 @@ struct ProbeResult {
 struct Probe {
     stop: Arc<AtomicBool>,
     thread: std::thread::JoinHandle<ProbeResult>,
-}
-
-fn monotonic_ns() -> u64 {
-    let mut t = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: clock_gettime writes one timespec.
-    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut t) };
-    t.tv_sec as u64 * 1_000_000_000 + t.tv_nsec as u64
 }
 
 impl Probe {
