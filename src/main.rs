@@ -196,11 +196,11 @@ fn recover(file: &Path, output: Option<&Path>) -> ExitCode {
                 "unfinished"
             };
             println!(
-                "auv: {} ({state}): {} messages on {} channels up to {:.3} s, {} metadata records -> {}",
+                "auv: {} ({state}): {} messages on {} channels spanning {:.3} s, {} metadata records -> {}",
                 file.display(),
                 r.messages,
                 r.channels,
-                r.last_log_time_ns as f64 / 1e9,
+                r.span_s(),
                 r.metadata,
                 output.unwrap_or(file).display()
             );

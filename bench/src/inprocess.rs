@@ -133,7 +133,8 @@ pub fn run_in_process<W: Write + Seek>(
     let mut scene = match logger_config.scene {
         Some(c) => Some(SceneLog::open(
             sink,
-            Scene::new(c).map_err(|e| InProcessError::Config("logger", e.to_string()))?,
+            Scene::new(c, auv_logger::time::TimeBase::Simulation)
+                .map_err(|e| InProcessError::Config("logger", e.to_string()))?,
         )?),
         None => None,
     };

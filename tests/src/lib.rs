@@ -1,7 +1,7 @@
 //! Helpers of the multi-process tests in `tests/tests/`: a [`Scratch`] folder per test (removed
 //! afterwards), [`run_auv`] to run the real `auv` command on a launch file and capture what it
 //! said ([`RunResult`]), [`topic_samples`] to read a run's MCAP back per topic, and
-//! [`leftovers`] to list what a run left in `/dev/shm` and the iceoryx2 root
+//! [`check_log_times`] to check a log's clock, [`leftovers`] to list what a run left in `/dev/shm` and the iceoryx2 root
 //! ([`files_of_supervisors`]: of every run a supervisor process started), [`processes_of_run`]
 //! to find a run's processes, [`replay_auv`] to replay one process against a log
 //! ([`ReplayResult`]), [`wait_gone`] to wait for a process to end, [`SHORT_MISSION`], the
@@ -119,6 +119,97 @@ pub fn topic_samples(log: &Path) -> std::collections::BTreeMap<String, Vec<Value
         topics.entry(m.topic).or_default().push(m.json);
     }
     topics
+}
+
+/// The clock a log's times should be on, for [`check_log_times`].
+#[derive(Debug, Clone, Copy)]
+pub enum ExpectedClock {
+    /// Log time is the sample's simulation time.
+    Simulation,
+    /// Log time is wall-clock time since the UNIX epoch, inside this window (ns).
+    Wall { from_ns: u64, to_ns: u64 },
+}
+
+/// Wall-clock time, ns since the UNIX epoch.
+pub fn unix_now_ns() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .expect("the clock is after 1970")
+        .as_nanos() as u64
+}
+
+/// The time stamps of a log: its `time` metadata names the base; every message's publish time
+/// is its log time; a sample's log time is its simulation time, or (wall) its publish stamp
+/// moved by the offset the metadata states and inside the window of the run; every scene
+/// update, transform and pose is at the log time of a navigation sample.
+pub fn check_log_times(log: &Path, clock: ExpectedClock) {
+    let file = auv_logger::LogFile::open(log).expect("log");
+    let time = file
+        .metadata()
+        .expect("metadata")
+        .into_iter()
+        .find(|m| m.name == auv_logger::time::TIME_METADATA)
+        .expect("a time metadata record");
+    let offset: i128 = match clock {
+        ExpectedClock::Simulation => {
+            assert_eq!(time.entries["base"], "simulation", "{time:?}");
+            0
+        }
+        ExpectedClock::Wall { .. } => {
+            assert_eq!(time.entries["base"], "wall", "{time:?}");
+            time.entries["realtime_minus_monotonic_ns"]
+                .parse()
+                .expect("offset")
+        }
+    };
+    let messages = file.messages().expect("messages");
+    let mut nav_times = std::collections::BTreeSet::new();
+    for m in &messages {
+        assert_eq!(m.log_time_ns, m.publish_time_ns, "{}", m.topic);
+        if let ExpectedClock::Wall { from_ns, to_ns } = clock {
+            assert!(
+                (from_ns..=to_ns).contains(&m.log_time_ns),
+                "{} at {} ns, outside the run's {from_ns}..{to_ns}",
+                m.topic,
+                m.log_time_ns
+            );
+        }
+        let header = &m.json["header"];
+        if header.is_null() {
+            continue;
+        }
+        let expected = match clock {
+            ExpectedClock::Simulation => {
+                (header["sim_time_s"].as_f64().expect("sim time") * 1e9).round() as i128
+            }
+            ExpectedClock::Wall { .. } => {
+                i128::from(header["publish_ns"].as_u64().expect("publish stamp")) + offset
+            }
+        };
+        assert_eq!(
+            i128::from(m.log_time_ns),
+            expected,
+            "{}: {}",
+            m.topic,
+            m.json
+        );
+        if m.topic == "auv/nav_state" {
+            nav_times.insert(m.log_time_ns);
+        }
+    }
+    let scene: Vec<&auv_logger::LoggedMessage> = messages
+        .iter()
+        .filter(|m| m.topic.starts_with("auv/scene"))
+        .collect();
+    assert!(!scene.is_empty(), "no scene in {}", log.display());
+    for m in scene {
+        assert!(
+            nav_times.contains(&m.log_time_ns),
+            "{} at {} ns, which no navigation sample has",
+            m.topic,
+            m.log_time_ns
+        );
+    }
 }
 
 /// The cycle numbers of a topic's samples.

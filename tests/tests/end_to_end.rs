@@ -2,8 +2,8 @@
 //! (exit code, summary, the MCAP read back, what is left on the machine).
 
 use auv_tests::{
-    cycles, leftovers, python_check, run_auv, topic_samples, without_stamps, Scratch,
-    SHORT_MISSION as SHORT,
+    check_log_times, cycles, leftovers, python_check, run_auv, topic_samples, unix_now_ns,
+    without_stamps, ExpectedClock, Scratch, SHORT_MISSION as SHORT,
 };
 use std::path::Path;
 
@@ -152,13 +152,18 @@ fn a_real_time_run_is_paced_by_the_wall_clock_and_reports_its_timing() {
         .replace("[planner]", "[deadlines]\nhang_periods = 40\n\n[planner]");
     let launch = scratch.write("rt.toml", &text);
     let started = std::time::Instant::now();
+    let from_ns = unix_now_ns();
     let result = run_auv(Path::new(AUV), &launch, &scratch.path);
+    let to_ns = unix_now_ns();
     let wall = started.elapsed().as_secs_f64();
     // The time limit ends it (exit 3) after 1.5 s of simulated and of wall time.
     assert_eq!(result.code, Some(3), "{}\n{}", result.stdout, result.stderr);
     assert!(result.stdout.contains("real time"), "{}", result.stdout);
     assert!(wall >= 1.5, "a real-time run of 1.5 s took {wall:.2} s");
     let log = result.log.expect("log");
+    // Its log is on the wall clock, so it lines up with the vehicle's other recordings.
+    check_log_times(&log, ExpectedClock::Wall { from_ns, to_ns });
+    python_check(&log, &["auv/nav_state", "auv/scene"]);
     let topics = topic_samples(&log);
     let n = topics["auv/nav_state"].len();
     assert_eq!(n, 30, "20 Hz for 1.5 s");

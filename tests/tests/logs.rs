@@ -6,7 +6,8 @@ use auv_logger::scene::{
 };
 use auv_logger::{LogFile, LoggerProcessConfig};
 use auv_tests::{
-    cycles, leftovers, python_check, replay_auv, run_auv, topic_samples, Scratch, SHORT_MISSION,
+    check_log_times, cycles, leftovers, python_check, replay_auv, run_auv, topic_samples,
+    ExpectedClock, Scratch, SHORT_MISSION,
 };
 use serde_json::Value;
 use std::collections::BTreeMap;
@@ -250,6 +251,7 @@ fn a_fig17_log_shows_its_scene_and_replays_exactly() {
     let log = run.log.expect("log");
     let topics: Vec<&str> = SCENE_TOPICS.iter().map(|(t, _)| *t).collect();
     python_check(&log, &topics);
+    check_log_times(&log, ExpectedClock::Simulation);
     let samples = topic_samples(&log);
     check_scene(&log, &samples);
 

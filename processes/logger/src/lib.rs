@@ -10,7 +10,8 @@
 //! Foxglove's well-known message types the log uses for people (`foxglove.Log`,
 //! `foxglove.SceneUpdate`, `foxglove.FrameTransform`, `foxglove.PoseInFrame`), and [`scene`]
 //! computes the run's 3D scene from the samples ([`scene::Scene`]), which [`SceneLog`] writes
-//! into a sink.
+//! into a sink. [`time::TimeBase`] puts log times on the simulation clock (lockstep) or the
+//! wall clock (real time).
 //!
 //! ```
 //! use std::io::Cursor;
@@ -38,6 +39,7 @@ pub mod scene;
 mod scene_log;
 mod schema;
 mod sink;
+pub mod time;
 
 #[cfg(test)]
 mod tests;

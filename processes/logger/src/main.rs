@@ -7,9 +7,12 @@
 //! standard input.
 
 use anyhow::Context;
-use auv_logger::scene::{log_time_ns, Scene, SceneSample};
+use auv_logger::scene::{Scene, SceneSample};
+use auv_logger::time::{LogClock, TimeBase, TIME_METADATA};
 use auv_logger::{foxglove, ChannelId, LoggerProcessConfig, McapSink, SceneLog, SinkOptions};
-use auv_runtime::{monotonic_ns, wait_any, Input, Node, Output, WaitOutcome, Wakeable};
+use auv_runtime::{
+    monotonic_ns, realtime_minus_monotonic_ns, wait_any, Input, Node, Output, WaitOutcome, Wakeable,
+};
 use ipc_types::{
     FinCommand, Guidance, Header, NavState, ObstacleTracks, ObstacleTruth, ProcessKind, RunControl,
     Severity, StageTiming, SupervisorEvent, Topic,
@@ -27,8 +30,8 @@ type Sink = McapSink<BufWriter<File>>;
 struct Batch {
     /// The headers of the navigation samples written.
     nav_cycles: Vec<Header>,
-    /// The newest log time written, ns.
-    newest_ns: Option<u64>,
+    /// The newest simulation time written, ns.
+    newest_sim_ns: Option<u64>,
     /// Samples written.
     total: usize,
 }
@@ -49,16 +52,28 @@ struct TopicTap<T: Topic + SceneSample> {
     input: Input<T>,
     channel: ChannelId,
     sequence: u32,
+    time: TimeBase,
+}
+
+/// The simulation time of a sample, ns.
+fn sim_ns(header: &Header) -> u64 {
+    TimeBase::Simulation.log_time_ns(header)
 }
 
 impl<T: Topic + SceneSample> TopicTap<T> {
-    fn open(node: &Node, sink: &mut Sink, from: ProcessKind) -> anyhow::Result<Box<dyn Tap>> {
+    fn open(
+        node: &Node,
+        sink: &mut Sink,
+        from: ProcessKind,
+        time: TimeBase,
+    ) -> anyhow::Result<Box<dyn Tap>> {
         let input = node.subscriber_of::<T>(from)?;
         let channel = sink.add_json_topic_for::<T>(input.name())?;
         Ok(Box::new(TopicTap {
             input,
             channel,
             sequence: 0,
+            time,
         }))
     }
 }
@@ -71,16 +86,16 @@ impl<T: Topic + SceneSample> Tap for TopicTap<T> {
         mut scene: Option<&mut Scene>,
     ) -> anyhow::Result<usize> {
         let mut result = Ok(());
-        let (channel, sequence) = (self.channel, &mut self.sequence);
+        let (channel, sequence, base) = (self.channel, &mut self.sequence, self.time);
         let count = self.input.receive_each(|sample| {
             if result.is_err() {
                 return;
             }
             let header = sample.header();
-            let time = log_time_ns(header);
+            let time = base.log_time_ns(header);
             result = sink.write_json(channel, *sequence, time, time, sample);
             *sequence = sequence.wrapping_add(1);
-            batch.newest_ns = batch.newest_ns.max(Some(time));
+            batch.newest_sim_ns = batch.newest_sim_ns.max(Some(sim_ns(header)));
             if T::NAME == NavState::NAME {
                 batch.nav_cycles.push(*header);
             }
@@ -103,13 +118,14 @@ struct EventTap {
     channel: ChannelId,
     log_channel: ChannelId,
     sequence: u32,
+    time: TimeBase,
 }
 
 /// The topic of the human-readable log lines.
 const LOG_TOPIC: &str = "auv/log";
 
 impl EventTap {
-    fn open(node: &Node, sink: &mut Sink) -> anyhow::Result<Box<dyn Tap>> {
+    fn open(node: &Node, sink: &mut Sink, time: TimeBase) -> anyhow::Result<Box<dyn Tap>> {
         let input = node.subscriber::<SupervisorEvent>()?;
         let channel = sink.add_json_topic_for::<SupervisorEvent>(input.name())?;
         let log_channel = sink.add_json_topic(
@@ -122,6 +138,7 @@ impl EventTap {
             channel,
             log_channel,
             sequence: 0,
+            time,
         }))
     }
 }
@@ -134,13 +151,18 @@ impl Tap for EventTap {
         _scene: Option<&mut Scene>,
     ) -> anyhow::Result<usize> {
         let mut result = Ok(());
-        let (channel, log_channel, sequence) = (self.channel, self.log_channel, &mut self.sequence);
+        let (channel, log_channel, sequence, base) = (
+            self.channel,
+            self.log_channel,
+            &mut self.sequence,
+            self.time,
+        );
         let count = self.input.receive_each(|event| {
             if result.is_err() {
                 return;
             }
-            let time = log_time_ns(&event.header);
-            batch.newest_ns = batch.newest_ns.max(Some(time));
+            let time = base.log_time_ns(&event.header);
+            batch.newest_sim_ns = batch.newest_sim_ns.max(Some(sim_ns(&event.header)));
             let level = match ipc_types::event_kind::severity(event.kind) {
                 Severity::Info => foxglove::LogLevel::Info,
                 Severity::Warning => foxglove::LogLevel::Warning,
@@ -170,20 +192,20 @@ impl Tap for EventTap {
     }
 }
 
-fn open_taps(node: &Node, sink: &mut Sink) -> anyhow::Result<Vec<Box<dyn Tap>>> {
+fn open_taps(node: &Node, sink: &mut Sink, time: TimeBase) -> anyhow::Result<Vec<Box<dyn Tap>>> {
     let mut taps = vec![
-        TopicTap::<NavState>::open(node, sink, ProcessKind::Plant)?,
-        TopicTap::<ObstacleTruth>::open(node, sink, ProcessKind::Plant)?,
-        TopicTap::<ObstacleTracks>::open(node, sink, ProcessKind::Sonar)?,
-        TopicTap::<Guidance>::open(node, sink, ProcessKind::Planner)?,
-        TopicTap::<FinCommand>::open(node, sink, ProcessKind::Autopilot)?,
-        EventTap::open(node, sink)?,
-        TopicTap::<RunControl>::open(node, sink, ProcessKind::Supervisor)?,
+        TopicTap::<NavState>::open(node, sink, ProcessKind::Plant, time)?,
+        TopicTap::<ObstacleTruth>::open(node, sink, ProcessKind::Plant, time)?,
+        TopicTap::<ObstacleTracks>::open(node, sink, ProcessKind::Sonar, time)?,
+        TopicTap::<Guidance>::open(node, sink, ProcessKind::Planner, time)?,
+        TopicTap::<FinCommand>::open(node, sink, ProcessKind::Autopilot, time)?,
+        EventTap::open(node, sink, time)?,
+        TopicTap::<RunControl>::open(node, sink, ProcessKind::Supervisor, time)?,
     ];
     // Its own timing samples it writes directly (see `drain_all`).
     for child in ProcessKind::CHILDREN {
         if child != ProcessKind::Logger {
-            taps.push(TopicTap::<StageTiming>::open(node, sink, child)?);
+            taps.push(TopicTap::<StageTiming>::open(node, sink, child, time)?);
         }
     }
     Ok(taps)
@@ -194,6 +216,7 @@ struct OwnTiming {
     output: Output<StageTiming>,
     channel: ChannelId,
     sequence: u32,
+    time: TimeBase,
 }
 
 /// When the logger flushes: at least every `wall_ns` of wall time and every `sim_ns` of
@@ -249,12 +272,12 @@ fn drain_all(
     if let Some(scene) = scene.as_mut() {
         scene.write_ready(sink)?;
     }
-    flushing.flush_if_due(sink, batch.newest_ns)?;
+    flushing.flush_if_due(sink, batch.newest_sim_ns)?;
     let sent = monotonic_ns();
     // One batch may hold many cycles: each is charged its share of the batch's time.
     let per_cycle_ns = sent.saturating_sub(received_ns) / (batch.nav_cycles.len() as u64).max(1);
     for header in std::mem::take(&mut batch.nav_cycles) {
-        let sample = StageTiming {
+        let mut sample = StageTiming {
             header: Header::new(header.cycle, header.sim_time_s),
             process: ProcessKind::Logger as u32,
             input_received_ns: received_ns,
@@ -263,7 +286,9 @@ fn drain_all(
             input_published_ns: header.publish_ns,
             ..StageTiming::default()
         };
-        let time = log_time_ns(&sample.header);
+        // Written as published, about now.
+        sample.header.publish_ns = sent;
+        let time = timing.time.log_time_ns(&sample.header);
         sink.write_json(timing.channel, timing.sequence, time, time, &sample)?;
         timing.sequence = timing.sequence.wrapping_add(1);
         timing.output.publish_timing(&sample)?;
@@ -287,9 +312,16 @@ fn run(node: &Node, config: LoggerProcessConfig) -> anyhow::Result<()> {
         .with_context(|| format!("creating {}", config.path.display()))?;
     let metadata: BTreeMap<String, String> = config.metadata.clone();
     sink.add_metadata("run", metadata)?;
-    let mut taps = open_taps(node, &mut sink)?;
+    let time = match config.log_clock {
+        LogClock::Simulation => TimeBase::Simulation,
+        LogClock::Wall => TimeBase::Wall {
+            realtime_minus_monotonic_ns: realtime_minus_monotonic_ns(),
+        },
+    };
+    sink.add_metadata(TIME_METADATA, time.metadata())?;
+    let mut taps = open_taps(node, &mut sink, time)?;
     let mut scene = match config.scene.clone() {
-        Some(c) => Some(SceneLog::open(&mut sink, Scene::new(c)?)?),
+        Some(c) => Some(SceneLog::open(&mut sink, Scene::new(c, time)?)?),
         None => None,
     };
     let output = node.publisher::<StageTiming>()?;
@@ -298,6 +330,7 @@ fn run(node: &Node, config: LoggerProcessConfig) -> anyhow::Result<()> {
         output,
         channel,
         sequence: 0,
+        time,
     };
     let mut flushing = Flushing {
         wall_ns: flush_ns,

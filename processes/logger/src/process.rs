@@ -21,6 +21,9 @@ pub struct LoggerProcessConfig {
     /// `None`: none is written.
     #[serde(default)]
     pub scene: Option<crate::scene::SceneConfig>,
+    /// The clock of the log times: simulation time (lockstep) or wall-clock time (real time).
+    #[serde(default)]
+    pub log_clock: crate::time::LogClock,
     /// Stored in the file as the metadata record `run`: run id, clock mode, launch file.
     pub metadata: BTreeMap<String, String>,
 }

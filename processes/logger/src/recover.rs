@@ -14,8 +14,17 @@ pub struct Recovered {
     pub metadata: usize,
     /// Whether the input was already a finished file.
     pub was_finished: bool,
+    /// Log time of the first message saved, ns (0 when none was).
+    pub first_log_time_ns: u64,
     /// Log time of the last message saved, ns.
     pub last_log_time_ns: u64,
+}
+
+impl Recovered {
+    /// How much log time the saved messages span, s.
+    pub fn span_s(&self) -> f64 {
+        self.last_log_time_ns.saturating_sub(self.first_log_time_ns) as f64 / 1e9
+    }
 }
 
 /// Reads `input` (a finished log, or one cut short by a crash) from the start and writes every
@@ -42,6 +51,9 @@ pub fn recover(input: &Path, output: &Path, options: &SinkOptions) -> Result<Rec
         // The first damaged record ends what can be trusted.
         let Ok(message) = message else { break };
         channels.insert(message.channel.id);
+        if report.messages == 0 || message.log_time < report.first_log_time_ns {
+            report.first_log_time_ns = message.log_time;
+        }
         report.last_log_time_ns = report.last_log_time_ns.max(message.log_time);
         writer.write(&message)?;
         report.messages += 1;

@@ -11,6 +11,7 @@ use crate::foxglove::{
     Pose, PoseInFrame, Quaternion, SceneEntity, SceneUpdate, SpherePrimitive, TextPrimitive,
     Vector3,
 };
+use crate::time::TimeBase;
 use ipc_types::{
     track_status, FinCommand, Guidance, Header, NavState, ObstacleTracks, ObstacleTruth,
     RunControl, StageTiming, SupervisorEvent,
@@ -34,11 +35,6 @@ pub const VEHICLE_FRAME: &str = "vehicle";
 pub const FRAMES_NOTE: &str = "world: display frame, z up (x east, y north); ned: the stack's \
      frame (x north, y east, z down), child of world; vehicle: body frame (x forward, y \
      starboard, z down), child of ned. Scene entities are drawn in ned.";
-
-/// Log time of a sample: its simulation time, ns.
-pub fn log_time_ns(header: &Header) -> u64 {
-    (header.sim_time_s * 1e9).round().max(0.0) as u64
-}
 
 /// What the scene needs beyond the samples: the launch file's geometry and the throttle.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -120,7 +116,7 @@ pub struct SceneError {
 }
 
 /// What one scene update writes: a `foxglove.SceneUpdate`, the two frame transforms and the
-/// vehicle's pose, all at `log_time_ns` (the simulation time of the cycle they show).
+/// vehicle's pose, all at `log_time_ns` (the log time of the navigation sample of the cycle they show).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SceneFrame {
     pub cycle: u64,
@@ -162,6 +158,7 @@ pub struct Scene {
     trail_every: u64,
     waiting: BTreeMap<u64, Gathered>,
     trail: Vec<[f64; 3]>,
+    time: TimeBase,
 }
 
 /// The rotation of `ned` in `world` (z up): 180 degrees about the north-east diagonal, so
@@ -311,8 +308,8 @@ fn positive(key: &'static str, value: f64) -> Result<(), SceneError> {
 }
 
 impl Scene {
-    /// Validates `config` and starts an empty scene.
-    pub fn new(config: SceneConfig) -> Result<Scene, SceneError> {
+    /// Validates `config` and starts an empty scene whose updates are stamped on `time`.
+    pub fn new(config: SceneConfig, time: TimeBase) -> Result<Scene, SceneError> {
         positive("control_period_s", config.control_period_s)?;
         positive("update_period_s", config.update_period_s)?;
         positive("trail_period_s", config.trail_period_s)?;
@@ -344,6 +341,7 @@ impl Scene {
             waiting: BTreeMap::new(),
             trail: Vec::new(),
             config,
+            time,
         })
     }
 
@@ -437,7 +435,7 @@ impl Scene {
     /// One update; cycles without a navigation sample are not drawn.
     fn frame(&mut self, cycle: u64, g: &Gathered) -> Option<SceneFrame> {
         let nav = g.nav?;
-        let log_time_ns = log_time_ns(&nav.header);
+        let log_time_ns = self.time.log_time_ns(&nav.header);
         let t = FoxgloveTime::from_ns(log_time_ns);
         let position = nav.position_m;
         let orientation = quaternion_from_euler(nav.euler_rad);

@@ -26,7 +26,7 @@ pub use child::{
     child_main, init_tracing, parse_config, ChildArgs, ExitStatus, EXIT_CONFIG, EXIT_FAILURE,
     MULTI_CALL_COMMAND, PROCESS_TABLE,
 };
-pub use clock::{monotonic_ns, sleep_until};
+pub use clock::{monotonic_ns, realtime_minus_monotonic_ns, sleep_until};
 pub use node::{
     wait_any, wait_any_until, Input, Node, Output, RuntimeError, Services, WaitOutcome, Wakeable,
 };

@@ -67,13 +67,6 @@ pub fn child_config(
     };
     metadata.insert("clock".to_string(), clock.to_string());
     metadata.insert(
-        "time".to_string(),
-        "log and publish times, and the timestamps of the foxglove messages, are simulation time \
-         since the start of the mission (in lockstep it runs ahead of the wall clock; in real \
-         time it runs with it); header.publish_ns stamps wall time (CLOCK_MONOTONIC)"
-            .to_string(),
-    );
-    metadata.insert(
         "frames".to_string(),
         auv_logger::scene::FRAMES_NOTE.to_string(),
     );
@@ -93,6 +86,10 @@ pub fn child_config(
             launch.planner.vehicle_radius_m,
             launch.planner.avoidance_radius_m,
         )),
+        log_clock: match launch.mission.clock {
+            ClockMode::Lockstep => auv_logger::time::LogClock::Simulation,
+            ClockMode::Realtime => auv_logger::time::LogClock::Wall,
+        },
         metadata,
     };
     let settings = auv_runtime::ProcessSettings {

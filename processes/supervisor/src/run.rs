@@ -1066,10 +1066,10 @@ impl<'a> Supervisor<'a> {
                     &auv_logger::SinkOptions::default(),
                 ) {
                     Ok(r) => format!(
-                        "recovered {}: {} messages up to {:.2} s",
+                        "recovered {}: {} messages spanning {:.2} s",
                         dead.display(),
                         r.messages,
-                        r.last_log_time_ns as f64 / 1e9
+                        r.span_s()
                     ),
                     Err(e) => format!("could not recover {}: {e}", dead.display()),
                 };

@@ -130,8 +130,37 @@ fn config() -> SceneConfig {
     )
 }
 
+/// When the samples of `cycle` were published, CLOCK_MONOTONIC ns: apart from their
+/// simulation time, so that a frame stamped on the wrong clock shows.
+fn published_ns(cycle: u64) -> u64 {
+    5_000_333 + cycle * 19_000_000
+}
+
 fn header(cycle: u64) -> Header {
-    Header::new(cycle, cycle as f64 * PERIOD_S)
+    let mut h = Header::new(cycle, cycle as f64 * PERIOD_S);
+    h.publish_ns = published_ns(cycle);
+    h
+}
+
+/// CLOCK_REALTIME minus CLOCK_MONOTONIC of the wall-clock scenes of these tests, ns.
+const WALL_OFFSET_NS: i64 = 1_765_000_000_000_000_000;
+
+/// The log time a base gives the frame of a cycle.
+type FrameTime = fn(u64) -> u64;
+
+/// The scene's time bases, and the log time each gives the frame of a cycle.
+fn time_bases() -> [(TimeBase, FrameTime); 2] {
+    [
+        (TimeBase::Simulation, |k| {
+            (k as f64 * PERIOD_S * 1e9).round() as u64
+        }),
+        (
+            TimeBase::Wall {
+                realtime_minus_monotonic_ns: WALL_OFFSET_NS,
+            },
+            |k| WALL_OFFSET_NS as u64 + published_ns(k),
+        ),
+    ]
 }
 
 fn nav(cycle: u64) -> NavState {
@@ -208,9 +237,16 @@ enum Feed {
     Finish(&'static [u64]),
 }
 
-/// Feeds `feeds` in order into a fresh scene and checks every `Ready`/`Finish` against it.
+/// Feeds `feeds` in order into a fresh scene, once per time base, and checks every
+/// `Ready`/`Finish` against it.
 fn check(name: &str, feeds: &[Feed]) {
-    let mut scene = Scene::new(config()).expect("config");
+    for (base, log_time_ns) in time_bases() {
+        check_on(name, feeds, base, log_time_ns);
+    }
+}
+
+fn check_on(name: &str, feeds: &[Feed], base: TimeBase, log_time_ns: FrameTime) {
+    let mut scene = Scene::new(config(), base).expect("config");
     for (i, feed) in feeds.iter().enumerate() {
         let frames = match *feed {
             Feed::Nav(k) => {
@@ -236,7 +272,19 @@ fn check(name: &str, feeds: &[Feed]) {
         let cycles: Vec<u64> = frames.iter().map(|f| f.cycle).collect();
         assert_eq!(cycles, expected, "{name}: step {i}");
         for f in &frames {
-            assert_eq!(f.log_time_ns, log_time_ns(&header(f.cycle)), "{name}");
+            let t = log_time_ns(f.cycle);
+            assert_eq!(f.log_time_ns, t, "{name} {base:?}");
+            assert_eq!(
+                f.pose.timestamp,
+                FoxgloveTime::from_ns(t),
+                "{name} {base:?}"
+            );
+            for transform in &f.transforms {
+                assert_eq!(transform.timestamp, f.pose.timestamp, "{name} {base:?}");
+            }
+            for entity in &f.update.entities {
+                assert_eq!(entity.timestamp, f.pose.timestamp, "{name} {base:?}");
+            }
             assert_eq!(
                 f.pose.pose.position.x, f.cycle as f64,
                 "{name}: drawn from its own cycle"
@@ -310,7 +358,7 @@ fn one_update_per_period_of_simulation_time_from_the_samples_of_its_cycle() {
 
 #[test]
 fn entities_show_the_vehicle_the_track_the_obstacles_the_tracks_and_the_forces() {
-    let mut scene = Scene::new(config()).expect("config");
+    let mut scene = Scene::new(config(), TimeBase::Simulation).expect("config");
     scene.nav(&nav(0));
     scene.truth(&truth(0));
     scene.tracks(&tracks(0));
@@ -378,7 +426,7 @@ fn the_trail_keeps_its_start_and_stays_short() {
     let mut config = config();
     config.trail_max_points = 8;
     config.trail_period_s = config.update_period_s;
-    let mut scene = Scene::new(config).expect("config");
+    let mut scene = Scene::new(config, TimeBase::Simulation).expect("config");
     let mut longest = 0;
     for k in (0..500).step_by(5) {
         scene.nav(&nav(k));
@@ -411,6 +459,11 @@ fn bad_configurations_are_refused() {
     ] {
         let mut c = config();
         change(&mut c);
-        assert_eq!(Scene::new(c).map(|_| ()).map_err(|e| e.key), Err(key));
+        assert_eq!(
+            Scene::new(c, TimeBase::Simulation)
+                .map(|_| ())
+                .map_err(|e| e.key),
+            Err(key)
+        );
     }
 }
