@@ -85,7 +85,7 @@ pub fn analyse(run: &RunLog) -> Analysis {
         }
     }
     let period_s = run.launch.control_period_s();
-    let mut timing = TimingReport::new(run.launch.deadlines.budgets(period_s));
+    let mut timing = TimingReport::new(run.launch.deadlines.budgets(period_s)).keeping_end_to_end();
     for nav in run.cycles.values().filter_map(|c| c.nav.as_ref()) {
         timing.observe_nav(nav.header.cycle, nav.header.publish_ns);
     }

@@ -20,6 +20,7 @@
 
 use crate::{leftovers, processes_of_run};
 use auv_runtime::monotonic_ns;
+use auv_supervisor::histogram::LatencyHistogram;
 use ipc_types::event_kind;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -415,7 +416,7 @@ impl SoakReport {
             match p.anon_growth_kb() {
                 None => problems.push(format!("{}: no memory sample after the warm-up", p.name)),
                 Some(g) => {
-                    let allowed = anon_growth_allowed_kb(&p.name, self.cycles, self.chunks);
+                    let allowed = anon_growth_allowed_kb(&p.name, self.chunks);
                     if g > allowed {
                         problems.push(format!(
                             "{}: RssAnon grew {g} kB after the warm-up, more than {allowed} kB",
@@ -441,28 +442,28 @@ const MIN_MEAN_SPEED_MPS: f64 = 1.0;
 const TIME_LIMIT_EXIT: i32 = 3;
 
 /// How much RssAnon process `name` may gain between the end of the warm-up and the last sample
-/// of a run of `cycles` cycles whose log has `chunks` chunks, kB.
+/// of a run whose log has `chunks` chunks, kB.
 ///
 /// Measured at 50 Hz on a machine busy enough to stall them, in 2-minute runs of the debug
 /// build and an hour of the release build: the plant, sonar, planner and autopilot gained
 /// exactly nothing after the warm-up. They are allowed [`NOISE_KB`], less than what a leak of
-/// 12 bytes per cycle would add in a two-minute soak's 5,400 measured cycles. Two processes keep
-/// something for every cycle or chunk by design, and are allowed that on top:
-/// - the supervisor keeps every timing sample until the run ends, for exact percentiles in
-///   the timing report: [`TIMING_BYTES_PER_CYCLE`], times three for the vectors' doubling (a
-///   grown vector's old block stays in the heap); measured 180 to 200 bytes per cycle, 32 MB
-///   in an hour;
+/// 12 bytes per cycle would add in a two-minute soak's 5,400 measured cycles. Two processes are
+/// allowed more, neither of it per cycle:
+/// - the supervisor's timing report counts every latency in histograms of fixed size
+///   ([`TIMING_HISTOGRAMS`] of [`LatencyHistogram::BYTES`]); their pages are touched as the
+///   run's latencies first reach a bucket the warm-up did not, so it may gain up to that
+///   much, whatever the length of the run;
 /// - the logger keeps every chunk's index until it writes the file's summary at the end (MCAP
 ///   puts the chunk indexes there), at most [`CHUNK_INDEX_BYTES`] per chunk (measured 0.5 to
 ///   1.4 kB), and its chunk buffers grow to the largest chunk so far: when the logger is held
 ///   up (waiting for a CPU) it drains a longer batch into a larger chunk, up to the sink's
 ///   chunk size ([`auv_logger::SinkOptions::DEFAULT_CHUNK_SIZE_BYTES`], then compressed:
 ///   twice that).
-pub fn anon_growth_allowed_kb(name: &str, cycles: u64, chunks: u64) -> i64 {
+pub fn anon_growth_allowed_kb(name: &str, chunks: u64) -> i64 {
     let kb = |bytes: u64| (bytes / 1024) as i64;
     NOISE_KB
         + match name {
-            "supervisor" => kb(3 * TIMING_BYTES_PER_CYCLE * cycles),
+            "supervisor" => kb((TIMING_HISTOGRAMS * LatencyHistogram::BYTES) as u64),
             "logger" => {
                 kb(CHUNK_INDEX_BYTES * chunks
                     + 2 * auv_logger::SinkOptions::DEFAULT_CHUNK_SIZE_BYTES)
@@ -473,9 +474,9 @@ pub fn anon_growth_allowed_kb(name: &str, cycles: u64, chunks: u64) -> i64 {
 
 /// What any process may gain after the warm-up without it being growth, kB: 16 pages.
 pub const NOISE_KB: i64 = 64;
-/// What the supervisor's timing report keeps per cycle: execution time, input-to-output and
-/// transport latency of each of five processes and the end-to-end latency, 8 bytes each.
-pub const TIMING_BYTES_PER_CYCLE: u64 = 16 * 8;
+/// The supervisor's timing histograms: execution time, input-to-output and transport latency
+/// of each of five processes and the end-to-end latency.
+pub const TIMING_HISTOGRAMS: usize = 3 * auv_supervisor::timing::TIMED.len() + 1;
 /// What the logger's MCAP writer keeps per chunk for the summary, bytes: the chunk index with
 /// its map of message index offsets, one per channel (16 of them), and allocation overhead.
 pub const CHUNK_INDEX_BYTES: u64 = 2048;
@@ -541,7 +542,7 @@ impl std::fmt::Display for SoakReport {
                 kb(p.end, |s| s.rss_anon_kb),
                 growth(p.anon_growth_kb()),
                 growth(per_hour),
-                anon_growth_allowed_kb(&p.name, self.cycles, self.chunks),
+                anon_growth_allowed_kb(&p.name, self.chunks),
                 p.worst_run_queue_ms,
             )?;
         }

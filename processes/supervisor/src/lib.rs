@@ -11,6 +11,7 @@
 
 mod children;
 pub mod config;
+pub mod histogram;
 pub mod launch;
 pub mod metrics;
 pub mod progress;

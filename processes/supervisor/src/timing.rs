@@ -4,8 +4,10 @@
 //! publish stamp of every navigation sample; it checks each against the [`Budgets`] as it
 //! arrives (a [`Miss`]) and summarises the run as [`TimingSummary`]: distributions of execution
 //! time, input-to-output latency, transport latency per hop and end-to-end latency, misses per
-//! stage, and the share of the control period each process used.
+//! stage, and the share of the control period each process used. It keeps the distributions
+//! in [`LatencyHistogram`]s, so its memory does not grow with the length of the run.
 
+use crate::histogram::LatencyHistogram;
 use ipc_types::{ProcessKind, StageTiming};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -79,7 +81,7 @@ pub struct Distribution {
 }
 
 impl Distribution {
-    /// The distribution of `values`, ns (sorted in place).
+    /// The exact distribution of `values`, ns (sorted in place).
     pub fn of(values: &mut [u64]) -> Distribution {
         if values.is_empty() {
             return Distribution::default();
@@ -130,9 +132,9 @@ pub struct TimingSummary {
 
 #[derive(Default)]
 struct StageSeries {
-    execution: Vec<u64>,
-    input_to_output: Vec<u64>,
-    transport: Vec<u64>,
+    execution: LatencyHistogram,
+    input_to_output: LatencyHistogram,
+    transport: LatencyHistogram,
     misses: u64,
 }
 
@@ -144,22 +146,34 @@ pub struct TimingReport {
     nav_published: BTreeMap<u64, u64>,
     /// Plant fin-received stamps whose navigation sample has not arrived, by cycle.
     fin_received: BTreeMap<u64, u64>,
-    end_to_end: Vec<u64>,
+    end_to_end: LatencyHistogram,
+    /// Every end-to-end latency in the order paired, when asked for
+    /// ([`TimingReport::keeping_end_to_end`]).
+    end_to_end_series: Option<Vec<u64>>,
     end_to_end_misses: u64,
     restarts: BTreeMap<&'static str, u32>,
 }
 
 impl TimingReport {
+    /// A report in fixed memory, however long the run (what the supervisor keeps).
     pub fn new(budgets: Budgets) -> TimingReport {
         TimingReport {
             budgets,
             stages: BTreeMap::new(),
             nav_published: BTreeMap::new(),
             fin_received: BTreeMap::new(),
-            end_to_end: Vec::new(),
+            end_to_end: LatencyHistogram::default(),
+            end_to_end_series: None,
             end_to_end_misses: 0,
             restarts: BTreeMap::new(),
         }
+    }
+
+    /// Also keeps every end-to-end latency ([`TimingReport::end_to_end_ns`]), for a tool that
+    /// plots them; its memory then grows with the run.
+    pub fn keeping_end_to_end(mut self) -> TimingReport {
+        self.end_to_end_series = Some(Vec::new());
+        self
     }
 
     /// Adds one timing sample; returns the misses it reveals.
@@ -175,14 +189,14 @@ impl TimingReport {
             .copied()
             .unwrap_or(u64::MAX);
         let series = self.stages.entry(process.name()).or_default();
-        series.execution.push(t.exec_ns);
+        series.execution.record(t.exec_ns);
         if t.input_published_ns > 0 {
             series
                 .input_to_output
-                .push(t.output_sent_ns.saturating_sub(t.input_published_ns));
+                .record(t.output_sent_ns.saturating_sub(t.input_published_ns));
             series
                 .transport
-                .push(t.input_received_ns.saturating_sub(t.input_published_ns));
+                .record(t.input_received_ns.saturating_sub(t.input_published_ns));
         }
         if t.exec_ns > budget {
             series.misses += 1;
@@ -193,6 +207,11 @@ impl TimingReport {
                 took_ns: Some(t.exec_ns),
                 budget_ns: budget,
             });
+        }
+        if process == ProcessKind::Plant {
+            // The plant reports its cycles in order: a navigation stamp of an earlier cycle
+            // still waiting will never be paired (its timing was lost to a restart).
+            self.nav_published = self.nav_published.split_off(&t.header.cycle);
         }
         if process == ProcessKind::Plant && t.flags & ipc_types::timing_flags::FIN_MISSED != 0 {
             self.nav_published.remove(&t.header.cycle);
@@ -220,6 +239,9 @@ impl TimingReport {
 
     /// Adds the publish stamp of the navigation sample of `cycle`.
     pub fn observe_nav(&mut self, cycle: u64, published_ns: u64) -> Vec<Miss> {
+        // Navigation samples come in order: a fin stamp of an earlier cycle still waiting
+        // lost its navigation sample and will never be paired.
+        self.fin_received = self.fin_received.split_off(&cycle);
         match self.fin_received.remove(&cycle) {
             Some(received) => self
                 .end_to_end_of(cycle, published_ns, received)
@@ -234,7 +256,10 @@ impl TimingReport {
 
     fn end_to_end_of(&mut self, cycle: u64, published: u64, received: u64) -> Option<Miss> {
         let took = received.saturating_sub(published);
-        self.end_to_end.push(took);
+        self.end_to_end.record(took);
+        if let Some(series) = self.end_to_end_series.as_mut() {
+            series.push(took);
+        }
         (took > self.budgets.end_to_end_ns).then(|| {
             self.end_to_end_misses += 1;
             Miss {
@@ -247,9 +272,15 @@ impl TimingReport {
         })
     }
 
-    /// The end-to-end latencies paired so far, ns, in the order they were paired.
+    /// The end-to-end latencies paired so far, ns, in the order they were paired: empty
+    /// unless the report was made [`TimingReport::keeping_end_to_end`].
     pub fn end_to_end_ns(&self) -> &[u64] {
-        &self.end_to_end
+        self.end_to_end_series.as_deref().unwrap_or(&[])
+    }
+
+    /// Stamps waiting for their partner, navigation and fin: bounded by the cycles in flight.
+    pub fn waiting(&self) -> (usize, usize) {
+        (self.nav_published.len(), self.fin_received.len())
     }
 
     /// Counts a restart of `process`.
@@ -257,19 +288,19 @@ impl TimingReport {
         *self.restarts.entry(process.name()).or_default() += 1;
     }
 
-    pub fn summary(&mut self) -> TimingSummary {
+    pub fn summary(&self) -> TimingSummary {
         let period = self.budgets.period_ns as f64;
         let stages = TIMED
             .iter()
             .filter_map(|p| {
-                let s = self.stages.get_mut(p.name())?;
-                let execution = Distribution::of(&mut s.execution);
+                let s = self.stages.get(p.name())?;
+                let execution = s.execution.distribution();
                 Some(StageSummary {
                     process: p.name(),
                     period_share: execution.mean_us * 1e3 / period,
                     execution,
-                    input_to_output: Distribution::of(&mut s.input_to_output),
-                    transport: Distribution::of(&mut s.transport),
+                    input_to_output: s.input_to_output.distribution(),
+                    transport: s.transport.distribution(),
                     budget_us: self
                         .budgets
                         .stage_ns
@@ -282,7 +313,7 @@ impl TimingReport {
         TimingSummary {
             period_us: period / 1e3,
             stages,
-            end_to_end: Distribution::of(&mut self.end_to_end),
+            end_to_end: self.end_to_end.distribution(),
             end_to_end_deadline_us: self.budgets.end_to_end_ns as f64 / 1e3,
             end_to_end_misses: self.end_to_end_misses,
             restarts: self.restarts.clone(),
@@ -422,6 +453,37 @@ mod tests {
         let misses = report.observe_stage(&timing(Plant, 7, 0, 7_000, 10));
         assert_eq!(misses.len(), 1);
         assert!(misses[0].end_to_end && misses[0].took_ns == Some(6_000));
+    }
+
+    #[test]
+    fn stamps_that_lose_their_partner_do_not_pile_up() {
+        use ProcessKind::*;
+        let mut report = TimingReport::new(budgets());
+        let mut paired = 0;
+        for k in 0..3000u64 {
+            let published = k * 20_000;
+            // Every third plant timing and every fifth navigation stamp never arrive.
+            if k % 5 != 0 {
+                report.observe_nav(k, published);
+            }
+            if k % 3 != 0 {
+                report.observe_stage(&timing(Plant, k, 0, published + 4_000, 10));
+                paired += u64::from(k % 5 != 0);
+            }
+            let (navs, fins) = report.waiting();
+            assert!(
+                navs + fins <= 2,
+                "cycle {k}: {navs} navigation and {fins} fin stamps wait"
+            );
+        }
+        let summary = report.summary();
+        assert_eq!(summary.end_to_end.samples as u64, paired);
+        assert_eq!(summary.end_to_end.max_us, 4.0);
+        assert!(report.end_to_end_ns().is_empty(), "not kept unless asked");
+        let mut kept = TimingReport::new(budgets()).keeping_end_to_end();
+        kept.observe_nav(1, 1_000);
+        kept.observe_stage(&timing(Plant, 1, 0, 3_500, 10));
+        assert_eq!(kept.end_to_end_ns(), [2_500]);
     }
 
     #[test]
