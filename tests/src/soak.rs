@@ -5,9 +5,9 @@
 //! every process of the run (the supervisor and its five children) once per
 //! [`SoakOptions::sample_period`] from `/proc/PID/status` (VmRSS, RssAnon) and the main
 //! thread's `schedstat` (time spent waiting for a CPU), and meanwhile measures the machine
-//! itself: a probe thread on the control loop's CPU wakes every millisecond at an
-//! absolute time and records each wake-up later than [`STALL_NS`], and the steal time of every
-//! CPU is read from `/proc/stat` before and after. At the end it reads the run's timing report
+//! itself: a probe thread on the control loop's CPU (and one on the logger's) wakes every
+//! millisecond at an absolute time and records each wake-up later than [`STALL_NS`], and the
+//! steal time of every CPU is read from `/proc/stat` before and after. At the end it reads the run's timing report
 //! (`<log>.timing.json`), its summary, the size of its log and the deadline misses the
 //! supervisor logged, each with the machine's stall at that moment, and checks what the run
 //! left behind. [`SoakReport`] holds all of it; its `Display` is the report `scripts/soak`
@@ -297,26 +297,37 @@ pub struct MissReport {
     pub text: String,
     /// The longest stall of the control loop's CPU that overlapped the cycle, ms.
     pub loop_cpu_stall_ms: Option<f64>,
+    /// For a logger miss: the longest stall of the logger's CPU between the start of the cycle
+    /// and the supervisor's report of the miss, ms.
+    pub logger_cpu_stall_ms: Option<f64>,
     /// For a logger miss: how long the logger waited for a CPU in the sample period of that
     /// cycle, ms.
     pub logger_run_queue_ms: Option<f64>,
     /// Whether the machine failed the process at that moment: the control loop's CPU stalled
-    /// during the cycle (a stage or end-to-end miss), or the logger waited longer than a
-    /// control period for a CPU in that second (a logger miss).
+    /// during the cycle (a stage or end-to-end miss); for a logger miss, its CPU stalled or
+    /// the logger waited for a CPU longer than a control period.
     pub machine_stalled: bool,
+}
+
+/// What one probe saw of its CPU.
+#[derive(Debug, Clone, Serialize)]
+pub struct CpuReport {
+    pub cpu: usize,
+    /// Whether the probe ran SCHED_FIFO (else its stalls include ordinary scheduling).
+    pub fifo: bool,
+    /// Wake-ups of the probe later than [`STALL_NS`].
+    pub stalls: usize,
+    /// The latest wake-up, ms.
+    pub worst_stall_ms: f64,
 }
 
 /// What the machine itself did during the soak.
 #[derive(Debug, Clone, Serialize)]
 pub struct MachineReport {
-    /// The CPU the probe ran on (the plant's).
-    pub probe_cpu: usize,
-    /// Whether the probe ran SCHED_FIFO (else its stalls include ordinary scheduling).
-    pub probe_fifo: bool,
-    /// Wake-ups of the probe later than [`STALL_NS`].
-    pub stalls: usize,
-    /// The latest wake-up, ms.
-    pub worst_stall_ms: f64,
+    /// The control loop's CPU (the plant's).
+    pub loop_cpu: CpuReport,
+    /// The logger's CPU, when it is another.
+    pub logger_cpu: Option<CpuReport>,
     /// Time each CPU was taken away by the hypervisor during the soak (`/proc/stat` steal), ms.
     pub steal_ms: Vec<f64>,
 }
@@ -449,14 +460,14 @@ const TIME_LIMIT_EXIT: i32 = 3;
 /// something for every cycle or chunk by design, and are allowed that on top:
 /// - the supervisor keeps every timing sample until the run ends, for exact percentiles in
 ///   the timing report: [`TIMING_BYTES_PER_CYCLE`], times three for the vectors' doubling (a
-///   grown vector's old block stays in the heap); measured 180 to 200 bytes per cycle, 32 MB
-///   in an hour;
+///   grown vector's old block stays in the heap); measured 135 to 200 bytes per cycle, 24 to
+///   32 MB in an hour;
 /// - the logger keeps every chunk's index until it writes the file's summary at the end (MCAP
 ///   puts the chunk indexes there), at most [`CHUNK_INDEX_BYTES`] per chunk (measured 0.5 to
-///   1.4 kB), and its chunk buffers grow to the largest chunk so far: when the logger is held
-///   up (waiting for a CPU) it drains a longer batch into a larger chunk, up to the sink's
-///   chunk size ([`auv_logger::SinkOptions::DEFAULT_CHUNK_SIZE_BYTES`], then compressed:
-///   twice that).
+///   1.4 kB, 2.5 to 2.9 MB in an hour), and its chunk buffers grow to the largest chunk so
+///   far: when the logger is held up (waiting for a CPU) it drains a longer batch into a
+///   larger chunk, up to the sink's chunk size
+///   ([`auv_logger::SinkOptions::DEFAULT_CHUNK_SIZE_BYTES`], then compressed: twice that).
 pub fn anon_growth_allowed_kb(name: &str, cycles: u64, chunks: u64) -> i64 {
     let kb = |bytes: u64| (bytes / 1024) as i64;
     NOISE_KB
@@ -583,20 +594,24 @@ impl std::fmt::Display for SoakReport {
             .enumerate()
             .map(|(cpu, ms)| format!("CPU{cpu} {ms:.0} ms"))
             .collect();
-        writeln!(
-            f,
-            "  machine: CPU{} (the control loop's) woke a {} probe more than {:.0} ms late {} times, worst {:.1} ms; steal: {}",
-            m.probe_cpu,
-            if m.probe_fifo { "SCHED_FIFO" } else { "normal-priority" },
-            STALL_NS as f64 / 1e6,
-            m.stalls,
-            m.worst_stall_ms,
-            steal.join(", ")
-        )?;
+        for (c, whose) in std::iter::once((&m.loop_cpu, "the control loop's"))
+            .chain(m.logger_cpu.iter().map(|c| (c, "the logger's")))
+        {
+            writeln!(
+                f,
+                "  machine: CPU{} ({whose}) woke a {} probe more than {:.0} ms late {} times, worst {:.1} ms",
+                c.cpu,
+                if c.fifo { "SCHED_FIFO" } else { "normal-priority" },
+                STALL_NS as f64 / 1e6,
+                c.stalls,
+                c.worst_stall_ms,
+            )?;
+        }
+        writeln!(f, "  machine: steal {}", steal.join(", "))?;
         if !self.misses.is_empty() {
             writeln!(
                 f,
-                "  misses the machine explains (a stall of the loop's CPU, the logger kept waiting for a CPU): {} of {}",
+                "  misses the machine explains (a stall of the CPU, the logger kept waiting for one): {} of {}",
                 self.misses.iter().filter(|m| m.machine_stalled).count(),
                 self.misses.len()
             )?;
@@ -605,7 +620,10 @@ impl std::fmt::Display for SoakReport {
         for miss in self.misses.iter().take(LISTED) {
             let mut why = Vec::new();
             if let Some(ms) = miss.loop_cpu_stall_ms {
-                why.push(format!("CPU{} stalled {ms:.1} ms", m.probe_cpu));
+                why.push(format!("CPU{} stalled {ms:.1} ms", m.loop_cpu.cpu));
+            }
+            if let (Some(ms), Some(c)) = (miss.logger_cpu_stall_ms, &m.logger_cpu) {
+                why.push(format!("CPU{} stalled {ms:.1} ms", c.cpu));
             }
             if let Some(ms) = miss.logger_run_queue_ms {
                 why.push(format!("logger waited {ms:.0} ms for a CPU that second"));
@@ -683,6 +701,17 @@ struct ProbeResult {
     stalls: Vec<Stall>,
     count: usize,
     worst_ns: u64,
+}
+
+impl ProbeResult {
+    fn report(&self, cpu: usize) -> CpuReport {
+        CpuReport {
+            cpu,
+            fifo: self.fifo,
+            stalls: self.count,
+            worst_stall_ms: self.worst_ns as f64 / 1e6,
+        }
+    }
 }
 
 /// A thread on one CPU that wakes at every millisecond and notes how late it woke.
@@ -986,12 +1015,23 @@ fn read_logs(files: &[PathBuf]) -> Result<Logs, SoakError> {
     Ok(logs)
 }
 
+/// The longest of `stalls` that overlapped `from..to` (CLOCK_MONOTONIC ns), ms.
+fn worst_stall_ms(stalls: &[Stall], from: u64, to: u64) -> Option<f64> {
+    stalls
+        .iter()
+        .filter(|s| s.woke_ns >= from && s.woke_ns - s.late_ns <= to)
+        .map(|s| s.late_ns as f64 / 1e6)
+        .reduce(f64::max)
+}
+
 /// The deadline misses among `events`, each with what the machine did at that moment: the
-/// longest of the probe's `stalls` during the cycle and, for the logger, how long it waited
-/// for a CPU around it. `origin_ns` is the soak's time origin in CLOCK_MONOTONIC ns.
+/// longest of the loop's probe's `loop_stalls` during the cycle and, for the logger, the
+/// longest of `logger_stalls` (of its CPU) until the miss was reported and how long it
+/// waited for a CPU around it. `origin_ns` is the soak's time origin in CLOCK_MONOTONIC ns.
 fn misses_of(
     events: &[auv_logger::LoggedMessage],
-    stalls: &[Stall],
+    loop_stalls: &[Stall],
+    logger_stalls: &[Stall],
     processes: &[ProcessReport],
     period_us: f64,
     origin_ns: u64,
@@ -1013,13 +1053,13 @@ fn misses_of(
                 .to_string();
             // Cycle k starts k periods after the run started and is done within two periods.
             let tick = run_started_ns.map(|t0| t0 + cycle * period_ns);
-            let loop_cpu_stall_ms = tick.and_then(|tick| {
-                stalls
-                    .iter()
-                    .filter(|s| s.woke_ns >= tick && s.woke_ns - s.late_ns <= tick + 2 * period_ns)
-                    .map(|s| s.late_ns as f64 / 1e6)
-                    .reduce(f64::max)
-            });
+            let loop_cpu_stall_ms =
+                tick.and_then(|tick| worst_stall_ms(loop_stalls, tick, tick + 2 * period_ns));
+            // The logger writes a cycle some time after it: until the supervisor saw the miss.
+            let reported = e.json["header"]["publish_ns"].as_u64().unwrap_or(0);
+            let logger_cpu_stall_ms = tick
+                .filter(|_| process == "logger")
+                .and_then(|tick| worst_stall_ms(logger_stalls, tick, reported));
             let logger_run_queue_ms = tick.filter(|_| process == "logger").and_then(|tick| {
                 let at_s = tick.saturating_sub(origin_ns) as f64 / 1e9;
                 processes
@@ -1028,7 +1068,10 @@ fn misses_of(
                     .find_map(|p| p.run_queue_ms_at(at_s))
             });
             let machine_stalled = if process == "logger" {
-                logger_run_queue_ms.is_some_and(|ms| ms * 1e3 > period_us)
+                [logger_run_queue_ms, logger_cpu_stall_ms]
+                    .iter()
+                    .flatten()
+                    .any(|ms| ms * 1e3 > period_us)
             } else {
                 loop_cpu_stall_ms.is_some()
             };
@@ -1037,6 +1080,7 @@ fn misses_of(
                 process,
                 text: e.json["text"].as_str().unwrap_or("").to_string(),
                 loop_cpu_stall_ms,
+                logger_cpu_stall_ms,
                 logger_run_queue_ms,
                 machine_stalled,
             }
@@ -1131,19 +1175,24 @@ pub fn run_soak(options: &SoakOptions) -> Result<SoakReport, SoakError> {
         return Err(SoakError::NoStart { stdout, stderr });
     };
     let origin = Instant::now();
-    let loop_cpu = children
-        .iter()
-        .find(|(name, _)| name == "plant")
-        .and_then(|(_, pid)| cpu_of(*pid))
-        .unwrap_or(0);
+    let cpu_of_child = |name: &str| {
+        children
+            .iter()
+            .find(|(n, _)| n == name)
+            .and_then(|(_, pid)| cpu_of(*pid))
+    };
+    let loop_cpu = cpu_of_child("plant").unwrap_or(0);
+    let logger_cpu = cpu_of_child("logger").filter(|c| *c != loop_cpu);
     let steal_before = steal_ms();
     let probe = Probe::start(loop_cpu);
+    let logger_probe = logger_cpu.map(Probe::start);
     let mut processes: Vec<ProcessReport> = std::iter::once(("supervisor".to_string(), supervisor))
         .chain(children)
         .map(|(name, pid)| ProcessReport::new(name, pid, 0.0))
         .collect();
     let watched = watch(&mut processes, &run_id, supervisor, &ended, origin, options);
     let probe_result = probe.finish();
+    let logger_probe_result = logger_probe.map(Probe::finish);
     let steal_after = steal_ms();
     if let Err(e) = watched {
         crate::terminate(supervisor);
@@ -1181,6 +1230,7 @@ pub fn run_soak(options: &SoakOptions) -> Result<SoakReport, SoakError> {
     let misses = misses_of(
         &logs.events,
         &probe_result.stalls,
+        logger_probe_result.as_ref().map_or(&[], |r| &r.stalls),
         &processes,
         timing.period_us,
         origin_ns,
@@ -1228,10 +1278,10 @@ pub fn run_soak(options: &SoakOptions) -> Result<SoakReport, SoakError> {
         timing_report: timing_path,
         misses,
         machine: MachineReport {
-            probe_cpu: loop_cpu,
-            probe_fifo: probe_result.fifo,
-            stalls: probe_result.count,
-            worst_stall_ms: probe_result.worst_ns as f64 / 1e6,
+            loop_cpu: probe_result.report(loop_cpu),
+            logger_cpu: logger_cpu
+                .zip(logger_probe_result)
+                .map(|(c, r)| r.report(c)),
             steal_ms: steal,
         },
         stdout,
@@ -1315,7 +1365,7 @@ mod tests {
                 late_ns: late * ms,
             })
             .collect();
-        let misses = misses_of(&events, &stalls, &[], 20_000.0, 0);
+        let misses = misses_of(&events, &stalls, &[], &[], 20_000.0, 0);
         assert_eq!(misses.len(), 1);
         assert_eq!(misses[0].loop_cpu_stall_ms, found, "{miss:?} {stalls:?}");
         assert_eq!(misses[0].machine_stalled, found.is_some());
@@ -1330,6 +1380,39 @@ mod tests {
         // A stall that ended before the cycle began, or began after it ended, is not its.
         check_stall((Plant, 10), &[(1199, 30), (1260, 15)], None);
         check_stall((Plant, 10), &[], None);
+    }
+
+    #[test]
+    fn a_logger_miss_is_paired_with_a_stall_of_its_own_cpu_until_it_was_reported() {
+        let ms = 1_000_000;
+        let events = [
+            event(event_kind::RUN_STARTED, 0, 0, 1_000 * ms),
+            // Cycle 10 (from 1200 ms), reported at 1900 ms.
+            event(
+                event_kind::DEADLINE_MISS,
+                ipc_types::ProcessKind::Logger as u32,
+                10,
+                1_900 * ms,
+            ),
+        ];
+        let stall = |woke: u64, late: u64| Stall {
+            woke_ns: woke * ms,
+            late_ns: late * ms,
+        };
+        let loop_stalls = [stall(1_215, 4)];
+        let misses = misses_of(
+            &events,
+            &loop_stalls,
+            &[stall(1_800, 400)],
+            &[],
+            20_000.0,
+            0,
+        );
+        assert_eq!(misses[0].logger_cpu_stall_ms, Some(400.0));
+        assert!(misses[0].machine_stalled);
+        // A stall of a few milliseconds does not explain a logger's miss.
+        let misses = misses_of(&events, &loop_stalls, &[stall(1_800, 3)], &[], 20_000.0, 0);
+        assert!(!misses[0].machine_stalled);
     }
 
     #[test]

@@ -74,7 +74,8 @@ fn main() -> ExitCode {
     let problems = report.problems();
     if problems.is_empty() {
         println!(
-            "soak passed: no deadline miss, no memory growth beyond start-up, nothing left behind"
+            "soak passed: every cycle, no deadline miss, no incident, no memory growth after \
+             the warm-up beyond what the supervisor and logger keep by design, nothing left"
         );
         ExitCode::SUCCESS
     } else {
