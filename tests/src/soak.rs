@@ -7,11 +7,12 @@
 //! thread's `schedstat` (time spent waiting for a CPU), and meanwhile measures the machine
 //! itself: a probe thread on the control loop's CPU (and one on the logger's) wakes every
 //! millisecond at an absolute time and records each wake-up later than [`STALL_NS`], and the
-//! steal time of every CPU is read from `/proc/stat` before and after. At the end it reads the run's timing report
-//! (`<log>.timing.json`), its summary, the size of its log and the deadline misses the
+//! steal time of every CPU is read from `/proc/stat` before and after. At the end it reads
+//! the run's timing report (`<log>.timing.json`), its summary, the size of its log and the deadline misses the
 //! supervisor logged, each with the machine's stall at that moment, and checks what the run
 //! left behind. [`SoakReport`] holds all of it; its `Display` is the report `scripts/soak`
-//! prints.
+//! prints, [`SoakReport::problems`] what fails the hour and [`SoakReport::stack_problems`]
+//! what fails CI's short soak (the same, but for misses the machine's stalls account for).
 //!
 //! Memory is compared between the sample at the end of the warm-up
 //! ([`SoakOptions::warm_up`]) and the last one taken before the time limit (the shutdown is
@@ -297,8 +298,13 @@ pub struct MissReport {
     pub cycle: u64,
     pub process: String,
     pub text: String,
-    /// The longest stall of the control loop's CPU that overlapped the cycle, ms.
+    /// How long the control loop's CPU was stalled during the cycle, ms: the probe's late
+    /// wake-ups that overlapped it, added up.
     pub loop_cpu_stall_ms: Option<f64>,
+    /// What the cycle could spare, ms: the missed budget less the run's median of what it
+    /// measures (end-to-end latency, or the stage's execution time). A loop CPU stalled for at
+    /// least this long accounts for the miss on its own.
+    pub slack_ms: Option<f64>,
     /// For a logger miss: the longest stall of the logger's CPU between the start of the cycle
     /// and the supervisor's report of the miss, ms.
     pub logger_cpu_stall_ms: Option<f64>,
@@ -306,8 +312,9 @@ pub struct MissReport {
     /// cycle, ms.
     pub logger_run_queue_ms: Option<f64>,
     /// Whether the machine failed the process at that moment: the control loop's CPU stalled
-    /// during the cycle (a stage or end-to-end miss); for a logger miss, its CPU stalled or
-    /// the logger waited for a CPU longer than a control period.
+    /// during the cycle for at least the cycle's slack (a stage or end-to-end miss); for a
+    /// logger miss, its CPU stalled or the logger waited for a CPU longer than a control
+    /// period.
     pub machine_stalled: bool,
 }
 
@@ -388,6 +395,18 @@ impl SoakReport {
     /// its anonymous memory beyond [`anon_growth_allowed_kb`] after the warm-up, and it left
     /// no process or iceoryx2 file behind.
     pub fn problems(&self) -> Vec<String> {
+        self.problems_with(Misses::Every)
+    }
+
+    /// [`SoakReport::problems`], but for the misses the machine accounts for on its own
+    /// ([`MissReport::machine_stalled`]: the control loop's CPU was taken away for longer than
+    /// the cycle could spare, or the logger kept from a CPU for longer than a period): what
+    /// the stack is to blame for on a machine whose host takes its CPUs away.
+    pub fn stack_problems(&self) -> Vec<String> {
+        self.problems_with(Misses::NotTheMachines)
+    }
+
+    fn problems_with(&self, misses: Misses) -> Vec<String> {
         let mut problems = Vec::new();
         if self.exit_code != Some(TIME_LIMIT_EXIT) {
             problems.push(format!(
@@ -406,13 +425,27 @@ impl SoakReport {
                 self.path_length_m, self.sim_time_s
             ));
         }
-        if self.total_misses() > 0 {
-            problems.push(format!(
+        match misses {
+            Misses::Every if self.total_misses() > 0 => problems.push(format!(
                 "{} deadline misses (stages {:?}, end to end {})",
                 self.total_misses(),
                 self.stage_misses,
                 self.end_to_end_misses
-            ));
+            )),
+            Misses::Every => {}
+            Misses::NotTheMachines => {
+                // Misses beyond the listed ones cannot be checked against the machine.
+                let unlisted = self.total_misses().saturating_sub(self.misses.len() as u64);
+                if unlisted > 0 {
+                    problems.push(format!("{unlisted} deadline misses beyond the listed ones"));
+                }
+                for miss in self.misses.iter().filter(|m| !m.machine_stalled) {
+                    problems.push(format!(
+                        "a miss the machine does not explain: {} (loop CPU stalled {:?} ms, slack {:?} ms)",
+                        miss.text, miss.loop_cpu_stall_ms, miss.slack_ms
+                    ));
+                }
+            }
         }
         if !self.restarts.is_empty() {
             problems.push(format!("restarts {:?}", self.restarts));
@@ -445,6 +478,13 @@ impl SoakReport {
         }
         problems
     }
+}
+
+/// Which misses are problems.
+#[derive(Clone, Copy)]
+enum Misses {
+    Every,
+    NotTheMachines,
 }
 
 /// The least mean speed of a mission that runs, m/s.
@@ -613,7 +653,7 @@ impl std::fmt::Display for SoakReport {
         if !self.misses.is_empty() {
             writeln!(
                 f,
-                "  misses the machine explains (a stall of the CPU, the logger kept waiting for one): {} of {}",
+                "  misses the machine explains (the CPU stalled longer than the cycle could spare, the logger kept waiting for one): {} of {}",
                 self.misses.iter().filter(|m| m.machine_stalled).count(),
                 self.misses.len()
             )?;
@@ -622,7 +662,10 @@ impl std::fmt::Display for SoakReport {
         for miss in self.misses.iter().take(LISTED) {
             let mut why = Vec::new();
             if let Some(ms) = miss.loop_cpu_stall_ms {
-                why.push(format!("CPU{} stalled {ms:.1} ms", m.loop_cpu.cpu));
+                let slack = miss
+                    .slack_ms
+                    .map_or(String::new(), |s| format!(" (slack {s:.1} ms)"));
+                why.push(format!("CPU{} stalled {ms:.1} ms{slack}", m.loop_cpu.cpu));
             }
             if let (Some(ms), Some(c)) = (miss.logger_cpu_stall_ms, &m.logger_cpu) {
                 why.push(format!("CPU{} stalled {ms:.1} ms", c.cpu));
@@ -664,10 +707,13 @@ struct TimingJson {
 struct StageJson {
     process: String,
     misses: u64,
+    budget_us: f64,
+    execution: DistributionJson,
 }
 
 #[derive(Deserialize)]
 struct DistributionJson {
+    p50_us: f64,
     p99_us: f64,
     max_us: f64,
 }
@@ -1009,22 +1055,63 @@ fn read_logs(files: &[PathBuf]) -> Result<Logs, SoakError> {
 
 /// The longest of `stalls` that overlapped `from..to` (CLOCK_MONOTONIC ns), ms.
 fn worst_stall_ms(stalls: &[Stall], from: u64, to: u64) -> Option<f64> {
+    overlapping(stalls, from, to).reduce(f64::max)
+}
+
+/// The stalls among `stalls` overlapping `from..to` (CLOCK_MONOTONIC ns), added up, ms.
+fn total_stall_ms(stalls: &[Stall], from: u64, to: u64) -> Option<f64> {
+    overlapping(stalls, from, to).reduce(|a, b| a + b)
+}
+
+fn overlapping(stalls: &[Stall], from: u64, to: u64) -> impl Iterator<Item = f64> + '_ {
     stalls
         .iter()
-        .filter(|s| s.woke_ns >= from && s.woke_ns - s.late_ns <= to)
+        .filter(move |s| s.woke_ns >= from && s.woke_ns - s.late_ns <= to)
         .map(|s| s.late_ns as f64 / 1e6)
-        .reduce(f64::max)
+}
+
+/// What a cycle can spare before it misses, µs: each budget less the run's median of what it
+/// measures, from the timing report.
+#[derive(Debug, Clone, Default)]
+struct Slacks {
+    end_to_end_us: f64,
+    stage_us: BTreeMap<String, f64>,
+}
+
+impl Slacks {
+    fn of(timing: &TimingJson) -> Slacks {
+        Slacks {
+            end_to_end_us: timing.end_to_end_deadline_us - timing.end_to_end.p50_us,
+            stage_us: timing
+                .stages
+                .iter()
+                .map(|s| (s.process.clone(), s.budget_us - s.execution.p50_us))
+                .collect(),
+        }
+    }
+
+    /// The slack of a miss by `process` whose supervisor text is `text`, µs.
+    fn of_miss(&self, process: &str, text: &str) -> Option<f64> {
+        // The supervisor's words for an end-to-end miss: a late or a missing fin command.
+        if text.contains("end-to-end") {
+            Some(self.end_to_end_us)
+        } else {
+            self.stage_us.get(process).copied()
+        }
+    }
 }
 
 /// The deadline misses among `events`, each with what the machine did at that moment: the
-/// longest of the loop's probe's `loop_stalls` during the cycle and, for the logger, the
-/// longest of `logger_stalls` (of its CPU) until the miss was reported and how long it
-/// waited for a CPU around it. `origin_ns` is the soak's time origin in CLOCK_MONOTONIC ns.
+/// loop's probe's `loop_stalls` during the cycle, added up, against the cycle's slack and,
+/// for the logger, the longest of `logger_stalls` (of its CPU) until the miss was reported
+/// and how long it waited for a CPU around it. `origin_ns` is the soak's time origin in
+/// CLOCK_MONOTONIC ns.
 fn misses_of(
     events: &[auv_logger::LoggedMessage],
     loop_stalls: &[Stall],
     logger_stalls: &[Stall],
     processes: &[ProcessReport],
+    slacks: &Slacks,
     period_us: f64,
     origin_ns: u64,
 ) -> Vec<MissReport> {
@@ -1046,7 +1133,9 @@ fn misses_of(
             // Cycle k starts k periods after the run started and is done within two periods.
             let tick = run_started_ns.map(|t0| t0 + cycle * period_ns);
             let loop_cpu_stall_ms =
-                tick.and_then(|tick| worst_stall_ms(loop_stalls, tick, tick + 2 * period_ns));
+                tick.and_then(|tick| total_stall_ms(loop_stalls, tick, tick + 2 * period_ns));
+            let text = e.json["text"].as_str().unwrap_or("").to_string();
+            let slack_ms = slacks.of_miss(&process, &text).map(|us| us / 1e3);
             // The logger writes a cycle some time after it: until the supervisor saw the miss.
             let reported = e.json["header"]["publish_ns"].as_u64().unwrap_or(0);
             let logger_cpu_stall_ms = tick
@@ -1065,13 +1154,14 @@ fn misses_of(
                     .flatten()
                     .any(|ms| ms * 1e3 > period_us)
             } else {
-                loop_cpu_stall_ms.is_some()
+                matches!((loop_cpu_stall_ms, slack_ms), (Some(stall), Some(slack)) if stall >= slack)
             };
             MissReport {
                 cycle,
                 process,
-                text: e.json["text"].as_str().unwrap_or("").to_string(),
+                text,
                 loop_cpu_stall_ms,
+                slack_ms,
                 logger_cpu_stall_ms,
                 logger_run_queue_ms,
                 machine_stalled,
@@ -1224,6 +1314,7 @@ pub fn run_soak(options: &SoakOptions) -> Result<SoakReport, SoakError> {
         &probe_result.stalls,
         logger_probe_result.as_ref().map_or(&[], |r| &r.stalls),
         &processes,
+        &Slacks::of(&timing),
         timing.period_us,
         origin_ns,
     );
@@ -1341,15 +1432,35 @@ mod tests {
         }
     }
 
-    /// Each miss is paired with the stall of its own cycle (period 20 ms, run started at 1 s
-    /// of CLOCK_MONOTONIC): (miss process, cycle) and (stalls as (woke, late) in ms) give the
-    /// stall found, ms.
-    fn check_stall(miss: (ipc_types::ProcessKind, u64), stalls: &[(u64, u64)], found: Option<f64>) {
+    /// The slacks of [`check_stall`]'s run: end to end 9 ms, the plant 4 ms, the sonar 1.9 ms.
+    fn slacks() -> Slacks {
+        Slacks {
+            end_to_end_us: 9_000.0,
+            stage_us: [
+                ("plant".to_string(), 4_000.0),
+                ("sonar".to_string(), 1_900.0),
+            ]
+            .into_iter()
+            .collect(),
+        }
+    }
+
+    /// Each miss is paired with the stalls of its own cycle (period 20 ms, run started at 1 s
+    /// of CLOCK_MONOTONIC): (miss process, cycle, supervisor text) and (stalls as (woke, late)
+    /// in ms) give the stall found (added up, ms) and whether it explains the miss.
+    fn check_stall(
+        miss: (ipc_types::ProcessKind, u64, &str),
+        stalls: &[(u64, u64)],
+        found: Option<f64>,
+        explained: bool,
+    ) {
         let ms = 1_000_000;
         let events = [
             event(event_kind::RUN_STARTED, 0, 0, 1_000 * ms),
             event(event_kind::DEADLINE_MISS, miss.0 as u32, miss.1, 1_300 * ms),
         ];
+        let mut events = events;
+        events[1].json["text"] = serde_json::Value::from(miss.2);
         let stalls: Vec<Stall> = stalls
             .iter()
             .map(|(woke, late)| Stall {
@@ -1357,21 +1468,40 @@ mod tests {
                 late_ns: late * ms,
             })
             .collect();
-        let misses = misses_of(&events, &stalls, &[], &[], 20_000.0, 0);
+        let misses = misses_of(&events, &stalls, &[], &[], &slacks(), 20_000.0, 0);
         assert_eq!(misses.len(), 1);
         assert_eq!(misses[0].loop_cpu_stall_ms, found, "{miss:?} {stalls:?}");
-        assert_eq!(misses[0].machine_stalled, found.is_some());
+        assert_eq!(misses[0].machine_stalled, explained, "{miss:?} {stalls:?}");
     }
 
     #[test]
-    fn a_miss_is_paired_with_the_stall_of_its_cycle() {
+    fn a_miss_is_paired_with_the_stalls_of_its_cycle_against_its_slack() {
         use ipc_types::ProcessKind::{Plant, Sonar};
+        let stage = "cycle 10: plant budget missed: 6000.0 us > 5000.0 us";
+        let late = "cycle 10: plant end-to-end deadline missed: 12000.0 us > 10000.0 us";
+        let missing = "cycle 10: no fin command within the end-to-end deadline of 10000.0 us; \
+                       the plant held the last good one";
         // Cycle 10 runs from 1200 ms; it must be done by 1240 ms.
-        check_stall((Plant, 10), &[(1215, 14)], Some(14.0));
-        check_stall((Sonar, 10), &[(1190, 3), (1230, 25), (1236, 2)], Some(25.0));
+        check_stall((Plant, 10, stage), &[(1215, 14)], Some(14.0), true);
+        check_stall(
+            (Sonar, 10, stage),
+            &[(1190, 3), (1230, 25), (1236, 2)],
+            Some(27.0),
+            true,
+        );
         // A stall that ended before the cycle began, or began after it ended, is not its.
-        check_stall((Plant, 10), &[(1199, 30), (1260, 15)], None);
-        check_stall((Plant, 10), &[], None);
+        check_stall((Plant, 10, stage), &[(1199, 30), (1260, 15)], None, false);
+        check_stall((Plant, 10, stage), &[], None, false);
+        // Shorter than the slack: the stall alone did not make the cycle miss.
+        check_stall((Plant, 10, stage), &[(1215, 3)], Some(3.0), false);
+        check_stall((Plant, 10, late), &[(1215, 5), (1225, 3)], Some(8.0), false);
+        // Two stalls that together exceed the slack do.
+        check_stall(
+            (Plant, 10, missing),
+            &[(1215, 5), (1225, 4)],
+            Some(9.0),
+            true,
+        );
     }
 
     #[test]
@@ -1397,13 +1527,22 @@ mod tests {
             &loop_stalls,
             &[stall(1_800, 400)],
             &[],
+            &Slacks::default(),
             20_000.0,
             0,
         );
         assert_eq!(misses[0].logger_cpu_stall_ms, Some(400.0));
         assert!(misses[0].machine_stalled);
         // A stall of a few milliseconds does not explain a logger's miss.
-        let misses = misses_of(&events, &loop_stalls, &[stall(1_800, 3)], &[], 20_000.0, 0);
+        let misses = misses_of(
+            &events,
+            &loop_stalls,
+            &[stall(1_800, 3)],
+            &[],
+            &Slacks::default(),
+            20_000.0,
+            0,
+        );
         assert!(!misses[0].machine_stalled);
     }
 
