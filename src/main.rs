@@ -69,6 +69,11 @@ enum Command {
         /// A few seconds of each measurement instead of the durations the targets name.
         #[arg(long)]
         quick: bool,
+        /// Also measure the memory of a run started from the executable of each process in
+        /// this folder (`auv-supervisor`, `auv-plant`, ...; build them with `cargo build
+        /// --release --workspace`, so they are of the same build as this `auv`).
+        #[arg(long)]
+        executables: Option<PathBuf>,
     },
     /// The far end of a floor measurement of `auv bench`.
     #[command(hide = true)]
@@ -109,14 +114,21 @@ enum Command {
     },
 }
 
-fn bench(exe: PathBuf, scenario: Option<PathBuf>, json: &Path, quick: bool) -> ExitCode {
+fn bench(
+    exe: PathBuf,
+    scenario: Option<PathBuf>,
+    json: &Path,
+    quick: bool,
+    executables: Option<PathBuf>,
+) -> ExitCode {
     let scenario = scenario.unwrap_or_else(|| source_file("launch/fig17.toml"));
     let scratch = std::env::temp_dir().join(format!("auv-bench-{}", std::process::id()));
-    let options = if quick {
+    let mut options = if quick {
         auv_bench::SuiteOptions::quick(exe, scenario, scratch.clone())
     } else {
         auv_bench::SuiteOptions::full(exe, scenario, scratch.clone())
     };
+    options.executables = executables;
     let result = auv_bench::run_suite(&options, |what| eprintln!("auv bench: {what}"));
     let _ = std::fs::remove_dir_all(&scratch);
     match result {
@@ -285,7 +297,8 @@ fn main() -> ExitCode {
             scenario,
             json,
             quick,
-        }) => return bench(exe, scenario, &json, quick),
+            executables,
+        }) => return bench(exe, scenario, &json, quick, executables),
     };
     ExitCode::from(run_and_report(
         &launch,

@@ -94,6 +94,9 @@ pub struct SuiteOptions {
     /// Lockstep runs of the whole scenario, with the stack and without IPC (the median counts).
     pub lockstep_runs: usize,
     pub quick: bool,
+    /// A folder with an executable per process (`auv-supervisor`, `auv-plant`, ...) of the
+    /// same build as `exe`: the memory of a run started from them is measured too.
+    pub executables: Option<PathBuf>,
 }
 
 impl SuiteOptions {
@@ -110,6 +113,7 @@ impl SuiteOptions {
             logger_cycles: 50_000,
             lockstep_runs: 5,
             quick: false,
+            executables: None,
         }
     }
 
@@ -231,6 +235,24 @@ fn realtime_rows(rows: &mut Vec<Row>, label: &str, run: &stack::StackRun) {
     }
 }
 
+/// The resident memory of each process of a run started as `how`; returns the largest, MB.
+fn memory_rows(rows: &mut Vec<Row>, how: &str, run: &stack::StackRun) -> f64 {
+    let mut largest = 0.0f64;
+    for (name, m) in &run.memory {
+        rows.push(value_row(
+            "memory",
+            format!(
+                "{how}: {name} resident (anon {} kB, shared {} kB)",
+                m.anon_kb, m.shmem_kb
+            ),
+            m.rss_kb as f64 / 1024.0,
+            "MB",
+        ));
+        largest = largest.max(m.rss_kb as f64 / 1024.0);
+    }
+    largest
+}
+
 /// Context switches per cycle of each process of a run: how often it slept and was woken
 /// (voluntary) or was preempted.
 fn switch_rows(rows: &mut Vec<Row>, label: &str, run: &stack::StackRun) {
@@ -294,18 +316,14 @@ pub fn run_suite(
     };
 
     progress("stack: real time at 50 Hz");
-    let rt50 = stack::run(
-        &options.exe,
-        &derived(
-            "realtime-50hz",
-            &stack::Variant {
-                realtime: true,
-                rate_hz: Some(50.0),
-                time_limit_s: Some(options.realtime_50hz_s),
-                end_to_end_s: None,
-            },
-        )?,
-    )?;
+    let rt50_variant = stack::Variant {
+        realtime: true,
+        rate_hz: Some(50.0),
+        time_limit_s: Some(options.realtime_50hz_s),
+        end_to_end_s: None,
+    };
+    let auv = stack::Starter::Auv(options.exe.clone());
+    let rt50 = stack::run(&auv, &derived("realtime-50hz", &rt50_variant)?)?;
     realtime_rows(&mut rows, "50 Hz", &rt50);
     switch_rows(&mut rows, "50 Hz", &rt50);
     let rt50_p99 = distribution(&rt50.timing["end_to_end"]).p99_us;
@@ -319,7 +337,7 @@ pub fn run_suite(
 
     progress("stack: real time at 1 kHz");
     let rt1k = stack::run(
-        &options.exe,
+        &auv,
         &derived(
             "realtime-1khz",
             &stack::Variant {
@@ -363,7 +381,7 @@ pub fn run_suite(
             i + 1,
             options.lockstep_runs
         ));
-        lockstep_runs.push(stack::run(&options.exe, &lockstep_launch)?);
+        lockstep_runs.push(stack::run(&auv, &lockstep_launch)?);
     }
     lockstep_runs.sort_by(|a, b| a.mission_wall_s.total_cmp(&b.mission_wall_s));
     let lockstep = lockstep_runs
@@ -434,26 +452,28 @@ pub fn run_suite(
         ));
         targets.push(Target::new("start-up", ms, "ms", false, 200.0));
     }
-    let mut largest = 0.0f64;
-    for (name, m) in &rt50.memory {
-        rows.push(value_row(
-            "memory",
-            format!(
-                "{name}: resident (anon {} kB, shared {} kB)",
-                m.anon_kb, m.shmem_kb
-            ),
-            m.rss_kb as f64 / 1024.0,
-            "MB",
-        ));
-        largest = largest.max(m.rss_kb as f64 / 1024.0);
-    }
+    let largest = memory_rows(&mut rows, "auv run", &rt50);
     targets.push(Target::new(
-        "largest resident set of a process",
+        "largest resident set of a process, `auv run`",
         largest,
         "MB",
         false,
         10.0,
     ));
+    // The same run with an executable per process, whose pages map only its own code.
+    if let Some(dir) = &options.executables {
+        progress("stack: real time at 50 Hz, an executable per process");
+        let executables = stack::Starter::executables_in(dir)?;
+        let run = stack::run(&executables, &derived("realtime-50hz", &rt50_variant)?)?;
+        let largest = memory_rows(&mut rows, "executables", &run);
+        targets.push(Target::new(
+            "largest resident set of a process, an executable each",
+            largest,
+            "MB",
+            false,
+            10.0,
+        ));
+    }
 
     for obstacles in [1, 4, 16] {
         progress(&format!("in process: planner step, {obstacles} obstacles"));

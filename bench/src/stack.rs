@@ -161,12 +161,53 @@ fn process_label(name: &str) -> String {
 /// How often the memory of the processes is sampled.
 const MEMORY_SAMPLE_PERIOD: Duration = Duration::from_millis(100);
 
-/// Runs `auv run LAUNCH` from `exe` to its end.
-pub fn run(exe: &Path, launch: &Path) -> Result<StackRun, StackError> {
+/// What starts a run.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Starter {
+    /// `auv run LAUNCH`: one executable plays every role.
+    Auv(PathBuf),
+    /// `auv-supervisor LAUNCH` in this folder, with the executable of each process beside it.
+    Executables(PathBuf),
+}
+
+impl Starter {
+    /// The per-process executables in `dir`, every one of them.
+    pub fn executables_in(dir: &Path) -> Result<Starter, StackError> {
+        for p in std::iter::once(ipc_types::ProcessKind::Supervisor)
+            .chain(ipc_types::ProcessKind::CHILDREN)
+        {
+            let path = dir.join(p.binary());
+            if !path.is_file() {
+                return Err(StackError::Launch(format!(
+                    "no executable {}",
+                    path.display()
+                )));
+            }
+        }
+        Ok(Starter::Executables(dir.to_path_buf()))
+    }
+
+    fn command(&self, launch: &Path) -> Command {
+        match self {
+            Starter::Auv(exe) => {
+                let mut c = Command::new(exe);
+                c.arg("run").arg(launch);
+                c
+            }
+            Starter::Executables(dir) => {
+                let mut c = Command::new(dir.join(ipc_types::ProcessKind::Supervisor.binary()));
+                c.arg(launch);
+                c
+            }
+        }
+    }
+}
+
+/// Runs `LAUNCH` as `starter` says to its end.
+pub fn run(starter: &Starter, launch: &Path) -> Result<StackRun, StackError> {
     let spawned_ns = monotonic_ns();
-    let mut child = Command::new(exe)
-        .arg("run")
-        .arg(launch)
+    let mut child = starter
+        .command(launch)
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
