@@ -16,6 +16,10 @@ pub struct OsOptions {
     /// Niceness for the normal scheduler (-20 to 19; higher yields the CPU to others); `None`:
     /// unchanged. The logger runs nicer than the control loop by default.
     pub nice: Option<i32>,
+    /// SCHED_BATCH instead of the normal scheduler (not with `priority`): a woken process does
+    /// not preempt the one that woke it, which runs on until it waits. For a lockstep loop on
+    /// one CPU that is one context switch per hand-over instead of two.
+    pub batch: bool,
 }
 
 /// Highest SCHED_FIFO priority Linux accepts.
@@ -38,6 +42,9 @@ impl OsOptions {
         }
         if let Some(n) = self.nice.filter(|n| !(-20..=19).contains(n)) {
             return Err(format!("nice {n} is outside -20..=19"));
+        }
+        if self.batch && self.priority.is_some() {
+            return Err("batch and priority exclude each other (SCHED_BATCH or SCHED_FIFO)".into());
         }
         Ok(())
     }
@@ -73,6 +80,16 @@ impl OsOptions {
             if unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) } != 0 {
                 warnings.push(format!(
                     "SCHED_FIFO priority {priority} refused ({}); running at normal priority",
+                    std::io::Error::last_os_error()
+                ));
+            }
+        }
+        if self.batch && self.priority.is_none() {
+            let param = libc::sched_param { sched_priority: 0 };
+            // SAFETY: sched_setscheduler on the calling process with a valid parameter.
+            if unsafe { libc::sched_setscheduler(0, libc::SCHED_BATCH, &param) } != 0 {
+                warnings.push(format!(
+                    "SCHED_BATCH refused ({}); running with the normal scheduler",
                     std::io::Error::last_os_error()
                 ));
             }
@@ -138,8 +155,25 @@ mod tests {
                 priority: Some(50),
                 lock_memory: true,
                 nice: Some(5),
+                batch: false,
             },
             true,
+        );
+        check(
+            OsOptions {
+                batch: true,
+                nice: Some(5),
+                ..OsOptions::default()
+            },
+            true,
+        );
+        check(
+            OsOptions {
+                batch: true,
+                priority: Some(50),
+                ..OsOptions::default()
+            },
+            false,
         );
         check(
             OsOptions {
@@ -179,6 +213,7 @@ mod tests {
             priority: Some(1),
             lock_memory: false,
             nice: None,
+            batch: false,
         }
         .apply()
         .expect("affinity to cpu 0");
@@ -194,5 +229,24 @@ mod tests {
         }
         .apply()
         .expect("all cpus");
+    }
+
+    #[test]
+    fn batch_scheduling_applies_to_the_calling_thread() {
+        // On a thread of its own, so the test harness's threads keep their policy.
+        let policy = std::thread::spawn(|| {
+            let warnings = OsOptions {
+                batch: true,
+                ..OsOptions::default()
+            }
+            .apply()
+            .expect("no affinity to refuse");
+            assert!(warnings.is_empty(), "{warnings:?}");
+            // SAFETY: queries the calling thread's policy.
+            unsafe { libc::sched_getscheduler(0) }
+        })
+        .join()
+        .expect("thread");
+        assert_eq!(policy, libc::SCHED_BATCH);
     }
 }

@@ -183,12 +183,15 @@ const LOCKSTEP_DELIVERY_GIVE_UP_S: f64 = 1.0;
 
 /// How often the observers of a run (the logger and the supervisor) read their inputs, s. They
 /// are never woken by a sample, so a publish wakes only the stages that compute from it. In
-/// lockstep a cycle takes tens of microseconds: a millisecond holds a few dozen cycles, well
-/// inside a reader's buffer. In real time a quarter of the control period, so every cycle is
-/// checked within two periods, but at least a millisecond.
+/// lockstep a cycle takes tens of microseconds and the loop waits whenever an observer's
+/// buffer is full: every 200 µs keeps them a few cycles behind (at 1 ms a Fig. 17 run
+/// spent most of its time in those waits and ran at 320-375x real time, at 200 µs 460-540x;
+/// at 50 µs the observers' own wake-ups cost more than they save). In real time a quarter of
+/// the control period, so every cycle is checked within two periods, but at least a
+/// millisecond.
 pub fn observer_poll_interval_s(launch: &LaunchFile) -> f64 {
     match launch.mission.clock {
-        ClockMode::Lockstep => OBSERVER_POLL_MIN_S,
+        ClockMode::Lockstep => LOCKSTEP_OBSERVER_POLL_S,
         ClockMode::Realtime => {
             (launch.control_period_s() * OBSERVER_POLL_PERIOD_SHARE).max(OBSERVER_POLL_MIN_S)
         }
@@ -196,4 +199,5 @@ pub fn observer_poll_interval_s(launch: &LaunchFile) -> f64 {
 }
 
 const OBSERVER_POLL_MIN_S: f64 = 0.001;
+const LOCKSTEP_OBSERVER_POLL_S: f64 = 0.0002;
 const OBSERVER_POLL_PERIOD_SHARE: f64 = 0.25;

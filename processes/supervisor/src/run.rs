@@ -187,7 +187,9 @@ struct Supervisor<'a> {
     children: Vec<ChildProcess>,
     metrics: Metrics,
     timing: TimingReport,
-    pending: BTreeMap<u64, CycleSamples>,
+    /// The samples of the cycles not yet handed to the metrics, boxed: a cycle's samples are
+    /// kilobytes, and a map node moves its values on every insert and removal.
+    pending: BTreeMap<u64, Box<CycleSamples>>,
     /// The next cycle to hand to the metrics.
     next_cycle: u64,
     last_header: Header,
@@ -697,7 +699,7 @@ impl<'a> Supervisor<'a> {
                 break;
             }
             if let Some(samples) = self.pending.remove(&cycle) {
-                self.close_cycle(samples);
+                self.close_cycle(*samples);
             }
             self.next_cycle = cycle + 1;
             progressed = true;
@@ -816,7 +818,7 @@ impl<'a> Supervisor<'a> {
         }
         // Whatever is still open goes to the metrics as it is.
         for (_, samples) in std::mem::take(&mut self.pending) {
-            self.close_cycle(samples);
+            self.close_cycle(*samples);
         }
         Some(run_end)
     }

@@ -209,7 +209,7 @@ fn missing_sections_are_named() {
 }
 
 /// A process and where it should run: CPUs, SCHED_FIFO priority, nice.
-type Placement<'a> = (ProcessKind, &'a [usize], Option<i32>, Option<i32>);
+type Placement<'a> = (ProcessKind, &'a [usize], Option<i32>, Option<i32>, bool);
 
 /// `placed` for each process on `machine`.
 fn check_placement(
@@ -218,11 +218,11 @@ fn check_placement(
     clock: ClockMode,
     want: &[Placement],
 ) {
-    for (process, cpus, priority, nice) in want {
+    for (process, cpus, priority, nice, batch) in want {
         let got = settings.placed(*process, &machine, clock);
         assert_eq!(
-            (got.cpus.as_slice(), got.priority, got.nice),
-            (*cpus, *priority, *nice),
+            (got.cpus.as_slice(), got.priority, got.nice, got.batch),
+            (*cpus, *priority, *nice, *batch),
             "{process:?} on {machine:?} in {clock:?}"
         );
     }
@@ -235,6 +235,7 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
     let two = |fifo| Machine {
         cpus: 2,
         fifo_permitted: fifo,
+        lockstep_loop_cpu: 7,
     };
     let fifo = Some(AUTO_FIFO_PRIORITY);
     let nice = Some(LOGGER_NICE);
@@ -243,12 +244,12 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
         two(true),
         ClockMode::Realtime,
         &[
-            (P::Plant, &[0], fifo, None),
-            (P::Sonar, &[0], fifo, None),
-            (P::Planner, &[0], fifo, None),
-            (P::Autopilot, &[0], fifo, None),
-            (P::Logger, &[1], None, nice),
-            (P::Supervisor, &[1], None, None),
+            (P::Plant, &[0], fifo, None, false),
+            (P::Sonar, &[0], fifo, None, false),
+            (P::Planner, &[0], fifo, None, false),
+            (P::Autopilot, &[0], fifo, None, false),
+            (P::Logger, &[1], None, nice, false),
+            (P::Supervisor, &[1], None, None, false),
         ],
     );
     // Without the privilege: the same CPUs at normal priority.
@@ -256,18 +257,36 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
         &auto,
         two(false),
         ClockMode::Realtime,
-        &[(P::Plant, &[0], None, None), (P::Logger, &[1], None, nice)],
+        &[
+            (P::Plant, &[0], None, None, false),
+            (P::Logger, &[1], None, nice, false),
+        ],
     );
-    // Lockstep: nothing is filled in, whatever the machine.
+    // Lockstep: the loop on the CPU of the run (7 of 2 CPUs: CPU 1), SCHED_BATCH, the
+    // observers anywhere.
     check_placement(
         &auto,
         two(true),
         ClockMode::Lockstep,
         &[
-            (P::Plant, &[], None, None),
-            (P::Autopilot, &[], None, None),
-            (P::Logger, &[], None, None),
-            (P::Supervisor, &[], None, None),
+            (P::Plant, &[1], None, None, true),
+            (P::Sonar, &[1], None, None, true),
+            (P::Planner, &[1], None, None, true),
+            (P::Autopilot, &[1], None, None, true),
+            (P::Logger, &[], None, None, false),
+            (P::Supervisor, &[], None, None, false),
+        ],
+    );
+    check_placement(
+        &auto,
+        Machine {
+            lockstep_loop_cpu: 4,
+            ..two(false)
+        },
+        ClockMode::Lockstep,
+        &[
+            (P::Plant, &[0], None, None, true),
+            (P::Logger, &[], None, None, false),
         ],
     );
     // One CPU, automatic placement off, or a process's own CPUs: nothing is filled in.
@@ -279,7 +298,7 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
         &auto,
         one,
         ClockMode::Realtime,
-        &[(P::Plant, &[], None, None)],
+        &[(P::Plant, &[], None, None, false)],
     );
     let off = RealtimeSettings {
         auto_placement: false,
@@ -289,7 +308,7 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
         &off,
         two(true),
         ClockMode::Realtime,
-        &[(P::Plant, &[], None, None)],
+        &[(P::Plant, &[], None, None, false)],
     );
     let own = RealtimeSettings {
         sonar: auv_runtime::OsOptions {
@@ -302,6 +321,9 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
         &own,
         two(true),
         ClockMode::Realtime,
-        &[(P::Sonar, &[1], None, None), (P::Plant, &[0], fifo, None)],
+        &[
+            (P::Sonar, &[1], None, None, false),
+            (P::Plant, &[0], fifo, None, false),
+        ],
     );
 }
