@@ -260,7 +260,6 @@ impl RealtimeSettings {
         if clock != ClockMode::Realtime {
             if !matches!(process, P::Logger | P::Supervisor) {
                 options.cpus = vec![machine.lockstep_loop_cpu % cpus];
-                options.batch = options.priority.is_none();
             }
             return options;
         }
