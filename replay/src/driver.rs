@@ -109,10 +109,6 @@ pub fn replay(options: &ReplayOptions) -> Result<ReplayReport, ReplayError> {
         run: &run,
         config: &config,
         options,
-        settings: auv_runtime::ProcessSettings {
-            subscriber_buffer: auv_supervisor::config::subscriber_buffer(&launch),
-            ..Default::default()
-        },
     };
     match process {
         ProcessKind::Sonar => stage.drive::<ObstacleTruth, ObstacleTracks>(producer),
@@ -127,8 +123,6 @@ struct Stage<'a> {
     run: &'a RunId,
     config: &'a str,
     options: &'a ReplayOptions,
-    /// The process settings of the replay's own nodes: the child's room per reader.
-    settings: auv_runtime::ProcessSettings,
 }
 
 impl Stage<'_> {
@@ -151,7 +145,7 @@ impl Stage<'_> {
 
         // The supervisor's part (the services and the run's orders) and the upstream
         // publishers'.
-        let node = Node::with_settings(ProcessKind::Supervisor, self.run, self.settings.clone())?;
+        let node = Node::new(ProcessKind::Supervisor, self.run)?;
         let mut services = Services::default();
         node.create_topic::<NavState>(&mut services)?;
         node.create_topic::<B>(&mut services)?;
@@ -161,7 +155,7 @@ impl Stage<'_> {
         let control = node.publisher::<RunControl>()?;
         let nav_out = node.publisher::<NavState>()?;
         let upstream_out = node.publisher::<B>()?;
-        let producer_node = Node::with_settings(producer, self.run, self.settings.clone())?;
+        let producer_node = Node::new(producer, self.run)?;
         let producer_timing_out = producer_node.publisher::<StageTiming>()?;
         let mut outputs = node.subscriber::<O>()?;
         let mut timing = node.subscriber_of::<StageTiming>(process)?;

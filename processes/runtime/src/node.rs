@@ -21,6 +21,9 @@ type TopicServices<T> = (
 /// Readers a topic accepts beyond its declared subscribers: tools that attach to a live run (a
 /// replay, a probe) and a restarted process whose dead predecessor is not yet cleaned up.
 const SPARE_SUBSCRIBERS: usize = 2;
+/// Samples a reader may hold unread before the publisher waits for it. The pipeline stages read
+/// every cycle; the buffer is for the logger, which writes in bursts.
+const SUBSCRIBER_BUFFER: usize = 64;
 /// Nodes that may use one service: the run's six processes, the spares, and slack for a
 /// restarted process's predecessor.
 const MAX_NODES: usize = 12;
@@ -105,7 +108,7 @@ impl Node {
             .max_publishers(1)
             .max_subscribers(readers)
             .max_nodes(MAX_NODES)
-            .subscriber_max_buffer_size(self.settings.subscriber_buffer)
+            .subscriber_max_buffer_size(SUBSCRIBER_BUFFER)
             // The newest samples wait for a reader that joins late: a restarted process picks
             // up the cycle in progress.
             .history_size(T::HISTORY)

@@ -30,10 +30,6 @@ pub struct ProcessSettings {
     /// (a cycle comes when the last is done). A stage waiting for the next cycle then sleeps
     /// until that cycle is due instead of looking every input timeout.
     pub cycle_period_s: f64,
-    /// Samples a reader may hold unread before a publisher waits for it (lockstep) or drops
-    /// the sample for it (real time). The stages read every cycle; the room is for the
-    /// observers, which read on their poll. Every process of a run uses the same value.
-    pub subscriber_buffer: usize,
 }
 
 /// A fault a process injects into itself over a window of cycles.
@@ -63,8 +59,6 @@ pub enum FaultEffect {
 const DEFAULT_INPUT_TIMEOUT_S: f64 = 0.2;
 /// Default delivery give-up time, s.
 const DEFAULT_DELIVERY_GIVE_UP_S: f64 = 1.0;
-/// Default room of a reader, samples.
-pub const DEFAULT_SUBSCRIBER_BUFFER: usize = 64;
 
 impl Default for ProcessSettings {
     fn default() -> Self {
@@ -75,7 +69,6 @@ impl Default for ProcessSettings {
             faults: Vec::new(),
             poll_interval_s: 0.0,
             cycle_period_s: 0.0,
-            subscriber_buffer: DEFAULT_SUBSCRIBER_BUFFER,
         }
     }
 }
@@ -92,9 +85,6 @@ impl ProcessSettings {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(format!("{key} must be a finite number >= 0, not {v}"));
             }
-        }
-        if self.subscriber_buffer == 0 {
-            return Err("subscriber_buffer must be at least 1".into());
         }
         Ok(())
     }

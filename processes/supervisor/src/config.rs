@@ -115,7 +115,6 @@ pub fn child_config(
             ProcessKind::Logger | ProcessKind::Supervisor => observer_poll_interval_s(launch),
             _ => 0.0,
         },
-        subscriber_buffer: subscriber_buffer(launch),
     };
     let value = match process {
         ProcessKind::Plant => toml::Value::try_from(&plant),
@@ -185,8 +184,9 @@ const LOCKSTEP_DELIVERY_GIVE_UP_S: f64 = 1.0;
 /// How often the observers of a run (the logger and the supervisor) read their inputs, s. They
 /// are never woken by a sample, so a publish wakes only the stages that compute from it. In
 /// lockstep a cycle takes tens of microseconds: a millisecond holds a few dozen cycles, inside
-/// a reader's buffer ([`subscriber_buffer`]). In real time a quarter of the control period, so
-/// every cycle is checked within two periods, but at least a millisecond.
+/// a reader's buffer (a poll every 200 µs kept them closer behind in an optimised build, but
+/// made the observers of a debug build poll without pause). In real time a quarter of the
+/// control period, so every cycle is checked within two periods, but at least a millisecond.
 pub fn observer_poll_interval_s(launch: &LaunchFile) -> f64 {
     match launch.mission.clock {
         ClockMode::Lockstep => OBSERVER_POLL_MIN_S,
@@ -196,19 +196,5 @@ pub fn observer_poll_interval_s(launch: &LaunchFile) -> f64 {
     }
 }
 
-/// The room of every reader of a run, samples. In lockstep the loop waits whenever an
-/// observer's buffer is full, and an observer held up for a few milliseconds (a chunk
-/// compressed, a CPU shared) falls dozens of cycles behind: with 64 a Fig. 17 run spent most of
-/// its wall time in those waits (1.3 million `sched_yield` calls in 17,300 cycles, 320-375x
-/// real time), with 256 it ran at 470-550x. In real time a reader's buffer only has to hold a
-/// few periods, and its pages count in every process's resident set.
-pub fn subscriber_buffer(launch: &LaunchFile) -> usize {
-    match launch.mission.clock {
-        ClockMode::Lockstep => LOCKSTEP_SUBSCRIBER_BUFFER,
-        ClockMode::Realtime => auv_runtime::DEFAULT_SUBSCRIBER_BUFFER,
-    }
-}
-
-const LOCKSTEP_SUBSCRIBER_BUFFER: usize = 256;
 const OBSERVER_POLL_MIN_S: f64 = 0.001;
 const OBSERVER_POLL_PERIOD_SHARE: f64 = 0.25;

@@ -189,9 +189,8 @@ pub struct RealtimeSettings {
     /// microseconds across cores). In real time the loop has the first CPU and the observers
     /// (logger and supervisor) the last, the logger runs nicer so compressing a chunk never
     /// delays a cycle, and the loop runs SCHED_FIFO where permitted. In lockstep the loop has
-    /// the CPU the supervisor's process id picks (runs at once spread over the CPUs), runs
-    /// SCHED_BATCH (a stage woken by a hand-over waits until the one before it sleeps, instead
-    /// of preempting it) and the observers go wherever there is room: pinned, the observers of several runs at once
+    /// the CPU the supervisor's process id picks (runs at once spread over the CPUs) and the
+    /// observers go wherever there is room: pinned, the observers of several runs at once
     /// would pile onto one CPU. Needs two CPUs.
     pub auto_placement: bool,
     pub plant: auv_runtime::OsOptions,

@@ -281,7 +281,6 @@ impl<'a> Supervisor<'a> {
             &run_id,
             auv_runtime::ProcessSettings {
                 poll_interval_s: crate::config::observer_poll_interval_s(launch),
-                subscriber_buffer: crate::config::subscriber_buffer(launch),
                 ..Default::default()
             },
         )?;

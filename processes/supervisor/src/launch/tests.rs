@@ -262,17 +262,17 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
             (P::Logger, &[1], None, nice, false),
         ],
     );
-    // Lockstep: the loop on the CPU of the run (7 of 2 CPUs: CPU 1), SCHED_BATCH, the
+    // Lockstep: the loop on the CPU of the run (7 of 2 CPUs: CPU 1) at normal priority, the
     // observers anywhere.
     check_placement(
         &auto,
         two(true),
         ClockMode::Lockstep,
         &[
-            (P::Plant, &[1], None, None, true),
-            (P::Sonar, &[1], None, None, true),
-            (P::Planner, &[1], None, None, true),
-            (P::Autopilot, &[1], None, None, true),
+            (P::Plant, &[1], None, None, false),
+            (P::Sonar, &[1], None, None, false),
+            (P::Planner, &[1], None, None, false),
+            (P::Autopilot, &[1], None, None, false),
             (P::Logger, &[], None, None, false),
             (P::Supervisor, &[], None, None, false),
         ],
