@@ -285,7 +285,7 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
         },
         ClockMode::Lockstep,
         &[
-            (P::Plant, &[0], None, None, true),
+            (P::Plant, &[0], None, None, false),
             (P::Logger, &[], None, None, false),
         ],
     );
