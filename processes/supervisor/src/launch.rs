@@ -186,12 +186,11 @@ pub struct RealtimeSettings {
     /// Place the processes on the machine's CPUs unless their own table says otherwise: the
     /// control loop (plant, sonar, planner, autopilot) shares one CPU, where a hand-over from
     /// one stage to the next wakes a process on the same core (microseconds, against tens of
-    /// microseconds across cores). In real time the loop has the first CPU and the observers
-    /// (logger and supervisor) the last, the logger runs nicer so compressing a chunk never
-    /// delays a cycle, and the loop runs SCHED_FIFO where permitted. In lockstep the loop has
-    /// the CPU the supervisor's process id picks (runs at once spread over the CPUs) and the
-    /// observers go wherever there is room: pinned, the observers of several runs at once
-    /// would pile onto one CPU. Needs two CPUs.
+    /// microseconds across cores), and the observers (logger and supervisor) take another. In
+    /// real time the loop has the first CPU and the observers the last, the logger runs nicer
+    /// so compressing a chunk never delays a cycle, and the loop runs SCHED_FIFO where
+    /// permitted. Needs two CPUs, and applies in real time only: lockstep runs, often several at
+    /// once, use every CPU (pinned, their observers would share one CPU).
     pub auto_placement: bool,
     pub plant: auv_runtime::OsOptions,
     pub sonar: auv_runtime::OsOptions,
@@ -254,12 +253,9 @@ impl RealtimeSettings {
         if !self.auto_placement || cpus < 2 || !options.cpus.is_empty() {
             return options;
         }
-        // Lockstep: only the loop is pinned; several runs often go at once, and pinning each
-        // run's observers piles them onto one CPU.
+        // Lockstep runs keep every CPU: several often go at once, and pinning each run's
+        // observers beside its loop piles them onto one CPU.
         if clock != ClockMode::Realtime {
-            if !matches!(process, P::Logger | P::Supervisor) {
-                options.cpus = vec![machine.lockstep_loop_cpu % cpus];
-            }
             return options;
         }
         match process {
@@ -287,17 +283,14 @@ pub struct Machine {
     pub cpus: usize,
     /// Whether this user may use SCHED_FIFO.
     pub fifo_permitted: bool,
-    /// The CPU of a lockstep run's control loop (taken modulo `cpus`).
-    pub lockstep_loop_cpu: usize,
 }
 
 impl Machine {
-    /// This machine, for a run of this supervisor process.
+    /// This machine.
     pub fn this() -> Machine {
         Machine {
             cpus: auv_runtime::available_cpus(),
             fifo_permitted: auv_runtime::fifo_permitted(),
-            lockstep_loop_cpu: std::process::id() as usize,
         }
     }
 }

@@ -209,7 +209,7 @@ fn missing_sections_are_named() {
 }
 
 /// A process and where it should run: CPUs, SCHED_FIFO priority, nice.
-type Placement<'a> = (ProcessKind, &'a [usize], Option<i32>, Option<i32>, bool);
+type Placement<'a> = (ProcessKind, &'a [usize], Option<i32>, Option<i32>);
 
 /// `placed` for each process on `machine`.
 fn check_placement(
@@ -218,11 +218,11 @@ fn check_placement(
     clock: ClockMode,
     want: &[Placement],
 ) {
-    for (process, cpus, priority, nice, batch) in want {
+    for (process, cpus, priority, nice) in want {
         let got = settings.placed(*process, &machine, clock);
         assert_eq!(
-            (got.cpus.as_slice(), got.priority, got.nice, got.batch),
-            (*cpus, *priority, *nice, *batch),
+            (got.cpus.as_slice(), got.priority, got.nice),
+            (*cpus, *priority, *nice),
             "{process:?} on {machine:?} in {clock:?}"
         );
     }
@@ -235,7 +235,6 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
     let two = |fifo| Machine {
         cpus: 2,
         fifo_permitted: fifo,
-        lockstep_loop_cpu: 7,
     };
     let fifo = Some(AUTO_FIFO_PRIORITY);
     let nice = Some(LOGGER_NICE);
@@ -244,12 +243,12 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
         two(true),
         ClockMode::Realtime,
         &[
-            (P::Plant, &[0], fifo, None, false),
-            (P::Sonar, &[0], fifo, None, false),
-            (P::Planner, &[0], fifo, None, false),
-            (P::Autopilot, &[0], fifo, None, false),
-            (P::Logger, &[1], None, nice, false),
-            (P::Supervisor, &[1], None, None, false),
+            (P::Plant, &[0], fifo, None),
+            (P::Sonar, &[0], fifo, None),
+            (P::Planner, &[0], fifo, None),
+            (P::Autopilot, &[0], fifo, None),
+            (P::Logger, &[1], None, nice),
+            (P::Supervisor, &[1], None, None),
         ],
     );
     // Without the privilege: the same CPUs at normal priority.
@@ -257,36 +256,18 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
         &auto,
         two(false),
         ClockMode::Realtime,
-        &[
-            (P::Plant, &[0], None, None, false),
-            (P::Logger, &[1], None, nice, false),
-        ],
+        &[(P::Plant, &[0], None, None), (P::Logger, &[1], None, nice)],
     );
-    // Lockstep: the loop on the CPU of the run (7 of 2 CPUs: CPU 1) at normal priority, the
-    // observers anywhere.
+    // Lockstep: nothing is filled in, whatever the machine.
     check_placement(
         &auto,
         two(true),
         ClockMode::Lockstep,
         &[
-            (P::Plant, &[1], None, None, false),
-            (P::Sonar, &[1], None, None, false),
-            (P::Planner, &[1], None, None, false),
-            (P::Autopilot, &[1], None, None, false),
-            (P::Logger, &[], None, None, false),
-            (P::Supervisor, &[], None, None, false),
-        ],
-    );
-    check_placement(
-        &auto,
-        Machine {
-            lockstep_loop_cpu: 4,
-            ..two(false)
-        },
-        ClockMode::Lockstep,
-        &[
-            (P::Plant, &[0], None, None, false),
-            (P::Logger, &[], None, None, false),
+            (P::Plant, &[], None, None),
+            (P::Autopilot, &[], None, None),
+            (P::Logger, &[], None, None),
+            (P::Supervisor, &[], None, None),
         ],
     );
     // One CPU, automatic placement off, or a process's own CPUs: nothing is filled in.
@@ -298,7 +279,7 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
         &auto,
         one,
         ClockMode::Realtime,
-        &[(P::Plant, &[], None, None, false)],
+        &[(P::Plant, &[], None, None)],
     );
     let off = RealtimeSettings {
         auto_placement: false,
@@ -308,7 +289,7 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
         &off,
         two(true),
         ClockMode::Realtime,
-        &[(P::Plant, &[], None, None, false)],
+        &[(P::Plant, &[], None, None)],
     );
     let own = RealtimeSettings {
         sonar: auv_runtime::OsOptions {
@@ -321,9 +302,6 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
         &own,
         two(true),
         ClockMode::Realtime,
-        &[
-            (P::Sonar, &[1], None, None, false),
-            (P::Plant, &[0], fifo, None, false),
-        ],
+        &[(P::Sonar, &[1], None, None), (P::Plant, &[0], fifo, None)],
     );
 }
