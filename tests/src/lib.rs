@@ -418,6 +418,47 @@ pub fn orphans(except: &[u32]) -> Vec<u32> {
         .collect()
 }
 
+/// What process `pid` is and where it waits, for a failure message: its name, state, kernel
+/// wait channel, pending and caught signals, and each thread's kernel stack where readable.
+pub fn describe(pid: u32) -> String {
+    let read =
+        |what: &str| std::fs::read_to_string(format!("/proc/{pid}/{what}")).unwrap_or_default();
+    let status = read("status");
+    let field = |name: &str| {
+        status
+            .lines()
+            .find_map(|l| l.strip_prefix(name))
+            .map(str::trim)
+            .unwrap_or("?")
+            .to_string()
+    };
+    let mut text = format!(
+        "{} ({}), wchan {}, SigPnd {} ShdPnd {} SigBlk {} SigCgt {}",
+        read("cmdline").replace('\0', " ").trim(),
+        field("State:"),
+        read("wchan"),
+        field("SigPnd:"),
+        field("ShdPnd:"),
+        field("SigBlk:"),
+        field("SigCgt:"),
+    );
+    if let Ok(tasks) = std::fs::read_dir(format!("/proc/{pid}/task")) {
+        for task in tasks.flatten() {
+            let tid = task.file_name().to_string_lossy().into_owned();
+            let comm = read(&format!("task/{tid}/comm"));
+            let stack = read(&format!("task/{tid}/stack"));
+            let syscall = read(&format!("task/{tid}/syscall"));
+            text.push_str(&format!(
+                "\n  thread {tid} {}, syscall {}: {}",
+                comm.trim(),
+                syscall.trim(),
+                stack.trim().replace('\n', " | ")
+            ));
+        }
+    }
+    text
+}
+
 /// Collects the exit status of child `pid` that has ended (or ends it first with SIGKILL when
 /// `kill` is set), so no zombie is left.
 pub fn reap(pid: u32, kill: bool) {

@@ -8,8 +8,8 @@
 //! become its own: none can escape the count, even one started a moment before the kill.
 
 use auv_tests::{
-    all_run_files, become_subreaper, files_of_supervisors, orphans, reap, wait_gone, Scratch,
-    SHORT_MISSION,
+    all_run_files, become_subreaper, describe, files_of_supervisors, orphans, reap, wait_gone,
+    Scratch, SHORT_MISSION,
 };
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
@@ -114,7 +114,8 @@ fn fifty_runs_half_killed_leave_nothing_behind() {
                 let gone = wait_gone(child, left);
                 if !gone {
                     failures.push(format!(
-                        "run {run} killed at {moment:?}: child {child} outlived it by {CHILD_GRACE:?}"
+                        "run {run} killed at {moment:?}: child {child} outlived it by {CHILD_GRACE:?}: {}",
+                        describe(child)
                     ));
                 }
                 reap(child, !gone);

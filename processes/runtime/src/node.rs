@@ -496,15 +496,22 @@ pub fn wait_any(
             "at most {MAX_INPUTS} inputs per wait"
         )));
     }
+    // The inputs, then the stop descriptor: a signal that came after the check above still
+    // ends the wait.
     let mut fds = [libc::pollfd {
         fd: -1,
         events: 0,
         revents: 0,
-    }; MAX_INPUTS];
+    }; MAX_INPUTS + 1];
     for (slot, input) in fds.iter_mut().zip(inputs) {
         slot.fd = input.wake_fd();
         slot.events = libc::POLLIN;
     }
+    fds[inputs.len()] = libc::pollfd {
+        fd: crate::signals::stop_fd(),
+        events: libc::POLLIN,
+        revents: 0,
+    };
     let timespec = timeout.map(|t| libc::timespec {
         tv_sec: t.as_secs().min(i64::MAX as u64) as libc::time_t,
         tv_nsec: t.subsec_nanos() as libc::c_long,
@@ -512,12 +519,12 @@ pub fn wait_any(
     let timeout_ptr = timespec
         .as_ref()
         .map_or(core::ptr::null(), |t| t as *const libc::timespec);
-    // SAFETY: `fds` holds `inputs.len()` initialised pollfd entries; `timeout_ptr` is null or
+    // SAFETY: `fds` holds `inputs.len() + 1` initialised pollfd entries; `timeout_ptr` is null or
     // points to a timespec that outlives the call; a null signal mask keeps the current one.
     let ready = unsafe {
         libc::ppoll(
             fds.as_mut_ptr(),
-            inputs.len() as libc::nfds_t,
+            (inputs.len() + 1) as libc::nfds_t,
             timeout_ptr,
             core::ptr::null(),
         )

@@ -1,20 +1,55 @@
-//! SIGTERM and SIGINT end a process cleanly: the handler only raises a flag, and every blocking
-//! wait of the runtime returns when a signal interrupts it.
+//! SIGTERM and SIGINT end a process cleanly: the handler raises a flag and makes the stop
+//! descriptor (an eventfd) readable. Every blocking wait of the runtime polls that descriptor
+//! beside its inputs, so a signal that arrives between a wait's check of the flag and its
+//! sleep still ends the wait: the descriptor stays readable from the first stop on.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 
 static STOP: AtomicBool = AtomicBool::new(false);
+/// The stop eventfd, or -1 before [`install_stop_handlers`] (a negative descriptor is one
+/// `poll` leaves out).
+static STOP_FD: AtomicI32 = AtomicI32::new(-1);
 
-extern "C" fn on_signal(_: libc::c_int) {
+/// Raises the flag and makes the stop descriptor readable. Async-signal-safe: an atomic store,
+/// an atomic load and `write`.
+fn raise() {
     STOP.store(true, Ordering::SeqCst);
+    let fd = STOP_FD.load(Ordering::SeqCst);
+    if fd >= 0 {
+        let one: u64 = 1;
+        // SAFETY: writes 8 bytes from a live u64 to an eventfd; write is async-signal-safe. A
+        // failure (the counter full) leaves the descriptor readable, which is all that counts.
+        unsafe { libc::write(fd, (&one as *const u64).cast(), 8) };
+    }
 }
 
-/// Installs the handlers for SIGTERM and SIGINT (without `SA_RESTART`, so a blocked `poll`
-/// returns).
+extern "C" fn on_signal(_: libc::c_int) {
+    raise();
+}
+
+/// Creates the stop descriptor and installs the handlers for SIGTERM and SIGINT (without
+/// `SA_RESTART`, so a blocked `poll` also returns).
 pub fn install_stop_handlers() -> std::io::Result<()> {
+    if STOP_FD.load(Ordering::SeqCst) < 0 {
+        // SAFETY: eventfd takes an initial value and flags and returns a new descriptor or -1.
+        let fd = unsafe { libc::eventfd(0, libc::EFD_CLOEXEC | libc::EFD_NONBLOCK) };
+        if fd < 0 {
+            return Err(std::io::Error::last_os_error());
+        }
+        if STOP_FD
+            .compare_exchange(-1, fd, Ordering::SeqCst, Ordering::SeqCst)
+            .is_err()
+        {
+            // SAFETY: `fd` is ours and was not published.
+            unsafe { libc::close(fd) };
+        }
+    }
+    if stop_requested() {
+        raise();
+    }
     for signal in [libc::SIGTERM, libc::SIGINT] {
-        // SAFETY: a zeroed sigaction is valid; the handler only stores to an atomic, which is
-        // async-signal-safe.
+        // SAFETY: a zeroed sigaction is valid; the handler only touches atomics and calls
+        // write, which are async-signal-safe.
         let result = unsafe {
             let mut action: libc::sigaction = core::mem::zeroed();
             action.sa_sigaction = on_signal as *const () as usize;
@@ -35,5 +70,11 @@ pub fn stop_requested() -> bool {
 
 /// Asks the process's loops to end, as a signal would.
 pub fn request_stop() {
-    STOP.store(true, Ordering::SeqCst);
+    raise();
+}
+
+/// The descriptor that becomes readable at the first stop and stays so, or -1 when the stop
+/// handlers are not installed.
+pub(crate) fn stop_fd() -> i32 {
+    STOP_FD.load(Ordering::SeqCst)
 }
