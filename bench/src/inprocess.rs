@@ -11,7 +11,7 @@ use auv_planner::{PlannerConfig, PlannerStage};
 use auv_plant::{nav_sample, truth_sample, FinDemand, Plant, PlantProcessConfig};
 use auv_runtime::{monotonic_ns, RunId};
 use auv_sonar::{SonarConfig, SonarStage};
-use auv_supervisor::config::{child_config, Restart};
+use auv_supervisor::config::{child_config, Restart, RunContext};
 use auv_supervisor::LaunchFile;
 use ipc_types::{
     end_reason, mission_status, FinCommand, Guidance, Header, NavState, ObstacleTracks,
@@ -52,16 +52,17 @@ fn config<C: serde::de::DeserializeOwned>(
 ) -> Result<C, InProcessError> {
     let run = RunId::new("inprocess")
         .map_err(|e| InProcessError::Config(process.name(), e.to_string()))?;
-    let text = child_config(
+    let machine = auv_supervisor::launch::Machine::this();
+    let context = RunContext {
         launch,
-        &run,
-        Path::new("unused.mcap"),
+        run: &run,
+        log_path: Path::new("unused.mcap"),
         launch_path,
-        "",
-        process,
-        &Restart::default(),
-    )
-    .map_err(|e| InProcessError::Config(process.name(), e))?;
+        launch_text: "",
+        machine: &machine,
+    };
+    let text = child_config(&context, process, &Restart::default())
+        .map_err(|e| InProcessError::Config(process.name(), e))?;
     auv_runtime::parse_config::<C>(&text)
         .map(|(config, _)| config)
         .map_err(|e| InProcessError::Config(process.name(), e))

@@ -2,7 +2,7 @@
 
 use crate::{apply_settings, compare_cycle, Recording, ReplayError, ReplayReport, REPLAYABLE};
 use auv_runtime::{wait_any, Input, Node, RunId, Services, WaitOutcome, Wakeable};
-use auv_supervisor::{child_config, ChildProcess, LaunchFile, Programs, Restart};
+use auv_supervisor::{child_config, ChildProcess, LaunchFile, Programs, Restart, RunContext};
 use ipc_types::{
     FinCommand, Guidance, NavState, ObstacleTracks, ObstacleTruth, ProcessKind, RunControl,
     StageTiming, Topic,
@@ -93,17 +93,18 @@ pub fn replay(options: &ReplayOptions) -> Result<ReplayReport, ReplayError> {
     // Declared before everything that uses the run, so it is dropped last.
     let _files = RunFiles(run.clone());
     auv_runtime::claim_run(&run)?;
-    let config = child_config(
-        &launch,
-        &run,
+    let machine = auv_supervisor::launch::Machine::this();
+    let context = RunContext {
+        launch: &launch,
+        run: &run,
         // Only the logger writes a log; a replay starts no logger.
-        std::path::Path::new(""),
-        &launch_path,
-        &text,
-        process,
-        &Restart::default(),
-    )
-    .map_err(ReplayError::Launch)?;
+        log_path: std::path::Path::new(""),
+        launch_path: &launch_path,
+        launch_text: &text,
+        machine: &machine,
+    };
+    let config =
+        child_config(&context, process, &Restart::default()).map_err(ReplayError::Launch)?;
     let stage = Stage {
         recording: &recording,
         run: &run,

@@ -11,7 +11,8 @@ use auv_logger::scene::{Scene, SceneSample};
 use auv_logger::time::{LogClock, TimeBase, TIME_METADATA};
 use auv_logger::{foxglove, ChannelId, LoggerProcessConfig, McapSink, SceneLog, SinkOptions};
 use auv_runtime::{
-    monotonic_ns, realtime_minus_monotonic_ns, wait_any, Input, Node, Output, WaitOutcome, Wakeable,
+    monotonic_ns, observer_behind, realtime_minus_monotonic_ns, stop_requested, wait_any, Input,
+    Node, Output, WaitOutcome, Wakeable,
 };
 use ipc_types::{
     FinCommand, Guidance, Header, NavState, ObstacleTracks, ObstacleTruth, ProcessKind, RunControl,
@@ -34,6 +35,8 @@ struct Batch {
     newest_sim_ns: Option<u64>,
     /// Samples written.
     total: usize,
+    /// Navigation cycles written.
+    cycles: usize,
 }
 
 /// One subscribed topic and its channel in the file.
@@ -275,7 +278,8 @@ fn drain_all(
     flushing.flush_if_due(sink, batch.newest_sim_ns)?;
     let sent = monotonic_ns();
     // One batch may hold many cycles: each is charged its share of the batch's time.
-    let per_cycle_ns = sent.saturating_sub(received_ns) / (batch.nav_cycles.len() as u64).max(1);
+    batch.cycles = batch.nav_cycles.len();
+    let per_cycle_ns = sent.saturating_sub(received_ns) / (batch.cycles as u64).max(1);
     for header in std::mem::take(&mut batch.nav_cycles) {
         let mut sample = StageTiming {
             header: Header::new(header.cycle, header.sim_time_s),
@@ -341,7 +345,7 @@ fn run(node: &Node, config: LoggerProcessConfig) -> anyhow::Result<()> {
     };
     loop {
         let received = monotonic_ns();
-        drain_all(
+        let batch = drain_all(
             &mut taps,
             &mut sink,
             &mut scene,
@@ -349,6 +353,10 @@ fn run(node: &Node, config: LoggerProcessConfig) -> anyhow::Result<()> {
             &mut flushing,
             received,
         )?;
+        if observer_behind(batch.cycles) && !stop_requested() {
+            // Behind the loop: read on rather than sleep while it fills the buffers.
+            continue;
+        }
         let mut wait = flushing.until_due();
         if let Some(poll) = node.settings().poll_interval() {
             wait = wait.min(poll);

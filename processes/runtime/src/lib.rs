@@ -28,7 +28,8 @@ pub use child::{
 };
 pub use clock::{monotonic_ns, realtime_minus_monotonic_ns, sleep_until};
 pub use node::{
-    wait_any, wait_any_until, Input, Node, Output, RuntimeError, Services, WaitOutcome, Wakeable,
+    observer_behind, wait_any, wait_any_until, Input, Node, Output, RuntimeError, Services,
+    WaitOutcome, Wakeable,
 };
 pub use os::{available_cpus, fifo_permitted, OsOptions, MAX_FIFO_PRIORITY};
 pub use pingpong::{FloorEnd, FloorRole, FloorWait, PING_SERVICE, PONG_SERVICE};

@@ -24,6 +24,18 @@ const SPARE_SUBSCRIBERS: usize = 2;
 /// Samples a reader may hold unread before the publisher waits for it. The pipeline stages read
 /// every cycle; the buffer is for the logger, which writes in bursts.
 const SUBSCRIBER_BUFFER: usize = 64;
+/// Samples of one topic an observer may find in one poll and still go back to sleep: a quarter
+/// of its buffer. More, and the loop outruns the poll; the observer reads again at once, so
+/// the loop rarely finds its buffer full and waits (see [`observer_behind`]).
+const OBSERVER_BACKLOG: usize = SUBSCRIBER_BUFFER / 4;
+
+/// Whether an observer (a reader on a poll, not woken by samples) that just read `samples` of
+/// one topic in one poll has fallen behind its publisher and should read again without
+/// sleeping. An observer that keeps up finds a cycle or two a poll and sleeps as before; one
+/// that is behind keeps reading while there is a backlog, never polling an empty queue.
+pub fn observer_behind(samples: usize) -> bool {
+    samples >= OBSERVER_BACKLOG
+}
 /// Nodes that may use one service: the run's six processes, the spares, and slack for a
 /// restarted process's predecessor.
 const MAX_NODES: usize = 12;

@@ -18,16 +18,34 @@ pub struct Restart {
     pub log_path: Option<std::path::PathBuf>,
 }
 
+/// What every child's configuration in a run is made from.
+#[derive(Debug, Clone, Copy)]
+pub struct RunContext<'a> {
+    pub launch: &'a LaunchFile,
+    pub run: &'a RunId,
+    /// The logger's first file.
+    pub log_path: &'a Path,
+    /// The launch file, and its text, for the log's metadata.
+    pub launch_path: &'a Path,
+    pub launch_text: &'a str,
+    /// The machine the children are placed on.
+    pub machine: &'a crate::launch::Machine,
+}
+
 /// The configuration text of `process` in a run (`restart`: when it is started again).
 pub fn child_config(
-    launch: &LaunchFile,
-    run: &RunId,
-    log_path: &Path,
-    launch_path: &Path,
-    launch_text: &str,
+    context: &RunContext,
     process: ProcessKind,
     restart: &Restart,
 ) -> Result<String, String> {
+    let RunContext {
+        launch,
+        run,
+        log_path,
+        launch_path,
+        launch_text,
+        machine,
+    } = *context;
     let period_s = launch.control_period_s();
     let plant = PlantProcessConfig {
         control_period_s: period_s,
@@ -93,11 +111,9 @@ pub fn child_config(
         metadata,
     };
     let settings = auv_runtime::ProcessSettings {
-        os: launch.realtime.placed(
-            process,
-            &crate::launch::Machine::this(),
-            launch.mission.clock,
-        ),
+        os: launch
+            .realtime
+            .placed(process, machine, launch.mission.clock),
         input_timeout_s: match launch.mission.clock {
             ClockMode::Lockstep => LOCKSTEP_INPUT_TIMEOUT_S,
             ClockMode::Realtime => REALTIME_INPUT_TIMEOUT_SHARE * period_s,
@@ -184,8 +200,9 @@ const LOCKSTEP_DELIVERY_GIVE_UP_S: f64 = 1.0;
 /// How often the observers of a run (the logger and the supervisor) read their inputs, s. They
 /// are never woken by a sample, so a publish wakes only the stages that compute from it. In
 /// lockstep a cycle takes tens of microseconds: a millisecond holds a few dozen cycles, inside
-/// a reader's buffer (a poll every 200 µs kept them closer behind in an optimised build, but
-/// made the observers of a debug build poll without pause). In real time a quarter of the
+/// a reader's buffer, and an observer that finds a backlog reads on at once
+/// (`auv_runtime::observer_behind`; a fixed poll every 200 µs made the observers of a debug
+/// build poll without pause). In real time a quarter of the
 /// control period, so every cycle is checked within two periods, but at least a millisecond.
 pub fn observer_poll_interval_s(launch: &LaunchFile) -> f64 {
     match launch.mission.clock {

@@ -236,7 +236,8 @@ impl RealtimeSettings {
     /// The settings `process` runs with on `machine`: [`RealtimeSettings::of`] with the
     /// automatic placement filled in; where this user may use SCHED_FIFO the control loop of a
     /// real-time run also runs at [`AUTO_FIFO_PRIORITY`], so no ordinary process on its CPU can
-    /// delay a cycle.
+    /// delay a cycle. A lockstep run's loop goes on the CPU the run claimed, if any, and its
+    /// observers on the other CPUs.
     pub fn placed(
         &self,
         process: ipc_types::ProcessKind,
@@ -253,9 +254,15 @@ impl RealtimeSettings {
         if !self.auto_placement || cpus < 2 || !options.cpus.is_empty() {
             return options;
         }
-        // Lockstep runs keep every CPU: several often go at once, and pinning each run's
-        // observers beside its loop piles them onto one CPU.
+        // A lockstep loop goes on the CPU its run claimed (see `cpu_claim`), its observers on
+        // the others; without a claim (every CPU is another run's) nothing is pinned.
         if clock != ClockMode::Realtime {
+            if let Some(cpu) = machine.lockstep_loop_cpu.filter(|c| *c < cpus) {
+                options.cpus = match process {
+                    P::Logger | P::Supervisor => (0..cpus).filter(|c| *c != cpu).collect(),
+                    _ => vec![cpu],
+                };
+            }
             return options;
         }
         match process {
@@ -283,6 +290,8 @@ pub struct Machine {
     pub cpus: usize,
     /// Whether this user may use SCHED_FIFO.
     pub fifo_permitted: bool,
+    /// The CPU this run's lockstep loop claimed ([`crate::cpu_claim::CpuClaim`]), if any.
+    pub lockstep_loop_cpu: Option<usize>,
 }
 
 impl Machine {
@@ -291,6 +300,7 @@ impl Machine {
         Machine {
             cpus: auv_runtime::available_cpus(),
             fifo_permitted: auv_runtime::fifo_permitted(),
+            lockstep_loop_cpu: None,
         }
     }
 }

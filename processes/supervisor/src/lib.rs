@@ -11,6 +11,7 @@
 
 mod children;
 pub mod config;
+pub mod cpu_claim;
 pub mod histogram;
 pub mod launch;
 pub mod metrics;
@@ -19,7 +20,7 @@ mod run;
 pub mod timing;
 
 pub use children::{ChildProcess, Programs};
-pub use config::{child_config, Restart};
+pub use config::{child_config, Restart, RunContext};
 pub use launch::{LaunchError, LaunchFile};
 pub use metrics::{Metrics, MetricsSetup, Summary};
 pub use run::{run, Incident, RunEnd, RunError, RunOptions, RunOutcome};

@@ -2,14 +2,14 @@
 //! responses, and the orderly stop.
 
 use crate::children::{ChildProcess, Programs};
-use crate::config::{child_config, Restart};
+use crate::config::{child_config, Restart, RunContext};
 use crate::launch::{Action, ClockMode, FaultKind, LaunchFile};
 use crate::metrics::{Metrics, MetricsSetup, Summary};
 use crate::timing::{TimingReport, TimingSummary};
 use auv_plant::ResumePoint;
 use auv_runtime::{
-    cleanup_run, wait_any, Input, Node, Output, RunId, RuntimeError, Services, WaitOutcome,
-    Wakeable,
+    cleanup_run, observer_behind, stop_requested, wait_any, Input, Node, Output, RunId,
+    RuntimeError, Services, WaitOutcome, Wakeable,
 };
 use ipc_types::{
     end_reason, event_kind, FinCommand, Guidance, Header, NavState, ObstacleTracks, ObstacleTruth,
@@ -144,6 +144,14 @@ struct CycleSamples {
 }
 
 /// The supervisor's view of the topics.
+/// What one [`Supervisor::drain`] read.
+struct Drained {
+    /// A cycle closed or a timing sample came.
+    moved: bool,
+    /// Navigation states read: how far behind the loop the supervisor's poll is.
+    nav_samples: usize,
+}
+
 struct Watch {
     nav: Input<NavState>,
     truth: Input<ObstacleTruth>,
@@ -177,6 +185,8 @@ struct Supervisor<'a> {
     launch_path: &'a Path,
     launch_text: &'a str,
     options: &'a RunOptions,
+    /// The machine the children are placed on, with the CPU this run's loop claimed.
+    machine: crate::launch::Machine,
     run_id: RunId,
     node: Node,
     services: Services,
@@ -248,17 +258,24 @@ pub fn run(
     let _files = RunFiles(run_id.clone());
     auv_runtime::claim_run(&run_id)
         .map_err(|e| RunError::Config(format!("claiming the run's folder: {e}")))?;
+    // A lockstep loop claims a CPU of its own, held until the run ends.
+    let mut machine = crate::launch::Machine::this();
+    let claim = (launch.mission.clock == ClockMode::Lockstep
+        && launch.realtime.auto_placement
+        && machine.cpus >= 2)
+        .then(|| crate::cpu_claim::CpuClaim::first_free(machine.cpus))
+        .flatten();
+    machine.lockstep_loop_cpu = claim.as_ref().map(|c| c.cpu());
     // The supervisor itself goes where the automatic placement puts it (beside the logger).
-    let own = launch.realtime.placed(
-        ProcessKind::Supervisor,
-        &crate::launch::Machine::this(),
-        launch.mission.clock,
-    );
+    let own = launch
+        .realtime
+        .placed(ProcessKind::Supervisor, &machine, launch.mission.clock);
     match own.apply() {
         Ok(warnings) => warnings.iter().for_each(|w| tracing::warn!("{w}")),
         Err(e) => tracing::warn!("placing the supervisor: {e}"),
     }
-    let mut supervisor = Supervisor::new(launch, launch_path, launch_text, options, run_id)?;
+    let mut supervisor =
+        Supervisor::new(launch, launch_path, launch_text, options, run_id, machine)?;
     auv_runtime::restrict_to_owner(&supervisor.run_id)
         .map_err(|e| RunError::Config(format!("restricting the run's shared memory: {e}")))?;
     let result = supervisor.run();
@@ -275,6 +292,7 @@ impl<'a> Supervisor<'a> {
         launch_text: &'a str,
         options: &'a RunOptions,
         run_id: RunId,
+        machine: crate::launch::Machine,
     ) -> Result<Supervisor<'a>, RunError> {
         let node = Node::with_settings(
             ProcessKind::Supervisor,
@@ -353,6 +371,7 @@ impl<'a> Supervisor<'a> {
             launch_path,
             launch_text,
             options,
+            machine,
             node,
             services,
             control,
@@ -413,16 +432,15 @@ impl<'a> Supervisor<'a> {
     }
 
     fn config_of(&self, process: ProcessKind, restart: &Restart) -> Result<String, RunError> {
-        child_config(
-            self.launch,
-            &self.run_id,
-            &self.log_paths[0],
-            self.launch_path,
-            self.launch_text,
-            process,
-            restart,
-        )
-        .map_err(RunError::Config)
+        let context = RunContext {
+            launch: self.launch,
+            run: &self.run_id,
+            log_path: &self.log_paths[0],
+            launch_path: self.launch_path,
+            launch_text: self.launch_text,
+            machine: &self.machine,
+        };
+        child_config(&context, process, restart).map_err(RunError::Config)
     }
 
     fn spawn(&mut self, kind: ProcessKind, restart: &Restart) -> Result<(), RunError> {
@@ -578,7 +596,8 @@ impl<'a> Supervisor<'a> {
             crate::progress::Progress::new(cycles.ceil() as u64, "lockstep run", "cycles")
         });
         loop {
-            if self.drain()? {
+            let drained = self.drain()?;
+            if drained.moved {
                 last_progress = Instant::now();
             }
             if let Some(bar) = &mut bar {
@@ -602,6 +621,10 @@ impl<'a> Supervisor<'a> {
                     self.next_cycle.saturating_sub(1),
                 ));
             }
+            if observer_behind(drained.nav_samples) && !stop_requested() {
+                // Behind the loop: read on rather than sleep while it fills the buffers.
+                continue;
+            }
             let tick = TICK
                 .min(self.hang_limit())
                 .min(self.node.settings().poll_interval().unwrap_or(TICK));
@@ -615,14 +638,14 @@ impl<'a> Supervisor<'a> {
         }
     }
 
-    /// Reads everything queued; true when anything moved (a cycle closed, a timing sample came).
-    fn drain(&mut self) -> Result<bool, RunError> {
+    /// Reads everything queued.
+    fn drain(&mut self) -> Result<Drained, RunError> {
         let (pending, timing) = (&mut self.pending, &mut self.timing);
         let mut misses = Vec::new();
         let last_nav = &mut self.last_nav;
         let nav_arrival = &mut self.nav_arrival;
         let arrived = Instant::now();
-        self.watch.nav.receive_each(|s| {
+        let nav_samples = self.watch.nav.receive_each(|s| {
             nav_arrival.entry(s.header.cycle).or_insert(arrived);
             misses.extend(timing.observe_nav(s.header.cycle, s.header.publish_ns));
             pending.entry(s.header.cycle).or_default().nav = Some(*s);
@@ -704,7 +727,10 @@ impl<'a> Supervisor<'a> {
             self.next_cycle = cycle + 1;
             progressed = true;
         }
-        Ok(progressed || got_timing)
+        Ok(Drained {
+            moved: progressed || got_timing,
+            nav_samples,
+        })
     }
 
     /// Hands a cycle's samples to the metrics.

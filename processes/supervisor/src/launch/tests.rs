@@ -235,6 +235,7 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
     let two = |fifo| Machine {
         cpus: 2,
         fifo_permitted: fifo,
+        lockstep_loop_cpu: None,
     };
     let fifo = Some(AUTO_FIFO_PRIORITY);
     let nice = Some(LOGGER_NICE);
@@ -258,7 +259,7 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
         ClockMode::Realtime,
         &[(P::Plant, &[0], None, None), (P::Logger, &[1], None, nice)],
     );
-    // Lockstep: nothing is filled in, whatever the machine.
+    // Lockstep without a claimed CPU: nothing is filled in.
     check_placement(
         &auto,
         two(true),
@@ -269,6 +270,63 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
             (P::Logger, &[], None, None),
             (P::Supervisor, &[], None, None),
         ],
+    );
+    // Lockstep with a claimed CPU: the loop on it at normal priority, the observers on the
+    // others, not niced (the logger must keep up with the loop).
+    let claimed = |cpus, cpu| Machine {
+        cpus,
+        lockstep_loop_cpu: Some(cpu),
+        ..two(true)
+    };
+    check_placement(
+        &auto,
+        claimed(2, 1),
+        ClockMode::Lockstep,
+        &[
+            (P::Plant, &[1], None, None),
+            (P::Sonar, &[1], None, None),
+            (P::Planner, &[1], None, None),
+            (P::Autopilot, &[1], None, None),
+            (P::Logger, &[0], None, None),
+            (P::Supervisor, &[0], None, None),
+        ],
+    );
+    check_placement(
+        &auto,
+        claimed(4, 2),
+        ClockMode::Lockstep,
+        &[
+            (P::Planner, &[2], None, None),
+            (P::Logger, &[0, 1, 3], None, None),
+        ],
+    );
+    // A claim the machine does not have, placement off, or a process's own CPUs: as before.
+    check_placement(
+        &auto,
+        claimed(2, 5),
+        ClockMode::Lockstep,
+        &[(P::Plant, &[], None, None), (P::Logger, &[], None, None)],
+    );
+    check_placement(
+        &RealtimeSettings {
+            auto_placement: false,
+            ..RealtimeSettings::default()
+        },
+        claimed(2, 0),
+        ClockMode::Lockstep,
+        &[(P::Plant, &[], None, None)],
+    );
+    check_placement(
+        &RealtimeSettings {
+            sonar: auv_runtime::OsOptions {
+                cpus: vec![0],
+                ..Default::default()
+            },
+            ..RealtimeSettings::default()
+        },
+        claimed(2, 1),
+        ClockMode::Lockstep,
+        &[(P::Sonar, &[0], None, None), (P::Plant, &[1], None, None)],
     );
     // One CPU, automatic placement off, or a process's own CPUs: nothing is filled in.
     let one = Machine {
