@@ -31,7 +31,7 @@ pub use node::{
     observer_behind, wait_any, wait_any_until, Input, Node, Output, RuntimeError, Services,
     WaitOutcome, Wakeable,
 };
-pub use os::{available_cpus, fifo_permitted, OsOptions, MAX_FIFO_PRIORITY};
+pub use os::{allowed_cpus, available_cpus, fifo_permitted, OsOptions, MAX_FIFO_PRIORITY};
 pub use pingpong::{FloorEnd, FloorRole, FloorWait, PING_SERVICE, PONG_SERVICE};
 pub use run::{
     claim_run, cleanup_run, iceoryx_config, restrict_to_owner, sweep_stale_runs, CleanupReport,

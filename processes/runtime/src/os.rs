@@ -131,6 +131,25 @@ pub fn fifo_permitted() -> bool {
     })
 }
 
+/// The CPUs this process may run on (its affinity mask, which a cpuset or `taskset` narrows),
+/// in ascending order; every configured CPU when the mask cannot be read.
+pub fn allowed_cpus() -> Vec<usize> {
+    // SAFETY: a zeroed cpu_set_t is a valid empty set; sched_getaffinity writes at most its size.
+    let (result, set) = unsafe {
+        let mut set: libc::cpu_set_t = core::mem::zeroed();
+        let result = libc::sched_getaffinity(0, core::mem::size_of::<libc::cpu_set_t>(), &mut set);
+        (result, set)
+    };
+    let limit = available_cpus().min(libc::CPU_SETSIZE as usize);
+    if result != 0 {
+        return (0..limit).collect();
+    }
+    // SAFETY: CPU_ISSET reads a bit of a valid set for an index below CPU_SETSIZE.
+    (0..limit)
+        .filter(|cpu| unsafe { libc::CPU_ISSET(*cpu, &set) })
+        .collect()
+}
+
 /// The number of CPUs the system has configured.
 pub fn available_cpus() -> usize {
     // SAFETY: sysconf takes a name and returns a number.
@@ -229,6 +248,25 @@ mod tests {
         }
         .apply()
         .expect("all cpus");
+    }
+
+    #[test]
+    fn allowed_cpus_follow_the_affinity_mask() {
+        // On a thread of its own: the mask is the calling thread's.
+        std::thread::spawn(|| {
+            let all = allowed_cpus();
+            let last = *all.last().expect("at least one CPU");
+            assert!(all.windows(2).all(|w| w[0] < w[1]), "{all:?}");
+            OsOptions {
+                cpus: vec![last],
+                ..OsOptions::default()
+            }
+            .apply()
+            .expect("affinity to an allowed CPU");
+            assert_eq!(allowed_cpus(), vec![last]);
+        })
+        .join()
+        .expect("the thread's checks");
     }
 
     #[test]

@@ -21,11 +21,6 @@ pub struct CpuClaim {
 }
 
 impl CpuClaim {
-    /// Claims the first CPU of `0..cpus` that no other run of this user has claimed.
-    pub fn first_free(cpus: usize) -> Option<CpuClaim> {
-        CpuClaim::first_free_among(0..cpus)
-    }
-
     /// Claims the first of `cpus` that no other run of this user has claimed.
     pub fn first_free_among(mut cpus: impl Iterator<Item = usize>) -> Option<CpuClaim> {
         cpus.find_map(CpuClaim::try_claim)

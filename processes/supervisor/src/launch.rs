@@ -187,10 +187,10 @@ pub struct RealtimeSettings {
     /// control loop (plant, sonar, planner, autopilot) shares one CPU, where a hand-over from
     /// one stage to the next wakes a process on the same core (microseconds, against tens of
     /// microseconds across cores), and the observers (logger and supervisor) take another. In
-    /// real time the loop has the first CPU and the observers the last, the logger runs nicer
-    /// so compressing a chunk never delays a cycle, and the loop runs SCHED_FIFO where
-    /// permitted. Needs two CPUs, and applies in real time only: lockstep runs, often several at
-    /// once, use every CPU (pinned, their observers would share one CPU).
+    /// real time the loop has the first CPU the run may use and the observers the last, the
+    /// logger runs nicer so compressing a chunk never delays a cycle, and the loop runs
+    /// SCHED_FIFO where permitted. In lockstep the loop has a CPU that no other lockstep run
+    /// holds (none free: nothing is pinned) and the observers the others. Needs two CPUs.
     pub auto_placement: bool,
     pub plant: auv_runtime::OsOptions,
     pub sonar: auv_runtime::OsOptions,
@@ -250,16 +250,21 @@ impl RealtimeSettings {
             P::Supervisor => auv_runtime::OsOptions::default(),
             _ => self.of(process).clone(),
         };
-        let cpus = machine.cpus;
-        if !self.auto_placement || cpus < 2 || !options.cpus.is_empty() {
+        let cpus = &machine.cpus;
+        let (Some(&first), Some(&last)) = (cpus.first(), cpus.last()) else {
+            return options;
+        };
+        if !self.auto_placement || cpus.len() < 2 || !options.cpus.is_empty() {
             return options;
         }
         // A lockstep loop goes on the CPU its run claimed (see `cpu_claim`), its observers on
         // the others; without a claim (every CPU is another run's) nothing is pinned.
         if clock != ClockMode::Realtime {
-            if let Some(cpu) = machine.lockstep_loop_cpu.filter(|c| *c < cpus) {
+            if let Some(cpu) = machine.lockstep_loop_cpu.filter(|c| cpus.contains(c)) {
                 options.cpus = match process {
-                    P::Logger | P::Supervisor => (0..cpus).filter(|c| *c != cpu).collect(),
+                    P::Logger | P::Supervisor => {
+                        cpus.iter().copied().filter(|c| *c != cpu).collect()
+                    }
                     _ => vec![cpu],
                 };
             }
@@ -267,13 +272,13 @@ impl RealtimeSettings {
         }
         match process {
             P::Logger | P::Supervisor => {
-                options.cpus = vec![cpus - 1];
+                options.cpus = vec![last];
                 if process == P::Logger {
                     options.nice = options.nice.or(Some(LOGGER_NICE));
                 }
             }
             _ => {
-                options.cpus = vec![0];
+                options.cpus = vec![first];
                 if machine.fifo_permitted {
                     options.priority = options.priority.or(Some(AUTO_FIFO_PRIORITY));
                 }
@@ -284,10 +289,10 @@ impl RealtimeSettings {
 }
 
 /// What the automatic placement needs to know of the machine a run goes on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Machine {
-    /// CPUs configured.
-    pub cpus: usize,
+    /// The CPUs a run may use (the supervisor's affinity mask), ascending.
+    pub cpus: Vec<usize>,
     /// Whether this user may use SCHED_FIFO.
     pub fifo_permitted: bool,
     /// The CPU this run's lockstep loop claimed ([`crate::cpu_claim::CpuClaim`]), if any.
@@ -298,7 +303,7 @@ impl Machine {
     /// This machine.
     pub fn this() -> Machine {
         Machine {
-            cpus: auv_runtime::available_cpus(),
+            cpus: auv_runtime::allowed_cpus(),
             fifo_permitted: auv_runtime::fifo_permitted(),
             lockstep_loop_cpu: None,
         }

@@ -262,8 +262,8 @@ pub fn run(
     let mut machine = crate::launch::Machine::this();
     let claim = (launch.mission.clock == ClockMode::Lockstep
         && launch.realtime.auto_placement
-        && machine.cpus >= 2)
-        .then(|| crate::cpu_claim::CpuClaim::first_free(machine.cpus))
+        && machine.cpus.len() >= 2)
+        .then(|| crate::cpu_claim::CpuClaim::first_free_among(machine.cpus.iter().copied()))
         .flatten();
     machine.lockstep_loop_cpu = claim.as_ref().map(|c| c.cpu());
     // The supervisor itself goes where the automatic placement puts it (beside the logger).

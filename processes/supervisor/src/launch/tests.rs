@@ -233,7 +233,7 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
     use ProcessKind as P;
     let auto = RealtimeSettings::default();
     let two = |fifo| Machine {
-        cpus: 2,
+        cpus: vec![0, 1],
         fifo_permitted: fifo,
         lockstep_loop_cpu: None,
     };
@@ -259,6 +259,29 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
         ClockMode::Realtime,
         &[(P::Plant, &[0], None, None), (P::Logger, &[1], None, nice)],
     );
+    // A run held to some CPUs (a cpuset, `taskset`) is placed on those.
+    let held = Machine {
+        cpus: vec![2, 5],
+        ..two(true)
+    };
+    check_placement(
+        &auto,
+        held.clone(),
+        ClockMode::Realtime,
+        &[(P::Plant, &[2], fifo, None), (P::Logger, &[5], None, nice)],
+    );
+    check_placement(
+        &auto,
+        Machine {
+            lockstep_loop_cpu: Some(5),
+            ..held
+        },
+        ClockMode::Lockstep,
+        &[
+            (P::Plant, &[5], None, None),
+            (P::Supervisor, &[2], None, None),
+        ],
+    );
     // Lockstep without a claimed CPU: nothing is filled in.
     check_placement(
         &auto,
@@ -273,8 +296,8 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
     );
     // Lockstep with a claimed CPU: the loop on it at normal priority, the observers on the
     // others, not niced (the logger must keep up with the loop).
-    let claimed = |cpus, cpu| Machine {
-        cpus,
+    let claimed = |cpus: usize, cpu| Machine {
+        cpus: (0..cpus).collect(),
         lockstep_loop_cpu: Some(cpu),
         ..two(true)
     };
@@ -330,7 +353,7 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
     );
     // One CPU, automatic placement off, or a process's own CPUs: nothing is filled in.
     let one = Machine {
-        cpus: 1,
+        cpus: vec![0],
         ..two(true)
     };
     check_placement(
