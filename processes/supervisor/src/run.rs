@@ -143,7 +143,6 @@ struct CycleSamples {
     fin: Option<FinCommand>,
 }
 
-/// The supervisor's view of the topics.
 /// What one [`Supervisor::drain`] read.
 struct Drained {
     /// A cycle closed or a timing sample came.
@@ -152,6 +151,7 @@ struct Drained {
     nav_samples: usize,
 }
 
+/// The supervisor's view of the topics.
 struct Watch {
     nav: Input<NavState>,
     truth: Input<ObstacleTruth>,
