@@ -84,12 +84,14 @@ fn fifty_runs_half_killed_leave_nothing_behind() {
     let mut children_seen = 0;
     let started = Instant::now();
     for (run, kill) in killed.iter().enumerate() {
+        // A completed run's standard error goes into a failure message; a killed run's is
+        // not read (its children would hold the pipe).
         let mut auv = Command::new(AUV)
             .arg("run")
             .arg(if *kill { &long } else { &quick })
             .current_dir(&scratch.path)
             .stdout(Stdio::null())
-            .stderr(Stdio::null())
+            .stderr(if *kill { Stdio::null() } else { Stdio::piped() })
             .spawn()
             .expect("auv starts");
         let pid = auv.id();
@@ -121,9 +123,13 @@ fn fifty_runs_half_killed_leave_nothing_behind() {
                 reap(child, !gone);
             }
         } else {
-            let status = auv.wait().expect("auv ends");
-            if status.code() != Some(0) {
-                failures.push(format!("run {run}: {status}"));
+            let output = auv.wait_with_output().expect("auv ends");
+            if output.status.code() != Some(0) {
+                failures.push(format!(
+                    "run {run}: {}: {}",
+                    output.status,
+                    String::from_utf8_lossy(&output.stderr)
+                ));
             }
             // A run that went to its end swept every earlier run of this test away.
             let left = files_of_supervisors(&supervisors);
