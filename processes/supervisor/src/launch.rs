@@ -233,6 +233,13 @@ impl RealtimeSettings {
         }
     }
 
+    /// Whether a run on `machine` with this clock claims a CPU for its loop
+    /// ([`crate::cpu_claim::CpuClaim`]): a lockstep run under automatic placement with two CPUs
+    /// or more.
+    pub fn claims_loop_cpu(&self, machine: &Machine, clock: ClockMode) -> bool {
+        clock == ClockMode::Lockstep && self.auto_placement && machine.cpus.len() >= 2
+    }
+
     /// The settings `process` runs with on `machine`: [`RealtimeSettings::of`] with the
     /// automatic placement filled in; where this user may use SCHED_FIFO the control loop of a
     /// real-time run also runs at [`AUTO_FIFO_PRIORITY`], so no ordinary process on its CPU can

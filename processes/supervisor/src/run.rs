@@ -260,9 +260,9 @@ pub fn run(
         .map_err(|e| RunError::Config(format!("claiming the run's folder: {e}")))?;
     // A lockstep loop claims a CPU of its own, held until the run ends.
     let mut machine = crate::launch::Machine::this();
-    let claim = (launch.mission.clock == ClockMode::Lockstep
-        && launch.realtime.auto_placement
-        && machine.cpus.len() >= 2)
+    let claim = launch
+        .realtime
+        .claims_loop_cpu(&machine, launch.mission.clock)
         .then(|| crate::cpu_claim::CpuClaim::first_free_among(machine.cpus.iter().copied()))
         .flatten();
     machine.lockstep_loop_cpu = claim.as_ref().map(|c| c.cpu());

@@ -232,6 +232,18 @@ fn check_placement(
 fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
     use ProcessKind as P;
     let auto = RealtimeSettings::default();
+    let off = RealtimeSettings {
+        auto_placement: false,
+        ..RealtimeSettings::default()
+    };
+    // The sonar's own table names its CPU.
+    let own = RealtimeSettings {
+        sonar: auv_runtime::OsOptions {
+            cpus: vec![1],
+            ..Default::default()
+        },
+        ..RealtimeSettings::default()
+    };
     let two = |fifo| Machine {
         cpus: vec![0, 1],
         fifo_permitted: fifo,
@@ -282,6 +294,23 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
             (P::Supervisor, &[2], None, None),
         ],
     );
+    // Only a lockstep run under automatic placement on two CPUs or more claims one.
+    let one = Machine {
+        cpus: vec![0],
+        ..two(true)
+    };
+    for (settings, machine, clock, claims) in [
+        (&auto, two(true), ClockMode::Lockstep, true),
+        (&auto, two(true), ClockMode::Realtime, false),
+        (&off, two(true), ClockMode::Lockstep, false),
+        (&auto, one.clone(), ClockMode::Lockstep, false),
+    ] {
+        assert_eq!(
+            settings.claims_loop_cpu(&machine, clock),
+            claims,
+            "{machine:?} in {clock:?}"
+        );
+    }
     // Lockstep without a claimed CPU: nothing is filled in.
     check_placement(
         &auto,
@@ -331,54 +360,30 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
         &[(P::Plant, &[], None, None), (P::Logger, &[], None, None)],
     );
     check_placement(
-        &RealtimeSettings {
-            auto_placement: false,
-            ..RealtimeSettings::default()
-        },
+        &off,
         claimed(2, 0),
         ClockMode::Lockstep,
         &[(P::Plant, &[], None, None)],
     );
     check_placement(
-        &RealtimeSettings {
-            sonar: auv_runtime::OsOptions {
-                cpus: vec![0],
-                ..Default::default()
-            },
-            ..RealtimeSettings::default()
-        },
-        claimed(2, 1),
+        &own,
+        claimed(2, 0),
         ClockMode::Lockstep,
-        &[(P::Sonar, &[0], None, None), (P::Plant, &[1], None, None)],
+        &[(P::Sonar, &[1], None, None), (P::Plant, &[0], None, None)],
     );
     // One CPU, automatic placement off, or a process's own CPUs: nothing is filled in.
-    let one = Machine {
-        cpus: vec![0],
-        ..two(true)
-    };
     check_placement(
         &auto,
         one,
         ClockMode::Realtime,
         &[(P::Plant, &[], None, None)],
     );
-    let off = RealtimeSettings {
-        auto_placement: false,
-        ..RealtimeSettings::default()
-    };
     check_placement(
         &off,
         two(true),
         ClockMode::Realtime,
         &[(P::Plant, &[], None, None)],
     );
-    let own = RealtimeSettings {
-        sonar: auv_runtime::OsOptions {
-            cpus: vec![1],
-            ..Default::default()
-        },
-        ..RealtimeSettings::default()
-    };
     check_placement(
         &own,
         two(true),
