@@ -65,7 +65,8 @@ impl Target {
 /// Everything one `auv bench` measured.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BenchReport {
-    /// The machine: CPU model, CPU count, kernel.
+    /// The machine: CPU model, CPU count, kernel, and whether SCHED_FIFO and idle polling are
+    /// permitted (what a real-time run's automatic placement uses).
     pub machine: String,
     pub quick: bool,
     pub rows: Vec<Row>,
@@ -157,9 +158,13 @@ fn machine() -> String {
     let kernel = std::fs::read_to_string("/proc/sys/kernel/osrelease")
         .map(|k| k.trim().to_string())
         .unwrap_or_default();
+    // What the automatic placement of a real-time run can use here.
+    let may = |yes: bool| if yes { "permitted" } else { "refused" };
     format!(
-        "{cpu}, {} CPUs, Linux {kernel}",
-        auv_runtime::available_cpus()
+        "{cpu}, {} CPUs, Linux {kernel}; SCHED_FIFO {}, idle polling {}",
+        auv_runtime::available_cpus(),
+        may(auv_runtime::fifo_permitted()),
+        may(auv_runtime::WakeLatencyBound::hold(0).is_ok()),
     )
 }
 

@@ -281,6 +281,17 @@ pub fn files_of_supervisor(pid: u32) -> Vec<PathBuf> {
     files_of_supervisors(&[pid])
 }
 
+/// What the open file descriptors of process `pid` point at (`/proc/PID/fd`).
+pub fn open_files(pid: u32) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(format!("/proc/{pid}/fd")) else {
+        return Vec::new();
+    };
+    entries
+        .flatten()
+        .filter_map(|e| std::fs::read_link(e.path()).ok())
+        .collect()
+}
+
 /// The command lines of the live processes that belong to run `run_id` (its children are
 /// started with `--run-id RUN_ID`); a `run_id` ending in `-` matches every run id it begins.
 pub fn processes_of_run(run_id: &str) -> Vec<String> {

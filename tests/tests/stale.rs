@@ -1,7 +1,8 @@
 //! A supervisor killed with SIGKILL: its children follow it within a second, and the next run
-//! starts cleanly and removes what the killed run left.
+//! starts cleanly and removes what the killed run left. Until then the real-time run's
+//! supervisor holds the request that keeps idle CPUs polling, which the kernel drops with it.
 
-use auv_tests::{leftovers, run_auv, wait_gone, Scratch, SHORT_MISSION};
+use auv_tests::{leftovers, open_files, run_auv, wait_gone, Scratch, SHORT_MISSION};
 use std::io::{BufRead, BufReader};
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -51,6 +52,26 @@ fn children_follow_a_killed_supervisor_and_the_next_run_cleans_up() {
         })
         .collect();
     assert_eq!(pids.len(), 5, "{started}");
+    // Where this user may ask for it, the supervisor holds the idle-poll request for the run.
+    if let Ok(bound) = auv_runtime::WakeLatencyBound::hold(0) {
+        drop(bound);
+        let device = Path::new(auv_runtime::CPU_WAKE_LATENCY_DEVICE);
+        let files = open_files(auv.id());
+        let others: Vec<_> = files
+            .iter()
+            .filter(|f| !f.starts_with("/dev/shm") && !f.starts_with("/tmp/iceoryx2"))
+            .collect();
+        assert!(
+            files.iter().any(|f| f == device),
+            "the supervisor of a real-time run holds {}; its files beside iceoryx2's: {others:?}",
+            device.display()
+        );
+        assert!(
+            pids.iter()
+                .all(|p| !open_files(*p).iter().any(|f| f == device)),
+            "only the supervisor holds it"
+        );
+    }
     auv.kill().expect("SIGKILL");
     auv.wait().expect("reaped");
     for pid in &pids {

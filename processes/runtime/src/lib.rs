@@ -10,7 +10,8 @@
 //! combines two inputs of the same cycle into one output, and [`child_main`] is the start-up and
 //! shut-down every child process shares (arguments, configuration on standard input, signals,
 //! exit codes, and the [`ProcessSettings`] of its `[process]` table: CPU affinity, SCHED_FIFO,
-//! locked memory, input timeout, delivery policy).
+//! locked memory, input timeout, delivery policy). [`WakeLatencyBound`] keeps idle CPUs quick to
+//! wake while a real-time run lasts.
 
 mod child;
 mod clock;
@@ -31,7 +32,10 @@ pub use node::{
     observer_behind, wait_any, wait_any_until, Input, Node, Output, RuntimeError, Services,
     WaitOutcome, Wakeable,
 };
-pub use os::{allowed_cpus, available_cpus, fifo_permitted, OsOptions, MAX_FIFO_PRIORITY};
+pub use os::{
+    allowed_cpus, available_cpus, cpu_wake_latency_us, fifo_permitted, OsOptions, WakeLatencyBound,
+    CPU_WAKE_LATENCY_DEVICE, MAX_FIFO_PRIORITY,
+};
 pub use pingpong::{FloorEnd, FloorRole, FloorWait, PING_SERVICE, PONG_SERVICE};
 pub use run::{
     claim_run, cleanup_run, iceoryx_config, restrict_to_owner, sweep_stale_runs, CleanupReport,

@@ -1,5 +1,6 @@
 //! Operating-system settings of a process for onboard deployment: CPU affinity, real-time
-//! scheduling and locked memory.
+//! scheduling and locked memory ([`OsOptions`]), and the machine-wide bound on how long an idle
+//! CPU may take to wake ([`WakeLatencyBound`]).
 
 use serde::{Deserialize, Serialize};
 
@@ -131,6 +132,49 @@ pub fn fifo_permitted() -> bool {
     })
 }
 
+/// The kernel's interface for a process's bound on how long an idle CPU may take to wake
+/// (PM QoS `cpu_dma_latency`).
+pub const CPU_WAKE_LATENCY_DEVICE: &str = "/dev/cpu_dma_latency";
+
+/// A bound on how long an idle CPU may take to wake, in force while this value lives: the
+/// kernel keeps it for as long as the file stays open and drops it when the file closes,
+/// however the process ends, so a killed holder leaves nothing behind. With a bound of 0 the
+/// idle CPUs poll instead of entering a sleep state; a wake-up then costs no exit from one (in
+/// a virtual machine, no exit to the hypervisor), and an idle CPU its full power.
+#[derive(Debug)]
+pub struct WakeLatencyBound {
+    _file: std::fs::File,
+}
+
+impl WakeLatencyBound {
+    /// Asks that idle CPUs wake within `max_us` microseconds (at most `i32::MAX`), until the
+    /// returned value is dropped. Fails without the privilege to open the device.
+    pub fn hold(max_us: u32) -> std::io::Result<WakeLatencyBound> {
+        use std::io::Write;
+        let value = i32::try_from(max_us).map_err(|_| {
+            std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                format!("a wake-up latency bound of {max_us} us is beyond i32"),
+            )
+        })?;
+        let mut file = std::fs::OpenOptions::new()
+            .write(true)
+            .open(CPU_WAKE_LATENCY_DEVICE)?;
+        // The device takes the bound as a binary 32-bit integer in the machine's byte order.
+        file.write_all(&value.to_ne_bytes())?;
+        Ok(WakeLatencyBound { _file: file })
+    }
+}
+
+/// The bound in force on the machine: the tightest that any process holds, µs (the kernel's
+/// default, about 2,000 s, when none does).
+pub fn cpu_wake_latency_us() -> std::io::Result<u32> {
+    use std::io::Read;
+    let mut bytes = [0u8; 4];
+    std::fs::File::open(CPU_WAKE_LATENCY_DEVICE)?.read_exact(&mut bytes)?;
+    Ok(u32::try_from(i32::from_ne_bytes(bytes)).unwrap_or(0))
+}
+
 /// The CPUs this process may run on (its affinity mask, which a cpuset or `taskset` narrows),
 /// in ascending order; every configured CPU when the mask cannot be read.
 pub fn allowed_cpus() -> Vec<usize> {
@@ -248,6 +292,28 @@ mod tests {
         }
         .apply()
         .expect("all cpus");
+    }
+
+    #[test]
+    fn a_wake_latency_bound_holds_while_it_lives() {
+        // Either the device takes the bound, and the machine's bound is at most it while it is
+        // held (another holder may ask for less), or opening it is refused for want of the
+        // privilege.
+        match WakeLatencyBound::hold(0) {
+            Ok(bound) => {
+                assert_eq!(cpu_wake_latency_us().expect("read the bound"), 0);
+                drop(bound);
+            }
+            Err(e) => assert!(
+                matches!(
+                    e.kind(),
+                    std::io::ErrorKind::PermissionDenied | std::io::ErrorKind::NotFound
+                ),
+                "{e}"
+            ),
+        }
+        let beyond = WakeLatencyBound::hold(u32::MAX).expect_err("beyond i32");
+        assert_eq!(beyond.kind(), std::io::ErrorKind::InvalidInput);
     }
 
     #[test]

@@ -192,6 +192,14 @@ pub struct RealtimeSettings {
     /// SCHED_FIFO where permitted. In lockstep the loop has a CPU that no other lockstep run
     /// holds (none free: nothing is pinned) and the observers the others. Needs two CPUs.
     pub auto_placement: bool,
+    /// While a real-time run lasts, the machine's idle CPUs poll instead of sleeping, so the
+    /// first process of a cycle does not wait for its CPU to leave a sleep state (in a virtual
+    /// machine, an exit to the hypervisor) and finds its caches as it left them. The
+    /// supervisor holds the request (`/dev/cpu_dma_latency` at 0) for the run; the kernel drops
+    /// it when the supervisor exits, however it ends. Costs the idle CPUs' power; refused
+    /// without the privilege, with a warning. No effect in lockstep, where no CPU of the loop
+    /// idles.
+    pub idle_poll: bool,
     pub plant: auv_runtime::OsOptions,
     pub sonar: auv_runtime::OsOptions,
     pub planner: auv_runtime::OsOptions,
@@ -203,6 +211,7 @@ impl Default for RealtimeSettings {
     fn default() -> Self {
         RealtimeSettings {
             auto_placement: true,
+            idle_poll: true,
             plant: Default::default(),
             sonar: Default::default(),
             planner: Default::default(),
@@ -238,6 +247,11 @@ impl RealtimeSettings {
     /// or more.
     pub fn claims_loop_cpu(&self, machine: &Machine, clock: ClockMode) -> bool {
         clock == ClockMode::Lockstep && self.auto_placement && machine.cpus.len() >= 2
+    }
+
+    /// Whether a run with this clock keeps the idle CPUs polling while it lasts.
+    pub fn holds_idle_poll(&self, clock: ClockMode) -> bool {
+        self.idle_poll && clock == ClockMode::Realtime
     }
 
     /// The settings `process` runs with on `machine`: [`RealtimeSettings::of`] with the

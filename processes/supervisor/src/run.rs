@@ -274,6 +274,20 @@ pub fn run(
         Ok(warnings) => warnings.iter().for_each(|w| tracing::warn!("{w}")),
         Err(e) => tracing::warn!("placing the supervisor: {e}"),
     }
+    // Held until the run ends; the kernel drops it if the supervisor dies first.
+    let _idle_poll = launch
+        .realtime
+        .holds_idle_poll(launch.mission.clock)
+        .then(|| match auv_runtime::WakeLatencyBound::hold(0) {
+            Ok(bound) => Some(bound),
+            Err(e) => {
+                tracing::warn!(
+                    "keeping idle CPUs polling ({}): {e}; they sleep as usual",
+                    auv_runtime::CPU_WAKE_LATENCY_DEVICE
+                );
+                None
+            }
+        });
     let mut supervisor =
         Supervisor::new(launch, launch_path, launch_text, options, run_id, machine)?;
     auv_runtime::restrict_to_owner(&supervisor.run_id)

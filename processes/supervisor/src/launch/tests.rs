@@ -391,3 +391,42 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
         &[(P::Sonar, &[1], None, None), (P::Plant, &[0], fifo, None)],
     );
 }
+
+#[test]
+fn real_time_runs_keep_idle_cpus_polling_unless_told_not_to() {
+    let parsed = |extra: &str| {
+        LaunchFile::parse(Path::new("x.toml"), &format!("{BASE}{extra}"))
+            .expect("a valid launch file")
+            .realtime
+    };
+    for (extra, clock, holds) in [
+        ("", ClockMode::Realtime, true),
+        ("", ClockMode::Lockstep, false),
+        (
+            "\n[realtime]\nidle_poll = false\n",
+            ClockMode::Realtime,
+            false,
+        ),
+        (
+            "\n[realtime]\nidle_poll = true\n",
+            ClockMode::Lockstep,
+            false,
+        ),
+        // Independent of the placement.
+        (
+            "\n[realtime]\nauto_placement = false\n",
+            ClockMode::Realtime,
+            true,
+        ),
+    ] {
+        assert_eq!(
+            parsed(extra).holds_idle_poll(clock),
+            holds,
+            "`{extra}` in {clock:?}"
+        );
+    }
+    check(
+        &[("", "\n[realtime]\nidle_poll = 1\n")],
+        Err((24, "realtime.idle_poll", "bool")),
+    );
+}
