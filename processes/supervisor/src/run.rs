@@ -533,18 +533,7 @@ impl<'a> Supervisor<'a> {
         self.incident(kind, ProcessKind::Supervisor, 0.0, text.to_string())?;
         // The logger first: every sample is published by now, and it drains its queues on
         // SIGTERM.
-        let grace = self.options.logger_grace;
-        let logger = self
-            .children
-            .iter_mut()
-            .find(|c| c.kind == ProcessKind::Logger)
-            .map(|c| {
-                let status = c.stop(grace);
-                match status {
-                    Some(s) if s.success() => Ok(()),
-                    other => Err(c.describe_end(other)),
-                }
-            });
+        let logger = self.stop_logger(self.options.logger_grace)?;
         self.stop_all();
         if let Some(Err(why)) = logger {
             return Err(RunError::LoggerFailed(why));
@@ -559,6 +548,44 @@ impl<'a> Supervisor<'a> {
             timing: self.timing.summary(),
             incidents: self.incidents.clone(),
         })
+    }
+
+    /// Stops the logger (SIGTERM, SIGKILL after `grace`) and reads on until it has gone: while
+    /// it writes what it still had queued it publishes a timing sample per cycle, and in
+    /// lockstep each of those would wait for room in our full buffers until it gave up. `None`
+    /// without a logger; otherwise how it ended.
+    fn stop_logger(&mut self, grace: Duration) -> Result<Option<Result<(), String>>, RunError> {
+        /// Longest sleep between two reads while the logger finishes.
+        const POLL: Duration = Duration::from_millis(5);
+        let Some(index) = self
+            .children
+            .iter()
+            .position(|c| c.kind == ProcessKind::Logger)
+        else {
+            return Ok(None);
+        };
+        self.children[index].signal(libc::SIGTERM);
+        let deadline = Instant::now() + grace;
+        while !self.children[index].has_exited() {
+            let now = Instant::now();
+            if now >= deadline || stop_requested() {
+                // Out of time, or told to stop ourselves: no more waiting on the logger.
+                break;
+            }
+            self.drain()?;
+            let mut wakeables: Vec<&dyn Wakeable> = vec![&self.children[index]];
+            wakeables.extend(self.watch.timing.iter().map(|t| t as &dyn Wakeable));
+            wait_any(&wakeables, Some(POLL.min(deadline - now)))?;
+        }
+        let logger = &mut self.children[index];
+        let status = match logger.exited() {
+            Some(status) => Some(status),
+            None => logger.stop(grace.min(Duration::from_secs(1))),
+        };
+        Ok(Some(match status {
+            Some(s) if s.success() => Ok(()),
+            other => Err(logger.describe_end(other)),
+        }))
     }
 
     /// The cycle before the next planned fault: a lockstep run is held there while the fault is
