@@ -9,9 +9,14 @@
 //! default scenario. The same executable also plays every process of a run
 //! (`auv child plant --run-id ...`), so one build gives a complete stack: the modules below are
 //! the processes' own `main.rs` files, compiled into this command as well as into their
-//! separate executables.
+//! separate executables (`src/bin`). When those executables sit beside this one and are of its
+//! build (the identity `build.rs` gives them all), `auv run` hands the run to
+//! `auv-supervisor`, so each process maps only its own code; `--one-executable` keeps every
+//! role in this executable.
 
-use auv_supervisor::{run_and_report, Programs, RunOptions, EXIT_FAILED, EXIT_USAGE};
+use auv_supervisor::{
+    per_process_supervisor, run_and_report, Programs, RunOptions, EXIT_FAILED, EXIT_USAGE,
+};
 use clap::{Parser, Subcommand};
 use ipc_types::ProcessKind;
 use std::path::{Path, PathBuf};
@@ -48,6 +53,12 @@ enum Command {
     Run {
         /// The launch file (TOML); default: launch/default.toml.
         launch: Option<PathBuf>,
+        /// Play every process with this executable (`auv child NAME`), even when the
+        /// executables of the processes (`auv-supervisor`, `auv-plant`, ...) of this build sit
+        /// beside it; by default the run is handed to those, whose smaller code takes less
+        /// memory.
+        #[arg(long)]
+        one_executable: bool,
     },
     /// Turn a log whose logger was killed into a finished, indexed file (in place, or into
     /// --output).
@@ -69,11 +80,6 @@ enum Command {
         /// A few seconds of each measurement instead of the durations the targets name.
         #[arg(long)]
         quick: bool,
-        /// Also measure the memory of a run started from the executable of each process in
-        /// this folder (`auv-supervisor`, `auv-plant`, ...; build them with `cargo build
-        /// --release --workspace`, so they are of the same build as this `auv`).
-        #[arg(long)]
-        executables: Option<PathBuf>,
     },
     /// The far end of a floor measurement of `auv bench`.
     #[command(hide = true)]
@@ -114,21 +120,14 @@ enum Command {
     },
 }
 
-fn bench(
-    exe: PathBuf,
-    scenario: Option<PathBuf>,
-    json: &Path,
-    quick: bool,
-    executables: Option<PathBuf>,
-) -> ExitCode {
+fn bench(exe: PathBuf, scenario: Option<PathBuf>, json: &Path, quick: bool) -> ExitCode {
     let scenario = scenario.unwrap_or_else(|| source_file("launch/fig17.toml"));
     let scratch = std::env::temp_dir().join(format!("auv-bench-{}", std::process::id()));
-    let mut options = if quick {
+    let options = if quick {
         auv_bench::SuiteOptions::quick(exe, scenario, scratch.clone())
     } else {
         auv_bench::SuiteOptions::full(exe, scenario, scratch.clone())
     };
-    options.executables = executables;
     let result = auv_bench::run_suite(&options, |what| eprintln!("auv bench: {what}"));
     let _ = std::fs::remove_dir_all(&scratch);
     match result {
@@ -254,6 +253,7 @@ fn main() -> ExitCode {
     if args.get(1).map(String::as_str) == Some(auv_runtime::MULTI_CALL_COMMAND) {
         return child(args.get(2).map(String::as_str).unwrap_or(""));
     }
+    let build_id = auv_runtime::build_id!();
     let cli = Cli::parse();
     auv_runtime::init_tracing();
     let exe = match std::env::current_exe() {
@@ -264,8 +264,14 @@ fn main() -> ExitCode {
         }
     };
     let launch = match cli.command {
-        None | Some(Command::Run { launch: None }) => source_file(DEFAULT_LAUNCH),
-        Some(Command::Run { launch: Some(path) }) => path,
+        None => (source_file(DEFAULT_LAUNCH), false),
+        Some(Command::Run {
+            launch,
+            one_executable,
+        }) => (
+            launch.unwrap_or_else(|| source_file(DEFAULT_LAUNCH)),
+            one_executable,
+        ),
         Some(Command::Recover { file, output }) => return recover(&file, output.as_deref()),
         Some(Command::Report {
             files,
@@ -297,9 +303,20 @@ fn main() -> ExitCode {
             scenario,
             json,
             quick,
-            executables,
-        }) => return bench(exe, scenario, &json, quick, executables),
+        }) => return bench(exe, scenario, &json, quick),
     };
+    let (launch, one_executable) = launch;
+    if !one_executable {
+        if let Some(supervisor) = per_process_supervisor(&exe, build_id) {
+            use std::os::unix::process::CommandExt;
+            // Only returns when the executable could not be started.
+            let error = std::process::Command::new(&supervisor).arg(&launch).exec();
+            tracing::warn!(
+                "starting {}: {error}; playing every role",
+                supervisor.display()
+            );
+        }
+    }
     ExitCode::from(run_and_report(
         &launch,
         &RunOptions::new(Programs::MultiCall(exe)),

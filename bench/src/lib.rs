@@ -95,9 +95,6 @@ pub struct SuiteOptions {
     /// Lockstep runs of the whole scenario, with the stack and without IPC (the median counts).
     pub lockstep_runs: usize,
     pub quick: bool,
-    /// A folder with an executable per process (`auv-supervisor`, `auv-plant`, ...) of the
-    /// same build as `exe`: the memory of a run started from them is measured too.
-    pub executables: Option<PathBuf>,
 }
 
 impl SuiteOptions {
@@ -114,7 +111,6 @@ impl SuiteOptions {
             logger_cycles: 50_000,
             lockstep_runs: 5,
             quick: false,
-            executables: None,
         }
     }
 
@@ -465,20 +461,19 @@ pub fn run_suite(
         false,
         10.0,
     ));
-    // The same run with an executable per process, whose pages map only its own code.
-    if let Some(dir) = &options.executables {
-        progress("stack: real time at 50 Hz, an executable per process");
-        let executables = stack::Starter::executables_in(dir)?;
-        let run = stack::run(&executables, &derived("realtime-50hz", &rt50_variant)?)?;
-        let largest = memory_rows(&mut rows, "executables", &run);
-        targets.push(Target::new(
-            "largest resident set of a process, an executable each",
-            largest,
-            "MB",
-            false,
-            10.0,
-        ));
-    }
+    // The same run with one executable playing every role (`auv run --one-executable`), whose
+    // processes map pages of every role's code.
+    progress("stack: real time at 50 Hz, one executable for every role");
+    let one = stack::Starter::OneExecutable(options.exe.clone());
+    let run = stack::run(&one, &derived("realtime-50hz", &rt50_variant)?)?;
+    let largest = memory_rows(&mut rows, "one executable", &run);
+    targets.push(Target::new(
+        "largest resident set of a process, one executable for every role",
+        largest,
+        "MB",
+        false,
+        10.0,
+    ));
 
     for obstacles in [1, 4, 16] {
         progress(&format!("in process: planner step, {obstacles} obstacles"));

@@ -164,42 +164,28 @@ const MEMORY_SAMPLE_PERIOD: Duration = Duration::from_millis(100);
 /// What starts a run.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Starter {
-    /// `auv run LAUNCH`: one executable plays every role.
+    /// `auv run LAUNCH`: as a user starts a run (handed to the executable of each process when
+    /// they are of the same build as `auv`).
     Auv(PathBuf),
-    /// `auv-supervisor LAUNCH` in this folder, with the executable of each process beside it.
-    Executables(PathBuf),
+    /// `auv run --one-executable LAUNCH`: the one executable plays every role.
+    OneExecutable(PathBuf),
 }
 
 impl Starter {
-    /// The per-process executables in `dir`, every one of them.
-    pub fn executables_in(dir: &Path) -> Result<Starter, StackError> {
-        for p in std::iter::once(ipc_types::ProcessKind::Supervisor)
-            .chain(ipc_types::ProcessKind::CHILDREN)
-        {
-            let path = dir.join(p.binary());
-            if !path.is_file() {
-                return Err(StackError::Launch(format!(
-                    "no executable {}",
-                    path.display()
-                )));
-            }
-        }
-        Ok(Starter::Executables(dir.to_path_buf()))
-    }
-
     fn command(&self, launch: &Path) -> Command {
+        let mut c;
         match self {
             Starter::Auv(exe) => {
-                let mut c = Command::new(exe);
-                c.arg("run").arg(launch);
-                c
+                c = Command::new(exe);
+                c.arg("run");
             }
-            Starter::Executables(dir) => {
-                let mut c = Command::new(dir.join(ipc_types::ProcessKind::Supervisor.binary()));
-                c.arg(launch);
-                c
+            Starter::OneExecutable(exe) => {
+                c = Command::new(exe);
+                c.args(["run", "--one-executable"]);
             }
         }
+        c.arg(launch);
+        c
     }
 }
 

@@ -4,7 +4,9 @@
 //! [`check_log_times`] to check a log's clock, [`leftovers`] to list what a run left in `/dev/shm` and the iceoryx2 root
 //! ([`files_of_supervisors`]: of every run a supervisor process started), [`processes_of_run`]
 //! to find a run's processes, [`replay_auv`] to replay one process against a log
-//! ([`ReplayResult`]), [`wait_gone`] to wait for a process to end, [`SHORT_MISSION`], the
+//! ([`ReplayResult`]), [`start_run`] to start a run in the background and wait until it has
+//! started ([`StartedRun`], on a [`long_realtime_launch`]: [`start_long_run`]), [`wait_gone`] to wait for a process
+//! to end, [`SHORT_MISSION`], the
 //! quick mission most tests fly, and [`soak`], the long real-time run that `scripts/soak` and
 //! the `soak` test share.
 
@@ -109,6 +111,75 @@ pub fn run_auv(auv: &Path, launch: &Path, cwd: &Path) -> RunResult {
         stderr,
         run_id,
         log,
+    }
+}
+
+/// A real-time copy of `launch/default.toml` in `scratch`: a run long enough to look at while it
+/// goes.
+pub fn long_realtime_launch(scratch: &Scratch) -> PathBuf {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../launch/default.toml"),
+    )
+    .expect("default launch file")
+    .replace("clock = \"lockstep\"", "clock = \"realtime\"");
+    scratch.write("long.toml", &text)
+}
+
+/// `auv run` on a [`long_realtime_launch`] in `scratch`, started with [`start_run`].
+pub fn start_long_run(auv: &Path, scratch: &Scratch) -> StartedRun {
+    let launch = long_realtime_launch(scratch);
+    let mut command = Command::new(auv);
+    command.arg("run").arg(&launch).current_dir(&scratch.path);
+    start_run(command)
+}
+
+/// A run going on in the background, every child joined.
+pub struct StartedRun {
+    /// The supervisor (`auv run` or `auv-supervisor`).
+    pub supervisor: std::process::Child,
+    pub run_id: String,
+    /// The children's pids, in the order of the start line.
+    pub pids: Vec<u32>,
+}
+
+/// Starts `command`, a run (`auv run LAUNCH`, `auv-supervisor LAUNCH`), with its standard
+/// output read here and its standard error dropped, and returns once it says every child has
+/// joined.
+pub fn start_run(mut command: Command) -> StartedRun {
+    use std::io::{BufRead, BufReader};
+    let mut supervisor = command
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("the run starts");
+    let stdout = supervisor.stdout.take().expect("stdout");
+    // `auv: run RUN_ID started: logger PID, plant PID, ...`
+    let started = BufReader::new(stdout)
+        .lines()
+        .map_while(Result::ok)
+        .find(|l| l.contains(" started: "))
+        .expect("a start line");
+    let run_id = started
+        .split_whitespace()
+        .nth(2)
+        .expect("run id")
+        .to_string();
+    let pids = started
+        .split(": ")
+        .nth(2)
+        .expect("pids")
+        .split(", ")
+        .map(|p| {
+            p.split_whitespace()
+                .nth(1)
+                .and_then(|pid| pid.parse().ok())
+                .expect("a pid")
+        })
+        .collect();
+    StartedRun {
+        supervisor,
+        run_id,
+        pids,
     }
 }
 

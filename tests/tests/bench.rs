@@ -38,6 +38,8 @@ const ROWS: &[(&str, &str)] = &[
     ("memory", "auv run: auv-autopilot"),
     ("memory", "auv run: auv-logger"),
     ("memory", "auv run: auv-supervisor"),
+    ("memory", "one executable: auv-logger"),
+    ("memory", "one executable: auv-supervisor"),
     ("switches", "lockstep: auv-plant"),
     ("in process", "planner step, 1 obstacles"),
     ("in process", "planner step, 4 obstacles"),

@@ -3,11 +3,9 @@
 //! the user running it, and nothing in its iceoryx2 folder can be written by anyone else. A
 //! supervisor stopped with SIGTERM then removes all of it.
 
-use auv_tests::{effective_uid, leftovers, terminate, Scratch};
-use std::io::{BufRead, BufReader};
+use auv_tests::{effective_uid, leftovers, start_long_run, terminate, Scratch, StartedRun};
 use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
 
 const AUV: &str = env!("CARGO_BIN_EXE_auv");
 /// Owner read and write.
@@ -29,32 +27,13 @@ fn walk(dir: &Path) -> Vec<PathBuf> {
 #[test]
 fn a_runs_shared_memory_is_owner_only() {
     let scratch = Scratch::new("isolation");
-    // Real time, so the run is still going while its files are looked at.
-    let long =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("launch/default.toml"))
-            .expect("default launch file")
-            .replace("clock = \"lockstep\"", "clock = \"realtime\"");
-    let launch = scratch.write("long.toml", &long);
-    let mut auv = Command::new(AUV)
-        .arg("run")
-        .arg(&launch)
-        .current_dir(&scratch.path)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("auv starts");
-    let stdout = auv.stdout.take().expect("stdout");
-    // Every child has joined (so every publisher's data segment exists) once this is said.
-    let started = BufReader::new(stdout)
-        .lines()
-        .map_while(Result::ok)
-        .find(|l| l.contains(" started: "))
-        .expect("a start line");
-    let run_id = started
-        .split_whitespace()
-        .nth(2)
-        .expect("run id")
-        .to_string();
+    // Real time, so the run is still going while its files are looked at; every child has
+    // joined (so every publisher's data segment exists) once it has started.
+    let StartedRun {
+        supervisor: mut auv,
+        run_id,
+        ..
+    } = start_long_run(Path::new(AUV), &scratch);
     let me = effective_uid();
     let mut wrong = Vec::new();
     let prefix = format!("auv_{run_id}_");

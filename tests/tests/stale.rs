@@ -2,10 +2,10 @@
 //! starts cleanly and removes what the killed run left. Until then the real-time run's
 //! supervisor holds the request that keeps idle CPUs polling, which the kernel drops with it.
 
-use auv_tests::{leftovers, open_files, run_auv, wait_gone, Scratch, SHORT_MISSION};
-use std::io::{BufRead, BufReader};
+use auv_tests::{
+    leftovers, open_files, run_auv, start_long_run, wait_gone, Scratch, StartedRun, SHORT_MISSION,
+};
 use std::path::Path;
-use std::process::{Command, Stdio};
 use std::time::Duration;
 
 const AUV: &str = env!("CARGO_BIN_EXE_auv");
@@ -13,45 +13,12 @@ const AUV: &str = env!("CARGO_BIN_EXE_auv");
 #[test]
 fn children_follow_a_killed_supervisor_and_the_next_run_cleans_up() {
     let scratch = Scratch::new("stale");
-    let long =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("launch/default.toml"))
-            .expect("default launch file")
-            .replace("clock = \"lockstep\"", "clock = \"realtime\"");
-    let launch = scratch.write("long.toml", &long);
-    let mut auv = Command::new(AUV)
-        .arg("run")
-        .arg(&launch)
-        .current_dir(&scratch.path)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("auv starts");
-    // The supervisor says when every child has joined, with their pids.
-    let stdout = auv.stdout.take().expect("stdout");
-    let started = BufReader::new(stdout)
-        .lines()
-        .map_while(Result::ok)
-        .find(|l| l.contains(" started: "))
-        .expect("a start line");
-    let run_id = started
-        .split_whitespace()
-        .nth(2)
-        .expect("run id")
-        .to_string();
-    let pids: Vec<u32> = started
-        .split(": ")
-        .nth(2)
-        .expect("pids")
-        .split(", ")
-        .map(|p| {
-            p.split_whitespace()
-                .nth(1)
-                .expect("pid")
-                .parse()
-                .expect("number")
-        })
-        .collect();
-    assert_eq!(pids.len(), 5, "{started}");
+    let StartedRun {
+        supervisor: mut auv,
+        run_id,
+        pids,
+    } = start_long_run(Path::new(AUV), &scratch);
+    assert_eq!(pids.len(), 5, "{pids:?}");
     // Where this user may ask for it, the supervisor holds the idle-poll request for the run.
     if let Ok(bound) = auv_runtime::WakeLatencyBound::hold(0) {
         drop(bound);

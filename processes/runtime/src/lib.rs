@@ -11,8 +11,10 @@
 //! shut-down every child process shares (arguments, configuration on standard input, signals,
 //! exit codes, and the [`ProcessSettings`] of its `[process]` table: CPU affinity, SCHED_FIFO,
 //! locked memory, input timeout, delivery policy). [`WakeLatencyBound`] keeps idle CPUs quick to
-//! wake while a real-time run lasts.
+//! wake while a real-time run lasts. [`build_id!`] and [`build_id_of`] give every executable of a
+//! build the identity of its sources, so a supervisor starts only executables of its own build.
 
+mod build_id;
 mod child;
 mod clock;
 mod node;
@@ -23,6 +25,7 @@ mod settings;
 mod signals;
 mod stage;
 
+pub use build_id::{build_id_bytes, build_id_of, BuildId, BUILD_ID_LEN, BUILD_ID_SECTION};
 pub use child::{
     child_main, init_tracing, parse_config, ChildArgs, ExitStatus, EXIT_CONFIG, EXIT_FAILURE,
     MULTI_CALL_COMMAND, PROCESS_TABLE,

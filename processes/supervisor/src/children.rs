@@ -1,6 +1,6 @@
 //! The child processes of a run: starting them, watching them, stopping them.
 
-use auv_runtime::{RunId, Wakeable};
+use auv_runtime::{BuildId, RunId, Wakeable};
 use ipc_types::ProcessKind;
 use std::io::{BufRead, Write};
 use std::os::fd::{AsRawFd, FromRawFd, OwnedFd};
@@ -41,6 +41,33 @@ impl Programs {
             .map(|p| self.program(*p))
             .find(|path| !is_executable(path))
     }
+
+    /// The first executable that does not carry the build identity `id` (it was built from
+    /// other sources, or is no executable of ours), if any. One executable for every role is
+    /// the caller's own and always of its build.
+    pub fn other_build(&self, id: &BuildId) -> Option<PathBuf> {
+        match self {
+            Programs::MultiCall(_) => None,
+            Programs::Directory(_) => ProcessKind::CHILDREN
+                .iter()
+                .map(|p| self.program(*p))
+                .find(|path| auv_runtime::build_id_of(path).as_ref() != Some(id)),
+        }
+    }
+}
+
+/// The `auv-supervisor` beside the executable `exe`, if it and every child executable beside
+/// it carry the build identity `id`: `auv run` hands its run over to it, so that each process
+/// of the run is an executable of its own, which maps only its own code.
+pub fn per_process_supervisor(exe: &Path, id: &BuildId) -> Option<PathBuf> {
+    let dir = exe.parent()?;
+    let supervisor = dir.join(ProcessKind::Supervisor.binary());
+    let programs = Programs::Directory(dir.to_path_buf());
+    let complete = programs.missing().is_none() && is_executable(&supervisor);
+    (complete
+        && programs.other_build(id).is_none()
+        && auv_runtime::build_id_of(&supervisor).as_ref() == Some(id))
+    .then_some(supervisor)
 }
 
 fn is_executable(path: &Path) -> bool {

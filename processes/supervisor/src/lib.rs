@@ -19,7 +19,7 @@ pub mod progress;
 mod run;
 pub mod timing;
 
-pub use children::{ChildProcess, Programs};
+pub use children::{per_process_supervisor, ChildProcess, Programs};
 pub use config::{child_config, Restart, RunContext};
 pub use launch::{LaunchError, LaunchFile};
 pub use metrics::{Metrics, MetricsSetup, Summary};

@@ -39,6 +39,9 @@ pub struct RunOptions {
     pub logger_grace: Duration,
     /// Called once every child has joined, with each child's pid.
     pub on_started: Option<StartedHook>,
+    /// The build identity every child executable must carry (see [`Programs::other_build`]);
+    /// `None`: not checked.
+    pub build_id: Option<auv_runtime::BuildId>,
 }
 
 impl RunOptions {
@@ -51,6 +54,7 @@ impl RunOptions {
             stop_grace: Duration::from_secs(5),
             logger_grace: Duration::from_secs(60),
             on_started: None,
+            build_id: None,
         }
     }
 }
@@ -98,6 +102,8 @@ pub struct RunOutcome {
 pub enum RunError {
     #[error("process binary {} not found (build it: cargo build --release --workspace)", .0.display())]
     MissingBinary(PathBuf),
+    #[error("process binary {} is not of this supervisor's build (rebuild both: cargo build --release --workspace)", .0.display())]
+    OtherBuild(PathBuf),
     #[error("starting {process}: {reason}")]
     Spawn {
         process: &'static str,
@@ -246,6 +252,12 @@ pub fn run(
 ) -> Result<RunOutcome, RunError> {
     if let Some(missing) = options.programs.missing() {
         return Err(RunError::MissingBinary(missing));
+    }
+    if let Some(other) = options
+        .build_id
+        .and_then(|id| options.programs.other_build(&id))
+    {
+        return Err(RunError::OtherBuild(other));
     }
     auv_runtime::install_stop_handlers()
         .map_err(|e| RunError::Config(format!("signal handlers: {e}")))?;
