@@ -263,7 +263,7 @@ fn main() -> ExitCode {
             return ExitCode::from(EXIT_FAILED);
         }
     };
-    let launch = match cli.command {
+    let (launch, one_executable) = match cli.command {
         None => (source_file(DEFAULT_LAUNCH), false),
         Some(Command::Run {
             launch,
@@ -305,7 +305,6 @@ fn main() -> ExitCode {
             quick,
         }) => return bench(exe, scenario, &json, quick),
     };
-    let (launch, one_executable) = launch;
     if !one_executable {
         if let Some(supervisor) = per_process_supervisor(&exe, build_id) {
             use std::os::unix::process::CommandExt;

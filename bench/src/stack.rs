@@ -173,16 +173,11 @@ pub enum Starter {
 
 impl Starter {
     fn command(&self, launch: &Path) -> Command {
-        let mut c;
-        match self {
-            Starter::Auv(exe) => {
-                c = Command::new(exe);
-                c.arg("run");
-            }
-            Starter::OneExecutable(exe) => {
-                c = Command::new(exe);
-                c.args(["run", "--one-executable"]);
-            }
+        let (Starter::Auv(exe) | Starter::OneExecutable(exe)) = self;
+        let mut c = Command::new(exe);
+        c.arg("run");
+        if let Starter::OneExecutable(_) = self {
+            c.arg("--one-executable");
         }
         c.arg(launch);
         c

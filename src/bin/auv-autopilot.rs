@@ -1,6 +1,6 @@
-//! `auv-autopilot`: the fin autopilot process on its own (see `processes/autopilot/src/main.rs`, which the `auv`
-//! command also plays as `auv child autopilot`), with the build identity that lets a supervisor of
-//! the same build start it.
+//! `auv-autopilot`: the fin autopilot process, as an executable of its own. Its code is
+//! `processes/autopilot/src/main.rs`, which `auv` also plays as `auv child autopilot`; this
+//! executable adds the build identity by which a supervisor of the same build knows it.
 
 #[path = "../../processes/autopilot/src/main.rs"]
 mod autopilot;

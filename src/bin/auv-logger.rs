@@ -1,6 +1,6 @@
-//! `auv-logger`: the logger process on its own (see `processes/logger/src/main.rs`, which the `auv`
-//! command also plays as `auv child logger`), with the build identity that lets a supervisor of
-//! the same build start it.
+//! `auv-logger`: the logger process, as an executable of its own. Its code is
+//! `processes/logger/src/main.rs`, which `auv` also plays as `auv child logger`; this executable
+//! adds the build identity by which a supervisor of the same build knows it.
 
 #[path = "../../processes/logger/src/main.rs"]
 mod logger;

@@ -1,6 +1,6 @@
-//! `auv-planner`: the guidance process on its own (see `processes/planner/src/main.rs`, which the `auv`
-//! command also plays as `auv child planner`), with the build identity that lets a supervisor of
-//! the same build start it.
+//! `auv-planner`: the guidance process, as an executable of its own. Its code is
+//! `processes/planner/src/main.rs`, which `auv` also plays as `auv child planner`; this executable
+//! adds the build identity by which a supervisor of the same build knows it.
 
 #[path = "../../processes/planner/src/main.rs"]
 mod planner;

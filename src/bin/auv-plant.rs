@@ -1,6 +1,6 @@
-//! `auv-plant`: the plant process, the clock of a run on its own (see `processes/plant/src/main.rs`, which the `auv`
-//! command also plays as `auv child plant`), with the build identity that lets a supervisor of
-//! the same build start it.
+//! `auv-plant`: the plant process, the clock of a run, as an executable of its own. Its code is
+//! `processes/plant/src/main.rs`, which `auv` also plays as `auv child plant`; this executable adds
+//! the build identity by which a supervisor of the same build knows it.
 
 #[path = "../../processes/plant/src/main.rs"]
 mod plant;

@@ -1,6 +1,6 @@
-//! `auv-sonar`: the obstacle estimator process on its own (see `processes/sonar/src/main.rs`, which the `auv`
-//! command also plays as `auv child sonar`), with the build identity that lets a supervisor of
-//! the same build start it.
+//! `auv-sonar`: the obstacle estimator process, as an executable of its own. Its code is
+//! `processes/sonar/src/main.rs`, which `auv` also plays as `auv child sonar`; this executable adds
+//! the build identity by which a supervisor of the same build knows it.
 
 #[path = "../../processes/sonar/src/main.rs"]
 mod sonar;
