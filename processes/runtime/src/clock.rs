@@ -29,27 +29,33 @@ pub fn realtime_minus_monotonic_ns() -> i64 {
 }
 
 /// Sleeps until `deadline_ns` of CLOCK_MONOTONIC (an absolute time, so a periodic loop does not
-/// drift). Returns false when SIGTERM or SIGINT ended the sleep early.
+/// drift). Returns false when a stop (SIGTERM, SIGINT, [`crate::request_stop`]) ended the sleep
+/// early. The sleep polls the stop descriptor with the time left as its timeout, so a stop that
+/// lands just before it still ends it at once, as in every wait of the runtime.
 pub fn sleep_until(deadline_ns: u64) -> bool {
-    let ts = libc::timespec {
-        tv_sec: (deadline_ns / 1_000_000_000) as libc::time_t,
-        tv_nsec: (deadline_ns % 1_000_000_000) as libc::c_long,
-    };
     loop {
-        // SAFETY: `ts` is a valid timespec; the remainder pointer may be null with TIMER_ABSTIME.
-        let r = unsafe {
-            libc::clock_nanosleep(
-                libc::CLOCK_MONOTONIC,
-                libc::TIMER_ABSTIME,
-                &ts,
-                core::ptr::null_mut(),
-            )
-        };
-        match r {
-            0 => return true,
-            libc::EINTR if crate::signals::stop_requested() => return false,
-            libc::EINTR => continue,
-            _ => return true,
+        if crate::signals::stop_requested() {
+            return false;
         }
+        let now = monotonic_ns();
+        if now >= deadline_ns {
+            return true;
+        }
+        let left = deadline_ns - now;
+        let timeout = libc::timespec {
+            tv_sec: (left / 1_000_000_000) as libc::time_t,
+            tv_nsec: (left % 1_000_000_000) as libc::c_long,
+        };
+        // Negative (no stop handlers installed): poll(2) leaves it out and only the timeout
+        // ends the sleep.
+        let mut stop = libc::pollfd {
+            fd: crate::signals::stop_fd(),
+            events: libc::POLLIN,
+            revents: 0,
+        };
+        // SAFETY: one valid pollfd and a timespec that outlive the call; a null signal mask
+        // keeps the current one. Whatever ends the call (the timeout, the stop, a signal, an
+        // error), the loop looks at the flag and the clock again, and returns by the deadline.
+        unsafe { libc::ppoll(&mut stop, 1, &timeout, core::ptr::null()) };
     }
 }
