@@ -2,7 +2,8 @@
 //! into one MCAP file ([`auv_logger::McapSink`]) under its topic name, with the 3D scene that
 //! [`auv_logger::scene::Scene`] draws from them, closes a chunk at least every
 //! [`LoggerProcessConfig::flush_interval_s`] of wall time and every
-//! [`LoggerProcessConfig::flush_interval_sim_s`] of simulation time, and on SIGTERM reads what
+//! [`LoggerProcessConfig::flush_interval_sim_s`] of simulation time (of the navigation states,
+//! the cycles it reports written), and on SIGTERM reads what
 //! is still queued and finishes the file. Its configuration ([`LoggerProcessConfig`]) comes on
 //! standard input.
 
@@ -31,8 +32,11 @@ type Sink = McapSink<BufWriter<File>>;
 struct Batch {
     /// The headers of the navigation samples written.
     nav_cycles: Vec<Header>,
-    /// The newest simulation time written, ns.
-    newest_sim_ns: Option<u64>,
+    /// The simulation time of the newest navigation sample written, ns: the cycles the logger
+    /// reports written are the navigation cycles, so the flush by simulation time follows them
+    /// (another topic's newer sample, drained after the navigation state while the loop ran on,
+    /// would claim a flush that the navigation states have not had).
+    newest_nav_sim_ns: Option<u64>,
     /// Samples written.
     total: usize,
     /// Navigation cycles written.
@@ -98,9 +102,9 @@ impl<T: Topic + SceneSample> Tap for TopicTap<T> {
             let time = base.log_time_ns(header);
             result = sink.write_json(channel, *sequence, time, time, sample);
             *sequence = sequence.wrapping_add(1);
-            batch.newest_sim_ns = batch.newest_sim_ns.max(Some(sim_ns(header)));
             if T::NAME == NavState::NAME {
                 batch.nav_cycles.push(*header);
+                batch.newest_nav_sim_ns = batch.newest_nav_sim_ns.max(Some(sim_ns(header)));
             }
             if let Some(scene) = scene.as_deref_mut() {
                 sample.feed(scene);
@@ -147,10 +151,11 @@ impl EventTap {
 }
 
 impl Tap for EventTap {
+    /// Events hold no navigation cycle: they leave the batch as it is.
     fn drain(
         &mut self,
         sink: &mut Sink,
-        batch: &mut Batch,
+        _batch: &mut Batch,
         _scene: Option<&mut Scene>,
     ) -> anyhow::Result<usize> {
         let mut result = Ok(());
@@ -165,7 +170,6 @@ impl Tap for EventTap {
                 return;
             }
             let time = base.log_time_ns(&event.header);
-            batch.newest_sim_ns = batch.newest_sim_ns.max(Some(sim_ns(&event.header)));
             let level = match ipc_types::event_kind::severity(event.kind) {
                 Severity::Info => foxglove::LogLevel::Info,
                 Severity::Warning => foxglove::LogLevel::Warning,
@@ -223,12 +227,12 @@ struct OwnTiming {
 }
 
 /// When the logger flushes: at least every `wall_ns` of wall time and every `sim_ns` of
-/// simulation time.
+/// simulation time of the navigation states it writes.
 struct Flushing {
     wall_ns: u64,
     sim_ns: u64,
     last_ns: u64,
-    /// The simulation time up to which everything written is in the file, ns.
+    /// The simulation time up to which every navigation state written is in the file, ns.
     flushed_to_ns: u64,
     newest_ns: u64,
 }
@@ -275,7 +279,7 @@ fn drain_all(
     if let Some(scene) = scene.as_mut() {
         scene.write_ready(sink)?;
     }
-    flushing.flush_if_due(sink, batch.newest_sim_ns)?;
+    flushing.flush_if_due(sink, batch.newest_nav_sim_ns)?;
     let sent = monotonic_ns();
     // One batch may hold many cycles: each is charged its share of the batch's time.
     batch.cycles = batch.nav_cycles.len();
