@@ -30,32 +30,16 @@ pub fn realtime_minus_monotonic_ns() -> i64 {
 
 /// Sleeps until `deadline_ns` of CLOCK_MONOTONIC (an absolute time, so a periodic loop does not
 /// drift). Returns false when a stop (SIGTERM, SIGINT, [`crate::request_stop`]) ended the sleep
-/// early. The sleep polls the stop descriptor with the time left as its timeout, so a stop that
-/// lands just before it still ends it at once, as in every wait of the runtime.
+/// early. It is a [`crate::wait_any_until`] on no inputs, so it polls the stop descriptor like
+/// every wait: a stop that lands just before the sleep still ends it at once.
 pub fn sleep_until(deadline_ns: u64) -> bool {
     loop {
-        if crate::signals::stop_requested() {
-            return false;
+        match crate::node::wait_any_until(&[], deadline_ns) {
+            Ok(crate::WaitOutcome::Stop) => return false,
+            Ok(crate::WaitOutcome::Timeout) if monotonic_ns() >= deadline_ns => return true,
+            // Woken by nothing (a signal), a timeout a little early, or a failed poll: look at
+            // the flag and the clock again; the loop returns by the deadline.
+            _ => {}
         }
-        let now = monotonic_ns();
-        if now >= deadline_ns {
-            return true;
-        }
-        let left = deadline_ns - now;
-        let timeout = libc::timespec {
-            tv_sec: (left / 1_000_000_000) as libc::time_t,
-            tv_nsec: (left % 1_000_000_000) as libc::c_long,
-        };
-        // Negative (no stop handlers installed): poll(2) leaves it out and only the timeout
-        // ends the sleep.
-        let mut stop = libc::pollfd {
-            fd: crate::signals::stop_fd(),
-            events: libc::POLLIN,
-            revents: 0,
-        };
-        // SAFETY: one valid pollfd and a timespec that outlive the call; a null signal mask
-        // keeps the current one. Whatever ends the call (the timeout, the stop, a signal, an
-        // error), the loop looks at the flag and the clock again, and returns by the deadline.
-        unsafe { libc::ppoll(&mut stop, 1, &timeout, core::ptr::null()) };
     }
 }
