@@ -17,6 +17,7 @@ const SOURCES: &[&str] = &[
     "bench",
     "replay",
     "report",
+    "campaign",
 ];
 
 fn main() {

@@ -3,7 +3,9 @@
 //! `auv run [LAUNCH_FILE]` runs a launch file (default `launch/default.toml`) through the
 //! supervisor and prints the run's summary; `auv recover FILE` finishes a log whose logger was
 //! killed; `auv report LOG [--compare OTHER] [--out DIR]` prints a logged run's metrics and
-//! draws its plots; `auv replay FILE --process NAME` replays one process against a recorded log
+//! draws its plots; `auv campaign FILE` flies many variants of a launch file as real runs, side
+//! by side and resumably, and reports them per variant and encounter class
+//! ([`auv_campaign`]); `auv replay FILE --process NAME` replays one process against a recorded log
 //! ([`auv_replay::replay`]) and says where it diverges; `auv bench` measures the transport
 //! floor beside the stack (BENCHMARKS.md); `cargo run --release` with no arguments runs the
 //! default scenario. The same executable also plays every process of a run
@@ -105,6 +107,23 @@ enum Command {
         #[arg(long, value_name = "KEY.PATH=VALUE")]
         set: Vec<String>,
     },
+    /// Fly every run of a campaign file (generated encounters, variants and grids over launch
+    /// keys of a base launch file) as real runs, several at once, and report their outcomes.
+    /// Resumes: runs with a result in the output folder are not flown again.
+    Campaign {
+        /// The campaign file (TOML).
+        file: PathBuf,
+        /// The output folder; default: logs/campaign-NAME.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Runs at once; default: one per CPU this process may use.
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Which runs keep their MCAP logs (failures, all or none); default: the campaign
+        /// file's `keep_logs` (failures).
+        #[arg(long, value_parser = ["failures", "all", "none"])]
+        keep_logs: Option<String>,
+    },
     /// Print a logged run's metrics and timing and draw its plots (PNG and SVG).
     Report {
         /// The run's log; its continuations (`NAME-1.mcap`, ...) are read with it. Several
@@ -178,6 +197,107 @@ fn replay(
             ExitCode::from(EXIT_USAGE)
         }
     }
+}
+
+/// Exit code of a campaign stopped by SIGINT or SIGTERM (the same command resumes it).
+const EXIT_INTERRUPTED: u8 = 130;
+
+fn campaign(
+    file: &Path,
+    out: Option<PathBuf>,
+    jobs: Option<usize>,
+    keep_logs: Option<&str>,
+    exe: PathBuf,
+) -> ExitCode {
+    use auv_campaign::{runner, Assessor, Campaign, CampaignReport, KeepLogs};
+    let campaign = match Campaign::load(file) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("auv: {e}");
+            return ExitCode::from(EXIT_USAGE);
+        }
+    };
+    let out = out.unwrap_or_else(|| {
+        PathBuf::from("logs").join(format!("campaign-{}", campaign.file.campaign.name))
+    });
+    let keep_logs = match keep_logs {
+        Some("all") => KeepLogs::All,
+        Some("none") => KeepLogs::None,
+        Some(_) => KeepLogs::Failures,
+        None => campaign.file.campaign.keep_logs,
+    };
+    let jobs = jobs
+        .unwrap_or_else(|| auv_runtime::allowed_cpus().len())
+        .max(1);
+    if let Err(e) = auv_runtime::install_stop_handlers() {
+        eprintln!("auv: cannot handle SIGINT and SIGTERM: {e}");
+        return ExitCode::from(EXIT_FAILED);
+    }
+    let done = runner::existing_results(&out, &campaign.runs);
+    println!(
+        "auv: campaign {} ({}): {} runs, {} done already, {jobs} at a time, into {}",
+        campaign.file.campaign.name,
+        campaign.path.display(),
+        campaign.runs.len(),
+        done.len(),
+        out.display()
+    );
+    let options = runner::RunnerOptions {
+        out: out.clone(),
+        auv: exe,
+        jobs,
+        keep_logs,
+    };
+    let assessor = Assessor::new();
+    let mut bar = auv_supervisor::progress::Progress::new(
+        campaign.runs.len() as u64,
+        &format!("campaign {}", campaign.file.campaign.name),
+        "runs",
+    );
+    let result = runner::run_all(
+        &campaign.runs,
+        done,
+        &options,
+        &|spec| assessor.assess(spec),
+        &auv_runtime::stop_requested,
+        &mut |p| {
+            bar.set_message(&format!(
+                "campaign {} ({} failed)",
+                campaign.file.campaign.name, p.failed
+            ));
+            bar.set(p.done as u64);
+        },
+    );
+    drop(bar);
+    let (results, ended) = match result {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("auv: campaign {}: {e}", campaign.file.campaign.name);
+            return ExitCode::from(EXIT_FAILED);
+        }
+    };
+    let report = CampaignReport::new(&campaign, results);
+    print!("{report}");
+    let mut code = ExitCode::SUCCESS;
+    match auv_campaign::plots::write_report(&report, &out) {
+        Ok(files) => {
+            for f in files {
+                println!("  wrote {}", f.display());
+            }
+        }
+        Err(e) => {
+            eprintln!("auv: campaign report: {e}");
+            code = ExitCode::from(EXIT_FAILED);
+        }
+    }
+    if ended == runner::Ended::Stopped {
+        println!(
+            "auv: campaign stopped with {} of {} runs done; the same command resumes it",
+            report.done, report.runs
+        );
+        return ExitCode::from(EXIT_INTERRUPTED);
+    }
+    code
 }
 
 fn report(options: &auv_report::ReportOptions) -> ExitCode {
@@ -273,6 +393,12 @@ fn main() -> ExitCode {
             one_executable,
         ),
         Some(Command::Recover { file, output }) => return recover(&file, output.as_deref()),
+        Some(Command::Campaign {
+            file,
+            out,
+            jobs,
+            keep_logs,
+        }) => return campaign(&file, out, jobs, keep_logs.as_deref(), exe),
         Some(Command::Report {
             files,
             compare,

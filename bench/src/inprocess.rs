@@ -167,6 +167,8 @@ pub fn run_in_process<W: Write + Seek>(
         }
         let end = if fins.status == mission_status::COMPLETE {
             end_reason::MISSION_COMPLETE
+        } else if fins.status == mission_status::MISSED {
+            end_reason::WAYPOINT_MISSED
         } else if k + 1 == max_cycles {
             end_reason::TIME_LIMIT
         } else {

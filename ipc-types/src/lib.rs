@@ -332,6 +332,9 @@ pub mod mission_status {
     pub const RUNNING: u32 = 0;
     /// The last waypoint was reached; the plant ends the run on this cycle.
     pub const COMPLETE: u32 = 1;
+    /// The planner gave up on a waypoint it kept missing; the plant ends the run on this
+    /// cycle.
+    pub const MISSED: u32 = 2;
 }
 
 /// The planner's output for cycle `k`: the commands and why.
@@ -339,7 +342,7 @@ pub mod mission_status {
     Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize, JsonSchema,
 )]
 #[repr(C)]
-#[type_name("auv.Guidance.v1")]
+#[type_name("auv.Guidance.v2")]
 pub struct Guidance {
     pub header: Header,
     /// One of [`algorithm`].
@@ -382,6 +385,12 @@ pub struct Guidance {
     pub distance_to_waypoint_m: f64,
     /// Inputs the planner discarded this cycle (non-finite tracks).
     pub rejected_inputs: u32,
+    /// The planner's extension layers that changed this cycle's commands (bits of
+    /// `auv_planner::extensions::layer_bits`: 1 guard, 2 guard found no safe direction, 4
+    /// vertical line of sight, 8 horizontal line of sight, 16 re-approach).
+    pub layers: u32,
+    /// How often the target waypoint has been missed so far.
+    pub misses: u32,
     pub _reserved: u32,
 }
 
@@ -416,6 +425,8 @@ pub mod end_reason {
     pub const TIME_LIMIT: u32 = 2;
     /// The supervisor aborted the mission; the vehicle is in its safe state.
     pub const ABORTED: u32 = 3;
+    /// The planner gave up on a waypoint it kept missing.
+    pub const WAYPOINT_MISSED: u32 = 4;
 }
 
 /// What one process did in cycle `k`, published by every process.
@@ -484,13 +495,15 @@ pub mod event_kind {
     pub const OUTPUT_DROPPED: u32 = 10;
     /// The file of a killed logger was recovered into a finished one.
     pub const LOG_RECOVERED: u32 = 11;
+    /// The planner gave up on a waypoint it kept missing; the run ends.
+    pub const WAYPOINT_MISSED: u32 = 12;
 
     /// How serious an event of `kind` is.
     pub fn severity(kind: u32) -> super::Severity {
         use super::Severity::*;
         match kind {
             RUN_STARTED | MISSION_COMPLETE | PROCESS_RESTARTED | LOG_RECOVERED => Info,
-            TIME_LIMIT | DEADLINE_MISS | FAULT_INJECTED => Warning,
+            TIME_LIMIT | DEADLINE_MISS | FAULT_INJECTED | WAYPOINT_MISSED => Warning,
             PROCESS_EXITED | PROCESS_HUNG | INVALID_OUTPUT | OUTPUT_DROPPED => Error,
             RUN_ABORTED => Fatal,
             _ => Warning,

@@ -38,7 +38,7 @@ fn layouts_and_names_are_pinned() {
     check::<NavState>("auv.NavState.v1", 168, 8);
     check::<ObstacleTruth>("auv.ObstacleTruth.v1", 32 + 16 * 64, 8);
     check::<ObstacleTracks>("auv.ObstacleTracks.v1", 32 + 16 * 360, 8);
-    check::<Guidance>("auv.Guidance.v1", 656, 8);
+    check::<Guidance>("auv.Guidance.v2", 664, 8);
     check::<FinCommand>("auv.FinCommand.v1", 64, 8);
     check::<StageTiming>("auv.StageTiming.v1", 72, 8);
     check::<SupervisorEvent>("auv.SupervisorEvent.v1", 136, 8);

@@ -22,28 +22,14 @@ pub fn apply_settings(text: &str, settings: &[String]) -> Result<String, ReplayE
         let (path, value) = setting
             .split_once('=')
             .ok_or_else(|| fail("expected KEY.PATH=VALUE".to_string()))?;
-        let keys: Vec<&str> = path.trim().split('.').map(str::trim).collect();
-        if keys.iter().any(|k| k.is_empty()) {
-            return Err(fail(format!("`{path}` is not a key path")));
-        }
         let value = parse_value(value.trim());
-        let (last, tables) = keys
-            .split_last()
-            .ok_or_else(|| fail("no key".to_string()))?;
-        let mut at = &mut table;
-        for (i, key) in tables.iter().enumerate() {
-            at = match at.get_mut(*key) {
-                Some(toml::Value::Table(t)) => t,
-                Some(_) => return Err(fail(format!("`{}` is not a table", keys[..=i].join(".")))),
-                None => {
-                    return Err(fail(format!(
-                        "the launch file has no `{}`",
-                        keys[..=i].join(".")
-                    )))
-                }
-            };
-        }
-        at.insert(last.to_string(), value);
+        auv_supervisor::launch::set_key(
+            &mut table,
+            path,
+            value,
+            auv_supervisor::launch::MissingTables::Refuse,
+        )
+        .map_err(fail)?;
     }
     toml::to_string(&table).map_err(|e| ReplayError::Setting {
         setting: settings.join(" "),

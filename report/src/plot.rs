@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 pub const DRAW_POINTS: usize = 4000;
 
 /// The font every text of a plot is set in (embedded, so no system font is needed).
-const FONT: &str = "sans-serif";
+pub const FONT: &str = "sans-serif";
 const FONT_BYTES: &[u8] = epaint_default_fonts::HACK_REGULAR;
 
 /// Points of a circle drawn as a polygon.
@@ -24,15 +24,19 @@ const CIRCLE_POINTS: usize = 72;
 const HISTOGRAM_BINS: usize = 60;
 
 /// Colours of the runs, in order: the run reported, then the runs compared with it.
-const RUN_COLOURS: [RGBColor; 3] = [
+pub const RUN_COLOURS: [RGBColor; 3] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
 ];
-const OBSTACLE_COLOUR: RGBColor = RGBColor(255, 127, 14);
-const TRACK_COLOUR: RGBColor = RGBColor(90, 90, 90);
-const COMMAND_COLOUR: RGBColor = RGBColor(148, 103, 189);
-const LIMIT_COLOUR: RGBColor = RGBColor(200, 0, 0);
+/// Obstacles.
+pub const OBSTACLE_COLOUR: RGBColor = RGBColor(255, 127, 14);
+/// The track and waypoints.
+pub const TRACK_COLOUR: RGBColor = RGBColor(90, 90, 90);
+/// Commands.
+pub const COMMAND_COLOUR: RGBColor = RGBColor(148, 103, 189);
+/// Limits, deadlines and thresholds.
+pub const LIMIT_COLOUR: RGBColor = RGBColor(200, 0, 0);
 
 /// One run to draw: its analysis and the name its lines carry.
 pub struct Trace<'a> {
@@ -97,8 +101,8 @@ impl Figure {
 
 type DrawResult = Result<(), Box<dyn std::error::Error>>;
 
-/// Registers the embedded font once.
-fn fonts() -> Result<(), ReportError> {
+/// Registers the embedded font once (under [`FONT`]); call it before drawing any text.
+pub fn fonts() -> Result<(), ReportError> {
     static REGISTERED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
     let ok = *REGISTERED.get_or_init(|| {
         plotters::style::register_font(FONT, FontStyle::Normal, FONT_BYTES).is_ok()
@@ -207,7 +211,7 @@ pub fn stride<T: Copy>(items: &[T], max: usize) -> Vec<T> {
 }
 
 /// The smallest and largest finite value, padded by `pad` of the span (by 1 when flat).
-fn bounds(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
+pub fn bounds(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
@@ -253,7 +257,7 @@ fn legend_line(c: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
 }
 
 /// Label areas and margins of a 2D chart, pixels: what the plot area leaves of the picture.
-const MARGIN: u32 = 15;
+pub const MARGIN: u32 = 15;
 const X_LABELS: u32 = 45;
 const Y_LABELS: u32 = 70;
 const CAPTION: u32 = 40;

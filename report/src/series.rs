@@ -62,13 +62,7 @@ pub struct Analysis {
 
 /// The setup of the run's metrics, from its launch file, as the supervisor makes it.
 pub fn metrics_setup(run: &RunLog) -> MetricsSetup {
-    let launch = &run.launch;
-    MetricsSetup {
-        waypoints_m: launch.planner.waypoints_m.clone(),
-        fin_limit_rad: launch.plant.fin_limit_deg.to_radians(),
-        vehicle_radius_m: launch.planner.vehicle_radius_m,
-        period_s: launch.control_period_s(),
-    }
+    MetricsSetup::from_launch(&run.launch)
 }
 
 /// The run's metrics, timing, series and closest approaches.

@@ -566,6 +566,12 @@ pub fn terminate(pid: u32) {
     unsafe { libc::kill(pid as libc::pid_t, libc::SIGTERM) };
 }
 
+/// Sends SIGINT to process `pid` (what Ctrl-C at a terminal sends).
+pub fn interrupt(pid: u32) {
+    // SAFETY: kill sends a signal and touches no memory.
+    unsafe { libc::kill(pid as libc::pid_t, libc::SIGINT) };
+}
+
 /// The iceoryx2 files of the runs of every supervisor in `pids` (see [`all_run_files`]).
 pub fn files_of_supervisors(pids: &[u32]) -> Vec<PathBuf> {
     all_run_files()

@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::extensions::ExtensionsConfig;
 use crate::fuzzy::FuzzyError;
 use crate::geometry::LENGTH_EPSILON_M;
 use crate::mvff::{Mvff, MvffConfig};
@@ -74,6 +75,10 @@ pub struct PlannerConfig {
     pub max_pitch_cmd_deg: f64,
     /// The algorithm that decides the magnitudes alpha, beta and gamma of the forces.
     pub algorithm: Algorithm,
+    /// The layers around the paper's method (arrival, track, guard; see
+    /// [`crate::extensions`]). Left out: all on. `profile = "paper"`: the paper's method alone.
+    #[serde(default)]
+    pub extensions: ExtensionsConfig,
 }
 
 /// How the magnitudes alpha (attraction), beta (track keeping) and gamma (repulsion, per
@@ -230,6 +235,7 @@ impl PlannerConfig {
             });
         }
         self.validate_waypoints()?;
+        self.extensions.validate()?;
         self.algorithm.validate()
     }
 
@@ -301,6 +307,7 @@ impl Default for PlannerConfig {
     /// * `max_pitch_cmd_deg = 45`: above the paper track's 35.3 deg dive, with room to return
     ///   to the track.
     /// * `algorithm`: [`VffConfig::default`].
+    /// * `extensions`: every layer on ([`ExtensionsConfig::default`]).
     fn default() -> Self {
         Self {
             waypoints_m: PAPER_WAYPOINTS_NED_M.to_vec(),
@@ -309,6 +316,7 @@ impl Default for PlannerConfig {
             avoidance_radius_m: 150.0,
             max_pitch_cmd_deg: 45.0,
             algorithm: Algorithm::default(),
+            extensions: ExtensionsConfig::default(),
         }
     }
 }

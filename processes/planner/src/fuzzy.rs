@@ -32,16 +32,25 @@
 //! # Defuzzification
 //!
 //! [`centroid`] is the **exact** centroid `int y mu(y) dy / int mu(y) dy` of the aggregated
-//! set, not a sampled one: `mu` is piecewise linear, so the engine cuts the universe at every
-//! breakpoint of the clipped terms and, inside each piece, at every crossing of their upper
-//! envelope, and integrates each linear segment in closed form. The only error is
-//! floating-point rounding (relative error of the order of 1e-15; the tests hold it to 1e-12
-//! against hand-computed values).
+//! set, not a sampled one. `mu` is piecewise linear: the engine cuts the universe at every
+//! breakpoint of the clipped terms (their feet and the points where their edges reach the
+//! clip level), so that inside each piece every clipped term is one line. Inside a piece it
+//! adds, as further cuts, every crossing of two of those lines that lies strictly inside it
+//! (at most one per pair of terms). Between consecutive cuts no two lines cross, so one line
+//! is on top throughout and `mu` is linear there: the engine integrates the segment from
+//! `(x0, max of the lines at x0)` to `(x1, max of the lines at x1)` in closed form (area and
+//! first moment). Nothing depends on *which* line is on top, so two terms clipped at one
+//! level, whose lines differ by an ulp or meet at a breakpoint, are handled like any other
+//! (following the envelope from line to line instead loses pieces of it when rounding puts
+//! the wrong one of two equal lines on top). The only error is floating-point rounding
+//! (relative error of the order of 1e-15; the tests hold it to 1e-12 against hand-computed
+//! values and against an independent exact integration on random clip sets).
 //!
 //! # Allocation
 //!
 //! Building a variable or a rule base allocates (names, the rule table); evaluating does not:
-//! degrees, clip levels and the centroid's breakpoints live in fixed-size arrays on the stack.
+//! degrees, clip levels and the centroid's breakpoints and crossings live in fixed-size arrays
+//! on the stack.
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -53,6 +62,9 @@ pub const MAX_INPUTS: usize = 4;
 /// Breakpoints of the clipped output terms: each bounded term contributes its feet and the two
 /// points where its edges reach the clip level.
 const MAX_BREAKPOINTS: usize = 4 * MAX_TERMS;
+/// Crossings of the lines of the clipped terms inside one piece between breakpoints: one per
+/// pair of terms.
+const MAX_CROSSINGS: usize = MAX_TERMS * (MAX_TERMS - 1) / 2;
 
 /// The shape of a membership function, and how many breakpoints (`points`) it takes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -746,8 +758,7 @@ fn piece(term: &Membership, clip: f64, mid: f64, from: f64) -> (f64, f64) {
     if mid <= term.a || mid >= term.d {
         return (0.0, 0.0);
     }
-    let rise_end = term.a + clip * (term.b - term.a);
-    let fall_start = term.d - clip * (term.d - term.c);
+    let (rise_end, fall_start) = clip_points(term, clip);
     if mid < rise_end {
         // rise_end > mid > a implies b > a.
         let slope = 1.0 / (term.b - term.a);
@@ -761,6 +772,20 @@ fn piece(term: &Membership, clip: f64, mid: f64, from: f64) -> (f64, f64) {
     }
 }
 
+/// Where the edges of a bounded term reach the clip level `clip` (in (0, 1]): the end of the
+/// rising edge and the start of the falling one (`b` and `c` themselves at a full clip).
+#[inline]
+fn clip_points(term: &Membership, clip: f64) -> (f64, f64) {
+    if clip >= 1.0 {
+        (term.b, term.c)
+    } else {
+        (
+            term.a + clip * (term.b - term.a),
+            term.d - clip * (term.d - term.c),
+        )
+    }
+}
+
 /// Area and first moment of the linear segment from (x0, y0) to (x1, y1).
 #[inline]
 fn segment(x0: f64, y0: f64, x1: f64, y1: f64) -> (f64, f64) {
@@ -769,6 +794,21 @@ fn segment(x0: f64, y0: f64, x1: f64, y1: f64) -> (f64, f64) {
         0.5 * h * (y0 + y1),
         h * (x0 * (2.0 * y0 + y1) + x1 * (y0 + 2.0 * y1)) / 6.0,
     )
+}
+
+/// Sorts a short slice in place (insertion sort: at most [`MAX_BREAKPOINTS`] values, no
+/// allocation). The values are finite.
+#[inline]
+fn sort_short(values: &mut [f64]) {
+    for i in 1..values.len() {
+        let v = values[i];
+        let mut j = i;
+        while j > 0 && values[j - 1] > v {
+            values[j] = values[j - 1];
+            j -= 1;
+        }
+        values[j] = v;
+    }
 }
 
 /// The exact centroid of the aggregated output set `max_k min(clips[k], terms[k](y))`.
@@ -787,12 +827,13 @@ pub fn centroid(terms: &[Membership], clips: &[f64]) -> Option<f64> {
             continue;
         }
         let h = clip.min(1.0);
+        let (rise_end, fall_start) = clip_points(term, h);
         active[m] = k;
         levels[m] = h;
         m += 1;
         points[n] = term.a;
-        points[n + 1] = term.a + h * (term.b - term.a);
-        points[n + 2] = term.d - h * (term.d - term.c);
+        points[n + 1] = rise_end;
+        points[n + 2] = fall_start;
         points[n + 3] = term.d;
         n += 4;
     }
@@ -800,17 +841,12 @@ pub fn centroid(terms: &[Membership], clips: &[f64]) -> Option<f64> {
         return None;
     }
     let points = &mut points[..n];
-    // Insertion sort: at most 32 values, no allocation.
-    for i in 1..points.len() {
-        let mut j = i;
-        while j > 0 && points[j - 1] > points[j] {
-            points.swap(j - 1, j);
-            j -= 1;
-        }
-    }
+    sort_short(points);
     let (mut area, mut moment) = (0.0, 0.0);
     let mut slopes = [0.0f64; MAX_TERMS];
     let mut starts = [0.0f64; MAX_TERMS];
+    // The crossings inside a piece, then its end.
+    let mut cuts = [0.0f64; MAX_CROSSINGS + 1];
     for w in points.windows(2) {
         let (p, q) = (w[0], w[1]);
         if q <= p {
@@ -829,44 +865,49 @@ pub fn centroid(terms: &[Membership], clips: &[f64]) -> Option<f64> {
         if lines == 0 {
             continue;
         }
-        let m = lines;
-        let value = |i: usize, x: f64| starts[i] + slopes[i] * (x - p);
-        // Upper envelope of m lines on [p, q]: follow the top line, switching at each
-        // crossing by a steeper one. Each switch raises the slope, so at most m switches.
-        // The top line at p: the highest, the steepest of equals (it is above just after p).
-        let mut top = 0;
-        for i in 1..m {
-            let (vi, vt) = (value(i, p), value(top, p));
-            if vi > vt || (vi == vt && slopes[i] > slopes[top]) {
-                top = i;
-            }
+        if lines == 1 {
+            // One line: the piece is one segment.
+            let (a, mo) = segment(p, starts[0], q, starts[0] + slopes[0] * (q - p));
+            area += a;
+            moment += mo;
+            continue;
         }
-        let mut x0 = p;
-        loop {
-            // The first crossing of the top line by a steeper one (the steepest of those
-            // crossing there). Slopes rise strictly at each switch, so this ends.
-            let mut x1 = q;
-            let mut next = None;
-            for i in 0..m {
-                if slopes[i] > slopes[top] {
-                    let cross = x0 + (value(top, x0) - value(i, x0)) / (slopes[i] - slopes[top]);
-                    let steeper = next.is_none_or(|n: usize| slopes[i] > slopes[n]);
-                    if cross > x0 && (cross < x1 || (cross == x1 && next.is_some() && steeper)) {
-                        x1 = cross;
-                        next = Some(i);
+        let slopes = &slopes[..lines];
+        let starts = &starts[..lines];
+        // The upper envelope of the lines at x (x - p is the offset from the piece's start).
+        let top = |x: f64| {
+            let dx = x - p;
+            let mut y = starts[0] + slopes[0] * dx;
+            for i in 1..lines {
+                y = y.max(starts[i] + slopes[i] * dx);
+            }
+            y
+        };
+        // Every crossing of two lines strictly inside the piece is a cut: between
+        // consecutive cuts no two lines cross, so one line is on top and the envelope is
+        // linear there, whichever line that is.
+        let mut c = 0;
+        for i in 0..lines {
+            for j in i + 1..lines {
+                let ds = slopes[j] - slopes[i];
+                if ds != 0.0 {
+                    let x = p + (starts[i] - starts[j]) / ds;
+                    if x > p && x < q {
+                        cuts[c] = x;
+                        c += 1;
                     }
                 }
             }
-            let (a, mo) = segment(x0, value(top, x0), x1, value(top, x1));
+        }
+        sort_short(&mut cuts[..c]);
+        cuts[c] = q;
+        let (mut x0, mut y0) = (p, top(p));
+        for &x1 in &cuts[..=c] {
+            let y1 = top(x1);
+            let (a, mo) = segment(x0, y0, x1, y1);
             area += a;
             moment += mo;
-            match next {
-                Some(i) => {
-                    top = i;
-                    x0 = x1;
-                }
-                None => break,
-            }
+            (x0, y0) = (x1, y1);
         }
     }
     if area > 0.0 {

@@ -10,6 +10,9 @@
 //! baseline) or [`Algorithm::Mvff`] (the paper's fuzzy MVFF, [`mvff`], on the Mamdani engine
 //! of [`fuzzy`]). The geometry ([`TrackGeometry`], [`ObstacleGeometry`]) and the force
 //! assembly ([`assemble_forces`], [`command_from_resultant`]) are shared by all algorithms.
+//! Around the paper's method, [`extensions`] adds switchable layers (arrival within the
+//! acceptance radius, line-of-sight track keeping in the vertical plane, a velocity-obstacle
+//! guard with a committed side and a starboard tie-break); `profile = "paper"` turns them off.
 //!
 //! Pure computation: no IPC, no clock, no files, no randomness.
 //!
@@ -36,10 +39,11 @@
 //!   the previous heading.
 //! * An obstacle centred exactly on the vehicle repels along the leg's right-hand normal
 //!   (horizontal, to starboard).
-//! * Once Complete, always Complete, with the last commands.
+//! * Once Complete (or Missed), always so, with the last commands.
 
 mod algorithm;
 mod config;
+pub mod extensions;
 mod forces;
 pub mod fuzzy;
 pub mod geometry;
@@ -50,6 +54,7 @@ mod stage;
 
 pub use algorithm::{Guide, Situation};
 pub use config::{Algorithm, PlannerConfig, PlannerConfigError, VffConfig};
+pub use extensions::{ExtensionsConfig, Profile};
 pub use forces::{
     assemble_forces, command_from_resultant, Command, Forces, Magnitudes, PlaneMagnitude,
     FORCE_EPSILON,

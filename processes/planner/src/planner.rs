@@ -5,7 +5,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::algorithm::{Guide, Situation};
 use crate::config::{PlannerConfig, PlannerConfigError};
-use crate::forces::{assemble_forces, command_from_resultant, Command, Forces, PlaneMagnitude};
+use crate::extensions::{layer_bits, Arrival, ArrivalStep, Guard, GuardInput, TrackConfig};
+use crate::forces::{
+    assemble_forces, command_from_resultant, Command, Forces, PlaneMagnitude, FORCE_EPSILON,
+};
 use crate::geometry::{Leg, ObstacleGeometry, TrackGeometry};
 use crate::input::{ObstacleInput, VehicleInput};
 use crate::MAX_OBSTACLES;
@@ -18,6 +21,9 @@ pub enum MissionStatus {
     Running,
     /// The last leg is finished. Final: the planner stays here and repeats its last commands.
     Complete,
+    /// A waypoint was missed as often as the arrival layer allows: the mission ends. Final,
+    /// like `Complete`.
+    Missed,
 }
 
 /// One considered obstacle (inside the avoidance onset) and its repulsive force.
@@ -75,6 +81,11 @@ pub struct Guidance {
     pub pitch_held: bool,
     /// The pitch command was clamped to `max_pitch_cmd_deg`.
     pub pitch_limited: bool,
+    /// The extension layers that changed this cycle's commands
+    /// ([`layer_bits`](crate::extensions::layer_bits)).
+    pub layers: u32,
+    /// How often the target waypoint has been missed so far (the arrival layer).
+    pub misses: u32,
 }
 
 impl Guidance {
@@ -110,15 +121,18 @@ impl Guidance {
             heading_held: false,
             pitch_held: false,
             pitch_limited: command.pitch_limited,
+            layers: 0,
+            misses: 0,
         }
     }
 }
 
 /// The guidance layer: call [`Planner::step`] once per control cycle.
 ///
-/// State: the current leg and the mission status only (plus the last output, which is what it
-/// repeats when it cannot compute a new one). Deterministic: the same inputs in the same order
-/// give the same outputs.
+/// State: the current leg and the mission status, the leg flown toward its waypoint (the
+/// mission's, or a re-approach's), the guard's committed sides, and the last output (which is
+/// what it repeats when it cannot compute a new one). Deterministic: the same inputs in the
+/// same order give the same outputs.
 #[derive(Debug, Clone)]
 pub struct Planner {
     config: PlannerConfig,
@@ -126,7 +140,12 @@ pub struct Planner {
     legs: Vec<Leg>,
     max_pitch_rad: f64,
     leg_index: usize,
+    /// The leg flown this cycle: the mission's, or one of a re-approach.
+    active_leg: Leg,
     status: MissionStatus,
+    arrival: Option<Arrival>,
+    track_layer: Option<TrackConfig>,
+    guard: Option<Guard>,
     last: Guidance,
 }
 
@@ -149,13 +168,24 @@ impl Planner {
         })?;
         let max_pitch_rad = config.max_pitch_cmd_rad();
         let along_first_leg = command_from_resultant(&first.direction(), 0.0, 0.0, max_pitch_rad);
+        let arrival = config.extensions.arrival().cloned().map(Arrival::new);
+        let track_layer = config.extensions.track().cloned();
+        let guard = config
+            .extensions
+            .guard()
+            .cloned()
+            .map(|g| Guard::new(g, config.max_pitch_cmd_rad()));
         Ok(Planner {
             config,
             guide,
             legs,
             max_pitch_rad,
             leg_index: 0,
+            active_leg: first,
             status: MissionStatus::Running,
+            arrival,
+            track_layer,
+            guard,
             last: Guidance::initial(&first, along_first_leg),
         })
     }
@@ -197,7 +227,8 @@ impl Planner {
     /// * Legs are switched first: while the vehicle is within `acceptance_radius_m` of the
     ///   current leg's end, or its along-track position has reached the leg's length, the next
     ///   leg becomes current (several in one cycle if need be); after the last leg the mission
-    ///   is Complete.
+    ///   is Complete. With the arrival layer only the acceptance radius finishes a leg; passing
+    ///   the plane outside it starts a re-approach, or ends the mission as Missed.
     /// * When Complete the commands of the last Running cycle are repeated; forces and
     ///   obstacles are not computed (zero / empty), the track figures still follow the vehicle
     ///   relative to the last leg.
@@ -212,11 +243,11 @@ impl Planner {
             held.vehicle_input_rejected = true;
             return held;
         }
-        self.advance_legs(&vehicle.position_m);
-        let leg = self.legs[self.leg_index];
+        self.advance_legs(vehicle);
+        let leg = self.active_leg;
         let track = TrackGeometry::compute(self.leg_index, &leg, vehicle);
         let guidance = match self.status {
-            MissionStatus::Complete => self.complete(track),
+            MissionStatus::Complete | MissionStatus::Missed => self.complete(track),
             MissionStatus::Running => self.guide(vehicle, obstacles, track),
         };
         self.last = guidance.clone();
@@ -228,21 +259,68 @@ impl Planner {
             || leg.along_track_m(position_m) >= leg.length_m()
     }
 
-    fn advance_legs(&mut self, position_m: &Vector3<f64>) {
-        while self.status == MissionStatus::Running
-            && self.leg_finished(&self.legs[self.leg_index], position_m)
-        {
-            if self.leg_index + 1 < self.legs.len() {
-                self.leg_index += 1;
-            } else {
-                self.status = MissionStatus::Complete;
+    /// On the last leg toward the last waypoint, the time left to it at the vehicle's speed, s;
+    /// infinite otherwise (a re-approach's outbound leg included).
+    fn mission_left_s(&self, vehicle: &VehicleInput, track: &TrackGeometry) -> f64 {
+        let last = self.legs.len() - 1;
+        let final_waypoint = self.legs[last].end_m();
+        let speed = vehicle.velocity_mps.norm();
+        if self.leg_index == last && self.active_leg.end_m() == final_waypoint && speed > 0.0 {
+            track.distance_to_target_m / speed
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    fn next_leg(&mut self) {
+        if self.leg_index + 1 < self.legs.len() {
+            self.leg_index += 1;
+            self.active_leg = self.legs[self.leg_index];
+        } else {
+            self.status = MissionStatus::Complete;
+        }
+    }
+
+    fn advance_legs(&mut self, vehicle: &VehicleInput) {
+        let position_m = &vehicle.position_m;
+        if self.arrival.is_none() {
+            // The paper's rule: the acceptance radius or the leg's end plane.
+            while self.status == MissionStatus::Running
+                && self.leg_finished(&self.legs[self.leg_index], position_m)
+            {
+                self.next_leg();
+            }
+            return;
+        }
+        while self.status == MissionStatus::Running {
+            let mission_leg = self.legs[self.leg_index];
+            let Some(arrival) = self.arrival.as_mut() else {
+                return;
+            };
+            match arrival.step(
+                &mission_leg,
+                position_m,
+                &vehicle.velocity_mps,
+                self.config.acceptance_radius_m,
+            ) {
+                ArrivalStep::Fly(leg) => {
+                    self.active_leg = leg;
+                    return;
+                }
+                ArrivalStep::GaveUp => self.status = MissionStatus::Missed,
+                ArrivalStep::Reached => {
+                    if let Some(guard) = self.guard.as_mut() {
+                        guard.reset();
+                    }
+                    self.next_leg()
+                }
             }
         }
     }
 
     fn complete(&self, track: TrackGeometry) -> Guidance {
         Guidance {
-            status: MissionStatus::Complete,
+            status: self.status,
             heading_cmd_rad: self.last.heading_cmd_rad,
             pitch_cmd_rad: self.last.pitch_cmd_rad,
             leg_index: self.leg_index,
@@ -259,17 +337,26 @@ impl Planner {
             heading_held: true,
             pitch_held: true,
             pitch_limited: false,
+            layers: 0,
+            misses: self.arrival.as_ref().map_or(0, Arrival::misses),
         }
     }
 
     fn guide(
-        &self,
+        &mut self,
         vehicle: &VehicleInput,
         obstacles: &[ObstacleInput],
         track: TrackGeometry,
     ) -> Guidance {
         let mut considered = [ObstacleGeometry::default(); MAX_OBSTACLES];
         let mut obstacle_count = 0;
+        // What the guard watches: every valid obstacle within its own radius.
+        let mut watched = [ObstacleGeometry::default(); MAX_OBSTACLES];
+        let mut watched_count = 0;
+        let watch_radius_m = self
+            .guard
+            .as_ref()
+            .map_or(0.0, |g| g.config().watch_radius_m);
         let mut obstacles_invalid = 0;
         for obstacle in obstacles.iter().take(MAX_OBSTACLES) {
             if !obstacle.is_valid() {
@@ -278,25 +365,85 @@ impl Planner {
             }
             let geometry =
                 ObstacleGeometry::compute(vehicle, obstacle, &track, self.config.vehicle_radius_m);
+            // At most MAX_OBSTACLES entries are read, so the slots exist.
             if geometry.d_rel_m < self.config.avoidance_radius_m {
-                // At most MAX_OBSTACLES entries are read, so the slot exists.
                 considered[obstacle_count] = geometry;
                 obstacle_count += 1;
             }
+            if geometry.d_rel_m < watch_radius_m.max(self.config.avoidance_radius_m) {
+                watched[watched_count] = geometry;
+                watched_count += 1;
+            }
         }
         let considered = &considered[..obstacle_count];
+        let watched = &watched[..watched_count];
         let magnitudes = self.guide.magnitudes(&Situation {
             vehicle,
             track: &track,
             obstacles: considered,
         });
-        let (forces, each) = assemble_forces(&track, considered, &magnitudes);
-        let command = command_from_resultant(
+        let (mut forces, mut each) = assemble_forces(&track, considered, &magnitudes);
+        if let Some(guard) = &self.guard {
+            let scale = guard.config().repulsion_scale;
+            each.iter_mut().for_each(|f| *f *= scale);
+            forces.repulse *= scale;
+            forces.resultant = forces.attract + forces.track + forces.repulse;
+        }
+        let mut layers = 0;
+        if let Some(layer) = &self.track_layer {
+            let (track_force, vertical, horizontal) =
+                layer.apply(&track, &(forces.attract + forces.track));
+            forces.resultant = track_force + forces.repulse;
+            if vertical {
+                layers |= layer_bits::TRACK_VERTICAL;
+            }
+            if horizontal {
+                layers |= layer_bits::TRACK_HORIZONTAL;
+            }
+        }
+        let mut command = command_from_resultant(
             &forces.resultant,
             self.last.heading_cmd_rad,
             self.last.pitch_cmd_rad,
             self.max_pitch_rad,
         );
+        let mission_left_s = self.mission_left_s(vehicle, &track);
+        if let Some(guard) = self.guard.as_mut() {
+            let t = track.leg_direction;
+            let leg_course_rad = if t.x.hypot(t.y) > FORCE_EPSILON {
+                t.y.atan2(t.x)
+            } else {
+                command.heading_cmd_rad
+            };
+            let decision = guard.decide(&GuardInput {
+                velocity_mps: &vehicle.velocity_mps,
+                obstacles: watched,
+                vehicle_radius_m: self.config.vehicle_radius_m,
+                proposed_heading_rad: command.heading_cmd_rad,
+                proposed_pitch_rad: command.pitch_cmd_rad,
+                max_pitch_rad: self.max_pitch_rad,
+                leg_course_rad,
+                leg_pitch_rad: (-t.z).clamp(-1.0, 1.0).asin(),
+                mission_left_s,
+            });
+            if decision.replaced {
+                layers |= layer_bits::GUARD;
+                command.heading_cmd_rad = decision.heading_rad;
+                command.pitch_cmd_rad = decision.pitch_rad;
+            }
+            if decision.no_safe {
+                layers |= layer_bits::GUARD_NO_SAFE;
+            }
+        }
+        let misses = match &self.arrival {
+            Some(arrival) => {
+                if arrival.reapproaching() {
+                    layers |= layer_bits::REAPPROACH;
+                }
+                arrival.misses()
+            }
+            None => 0,
+        };
         let mut terms = [ObstacleTerm::default(); MAX_OBSTACLES];
         for (((term, geometry), gamma), force) in terms
             .iter_mut()
@@ -328,6 +475,8 @@ impl Planner {
             heading_held: command.heading_held,
             pitch_held: command.pitch_held,
             pitch_limited: command.pitch_limited,
+            layers,
+            misses,
         }
     }
 }

@@ -68,6 +68,7 @@ fn to_sample(header: Header, algorithm_code: u32, g: &PlannerGuidance) -> Guidan
         status: match g.status {
             MissionStatus::Running => mission_status::RUNNING,
             MissionStatus::Complete => mission_status::COMPLETE,
+            MissionStatus::Missed => mission_status::MISSED,
         },
         target_waypoint: g.target_waypoint_index as u32,
         obstacle_count: g.obstacle_count.min(MAX_OBSTACLES) as u32,
@@ -83,6 +84,8 @@ fn to_sample(header: Header, algorithm_code: u32, g: &PlannerGuidance) -> Guidan
         distance_to_waypoint_m: g.track.distance_to_target_m,
         rejected_inputs: (g.obstacles_invalid + g.obstacles_over_capacity) as u32
             + u32::from(g.vehicle_input_rejected),
+        layers: g.layers,
+        misses: g.misses,
         ..Guidance::default()
     };
     for (i, term) in g.active_obstacles().iter().enumerate().take(MAX_OBSTACLES) {

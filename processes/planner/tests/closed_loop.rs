@@ -90,7 +90,7 @@ fn config(track_magnitude: Option<f64>) -> PlannerConfig {
     };
     PlannerConfig {
         algorithm,
-        ..PlannerConfig::default()
+        ..paper_config()
     }
 }
 

@@ -1,10 +1,13 @@
 //! The fuzzy engine: membership values, fuzzification, min–max inference, the exact centroid
-//! against hand-computed values and against a fine numerical integration, and the refusal of
-//! bad term sets and rule bases (every error names its key).
+//! against hand-computed values, against a fine numerical integration and against an
+//! independent exact integration on 100,000 seeded random clip sets, and the refusal of bad
+//! term sets and rule bases (every error names its key).
 
 use auv_planner::fuzzy::{
-    centroid, FuzzyError, FuzzySystem, LinguisticVariable, Rule, Shape, TermConfig,
+    centroid, FuzzyError, FuzzySystem, LinguisticVariable, Rule, Shape, TermConfig, MAX_TERMS,
 };
+use auv_planner::mvff::evenly_spaced_output;
+use auv_planner::{Mvff, MvffConfig};
 
 /// Tolerance for values the engine computes in closed form.
 const EXACT: f64 = 1e-12;
@@ -250,32 +253,50 @@ struct CentroidCase {
     want: Option<f64>,
 }
 
+/// The MVFF's default alpha terms (`ALPHA_POINTS` in the planner's MVFF configuration).
+const ALPHA_Z: [f64; 3] = [0.0, 1.0 / 3.0, 2.0 / 3.0];
+const ALPHA_S: [f64; 3] = [1.0 / 3.0, 2.0 / 3.0, 1.0];
+const ALPHA_B: [f64; 3] = [2.0 / 3.0, 1.0, 4.0 / 3.0];
+
 fn memberships(terms: &[&[f64]]) -> Vec<auv_planner::fuzzy::Membership> {
     terms
         .iter()
         .map(|p| {
-            let shape = if p.len() == 3 {
-                Shape::Triangle
-            } else {
-                Shape::Trapezoid
-            };
-            term("T", shape, p)
+            term("T", shape_of(p), p)
                 .membership("t")
                 .unwrap_or_else(|e| panic!("{e}"))
         })
         .collect()
 }
 
+/// A triangle for 3 points, a trapezoid for 4.
+fn shape_of(points: &[f64]) -> Shape {
+    if points.len() == 3 {
+        Shape::Triangle
+    } else {
+        Shape::Trapezoid
+    }
+}
+
 fn check_centroid(case: &CentroidCase) {
     let got = centroid(&memberships(case.terms), case.clips);
-    match (got, case.want) {
-        (Some(g), Some(w)) => assert!(
-            (g - w).abs() <= EXACT,
-            "{}: centroid {g}, want {w}",
-            case.name
-        ),
-        (None, None) => {}
-        _ => panic!("{}: centroid {got:?}, want {:?}", case.name, case.want),
+    // The reference of the random comparisons below must agree with the hand too.
+    let corners: Vec<[f64; 4]> = case
+        .terms
+        .iter()
+        .map(|p| corners(&term("T", shape_of(p), p)))
+        .collect();
+    let reference = reference_centroid(&corners, case.clips);
+    for (what, got) in [("centroid", got), ("reference", reference)] {
+        match (got, case.want) {
+            (Some(g), Some(w)) => assert!(
+                (g - w).abs() <= EXACT,
+                "{}: {what} {g}, want {w}",
+                case.name
+            ),
+            (None, None) => {}
+            _ => panic!("{}: {what} {got:?}, want {:?}", case.name, case.want),
+        }
     }
 }
 
@@ -334,6 +355,36 @@ fn centroid_hand_computed() {
             terms: &[&[0.0, 2.0, 4.0, 6.0]],
             clips: &[0.5],
             want: Some(3.0),
+        },
+        // The MVFF's alpha set clipped at 0, 0.5, 0.5: S and B overlap with equal slopes
+        // at one level, and the shape (rising to 0.5 at 1/2, flat to 7/6, falling to 0 at 4/3)
+        // is symmetric about 5/6.
+        CentroidCase {
+            name: "two overlapping terms clipped at one level (alpha S, B at 0.5)",
+            terms: &[&ALPHA_Z, &ALPHA_S, &ALPHA_B],
+            clips: &[0.0, 0.5, 0.5],
+            want: Some(5.0 / 6.0),
+        },
+        CentroidCase {
+            name: "three terms clipped at 1: the whole union, symmetric about 2/3",
+            terms: &[&ALPHA_Z, &ALPHA_S, &ALPHA_B],
+            clips: &[1.0, 1.0, 1.0],
+            want: Some(2.0 / 3.0),
+        },
+        CentroidCase {
+            name: "two terms clipped at 1 (alpha Z, S): symmetric about 1/2",
+            terms: &[&ALPHA_Z, &ALPHA_S, &ALPHA_B],
+            clips: &[1.0, 1.0, 0.0],
+            want: Some(0.5),
+        },
+        // y on [0,0.5], 0.5 on [0.5,2.5], 3-y on [2.5,2.75], 0.25 on [2.75,3.75], 4-y on
+        // [3.75,4]: areas 1/8, 1, 3/32, 1/4, 1/32 (total 3/2), moments 1/24, 3/2, 47/192,
+        // 13/16, 23/192 (total 87/32).
+        CentroidCase {
+            name: "two terms at one level, a third lower: the envelope steps down",
+            terms: &[&[0.0, 1.0, 2.0], &[1.0, 2.0, 3.0], &[2.0, 3.0, 4.0]],
+            clips: &[0.5, 0.5, 0.25],
+            want: Some(29.0 / 16.0),
         },
         CentroidCase {
             name: "zero clips: empty set",
@@ -400,6 +451,465 @@ fn centroid_agrees_with_numerical_integration() {
             (exact - grid).abs() <= 1e-8,
             "{clips:?}: exact {exact}, grid {grid}"
         );
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The exact centroid against an independent exact integration, on random clip sets.
+
+/// splitmix64: a small seeded generator, so that every run draws the same cases.
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1).
+    fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform in [lo, hi).
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+
+    /// Uniform in 0..n (n > 0).
+    fn below(&mut self, n: usize) -> usize {
+        (self.next_u64() % n as u64) as usize
+    }
+
+    /// True with probability `p`.
+    fn chance(&mut self, p: f64) -> bool {
+        self.unit() < p
+    }
+}
+
+/// A bounded term as the trapezoid (a, b, c, d), straight from its `TermConfig` points.
+fn corners(config: &TermConfig) -> [f64; 4] {
+    let p = &config.points;
+    match config.shape {
+        Shape::Triangle => [p[0], p[1], p[1], p[2]],
+        Shape::Trapezoid => [p[0], p[1], p[2], p[3]],
+        shape => panic!("{}: output terms are bounded", shape.name()),
+    }
+}
+
+/// The degree of the trapezoid `t` just right of `x` (`right`) or just left of it: the
+/// one-sided limits, which differ only at a vertical edge.
+fn degree_beside(t: [f64; 4], x: f64, right: bool) -> f64 {
+    let [a, b, c, d] = t;
+    let (rising, flat, falling) = if right {
+        (x >= a && x < b, x >= b && x < c, x >= c && x < d)
+    } else {
+        (x > a && x <= b, x > b && x <= c, x > c && x <= d)
+    };
+    if rising {
+        (x - a) / (b - a)
+    } else if flat {
+        1.0
+    } else if falling {
+        (d - x) / (d - c)
+    } else {
+        0.0
+    }
+}
+
+/// A linear piece `y = slope x + intercept` of a clipped term, on `[from, to]`.
+#[derive(Clone, Copy, Default)]
+struct Line {
+    from: f64,
+    to: f64,
+    slope: f64,
+    intercept: f64,
+}
+
+/// The linear pieces of the trapezoid `t` clipped at `h`: the flat top, the rising edge up to
+/// the clip level, the falling edge (vertical edges have no piece). Returns how many.
+fn clipped_lines(t: [f64; 4], h: f64, lines: &mut [Line; 3]) -> usize {
+    let [a, b, c, d] = t;
+    let top_from = a + h * (b - a);
+    let top_to = d - h * (d - c);
+    lines[0] = Line {
+        from: top_from,
+        to: top_to,
+        slope: 0.0,
+        intercept: h,
+    };
+    let mut n = 1;
+    if b > a {
+        lines[n] = Line {
+            from: a,
+            to: top_from,
+            slope: 1.0 / (b - a),
+            intercept: -a / (b - a),
+        };
+        n += 1;
+    }
+    if d > c {
+        lines[n] = Line {
+            from: top_to,
+            to: d,
+            slope: -1.0 / (d - c),
+            intercept: d / (d - c),
+        };
+        n += 1;
+    }
+    n
+}
+
+/// The aggregated set beside `x`: `max_k min(h_k, degree_k)` over the clipped terms
+/// `(corners, h, flat top)`. On its flat top (compared with the top's ends) a term counts as
+/// exactly `h`: its edge's degree at a point computed as `a + h (b - a)` carries the
+/// rounding of that sum, relatively large for tiny clips, and the top is the widest piece.
+fn aggregated_beside(clipped: &[([f64; 4], f64, Line)], x: f64, right: bool) -> f64 {
+    let mut mu = 0.0f64;
+    for &(t, h, top) in clipped {
+        let on_top = if right {
+            x >= top.from && x < top.to
+        } else {
+            x > top.from && x <= top.to
+        };
+        mu = mu.max(if on_top {
+            h
+        } else {
+            degree_beside(t, x, right).min(h)
+        });
+    }
+    mu
+}
+
+/// Partition points of the reference: 2 feet and 2 ends of the flat top per term, and up to
+/// 9 crossings per pair of terms.
+const REFERENCE_POINTS: usize = 4 * MAX_TERMS + 9 * MAX_TERMS * (MAX_TERMS - 1) / 2;
+
+/// The centroid of `max_k min(clips[k], terms[k](y))` computed another way than the engine,
+/// from the terms' corners `(a, b, c, d)`: the partition is every breakpoint of every clipped
+/// term and every crossing of a linear piece of one clipped term with one of another (inside
+/// both pieces), so the aggregated set is linear between consecutive partition points; each
+/// of those segments is integrated from the one-sided limits at its ends (trapezoid area, and
+/// its first moment as area x midpoint + slope term). Clips are taken as the engine documents
+/// them: above 1 counts as 1, NaN and non-positive as 0.
+fn reference_centroid(terms: &[[f64; 4]], clips: &[f64]) -> Option<f64> {
+    let mut clipped = [([0.0; 4], 0.0, Line::default()); MAX_TERMS];
+    let mut lines = [[Line::default(); 3]; MAX_TERMS];
+    let mut counts = [0; MAX_TERMS];
+    let mut partition = [0.0; REFERENCE_POINTS];
+    let (mut n, mut p) = (0, 0);
+    for (&t, &c) in terms.iter().zip(clips) {
+        if c > 0.0 {
+            counts[n] = clipped_lines(t, c.min(1.0), &mut lines[n]);
+            clipped[n] = (t, c.min(1.0), lines[n][0]);
+            // The feet and the ends of the flat top (the other pieces' ends are among them).
+            let top = lines[n][0];
+            partition[p..p + 4].copy_from_slice(&[t[0], top.from, top.to, t[3]]);
+            p += 4;
+            n += 1;
+        }
+    }
+    for i in 0..n {
+        for j in i + 1..n {
+            for u in &lines[i][..counts[i]] {
+                for v in &lines[j][..counts[j]] {
+                    if u.slope != v.slope {
+                        let x = (v.intercept - u.intercept) / (u.slope - v.slope);
+                        if x >= u.from.max(v.from) && x <= u.to.min(v.to) {
+                            partition[p] = x;
+                            p += 1;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let clipped = &clipped[..n];
+    let partition = &mut partition[..p];
+    partition.sort_unstable_by(f64::total_cmp);
+    let (mut area, mut moment) = (0.0, 0.0);
+    for w in partition.windows(2) {
+        let (x0, x1) = (w[0], w[1]);
+        if x1 <= x0 {
+            continue;
+        }
+        let y0 = aggregated_beside(clipped, x0, true);
+        let y1 = aggregated_beside(clipped, x1, false);
+        let width = x1 - x0;
+        let a = 0.5 * width * (y0 + y1);
+        area += a;
+        moment += a * 0.5 * (x0 + x1) + (y1 - y0) * width * width / 12.0;
+    }
+    (area > 0.0).then(|| moment / area)
+}
+
+/// How the output term set of a random case is drawn.
+enum OutputTerms {
+    /// A fixed set (one of the MVFF's defaults).
+    Fixed(Vec<TermConfig>),
+    /// `evenly_spaced_output` with 2 to 8 terms over a random universe.
+    EvenlySpaced,
+    /// 1 to 8 overlapping triangles and trapezoids with random points; with a grid step, the
+    /// points are snapped to it (shared feet, equal slopes, vertical edges, equal terms).
+    Random { grid: Option<f64> },
+}
+
+struct RandomCentroidCase {
+    name: &'static str,
+    terms: OutputTerms,
+    /// Clip sets drawn (a quarter of them with several terms at one level).
+    count: usize,
+}
+
+/// Names of generated terms.
+const NAMES: [&str; MAX_TERMS] = ["t0", "t1", "t2", "t3", "t4", "t5", "t6", "t7"];
+
+/// 1 to 8 random triangles and trapezoids, each overlapping the next.
+fn random_terms(rng: &mut SplitMix64, grid: Option<f64>) -> Vec<TermConfig> {
+    let snap = |x: f64| grid.map_or(x, |g| (x / g).round() * g);
+    let n = 1 + rng.below(8);
+    let mut terms = Vec::with_capacity(n);
+    let mut left = rng.range(-1.0, 0.5);
+    while terms.len() < n {
+        let width = rng.range(0.1, 1.0);
+        let mut points: Vec<f64> = (0..if rng.chance(0.5) { 3 } else { 4 })
+            .map(|_| snap(rng.range(left, left + width)))
+            .collect();
+        points.sort_by(f64::total_cmp);
+        let (first, last) = (points[0], points[points.len() - 1]);
+        if last <= first {
+            continue;
+        }
+        terms.push(term(NAMES[terms.len()], shape_of(&points), &points));
+        // The next term starts inside this one (or, now and then, at its end).
+        left = if rng.chance(0.1) {
+            last
+        } else {
+            rng.range(first, last)
+        };
+    }
+    terms
+}
+
+/// A clip level as the engine may see it: mostly in (0, 1), sometimes exactly 0 or 1, above
+/// 1 (counts as 1), negative or NaN (count as 0).
+fn random_clip(rng: &mut SplitMix64) -> f64 {
+    match rng.below(20) {
+        0 => f64::NAN,
+        1 => -rng.unit(),
+        2..=4 => 0.0,
+        5..=6 => 1.0,
+        7 => rng.range(1.0, 2.0),
+        _ => rng.unit(),
+    }
+}
+
+/// Levels that several terms share in the equal-level clip sets.
+const SHARED_LEVELS: [f64; 6] = [0.5, 1.0, 0.25, 1.0 / 3.0, 2.0 / 3.0, 0.75];
+
+/// A clip set for `n` terms; `equal`: at least two terms (all if `n` is 2) clipped at exactly
+/// one level, the others at 0 or random levels.
+fn random_clips(rng: &mut SplitMix64, n: usize, equal: bool) -> Vec<f64> {
+    let mut clips: Vec<f64> = (0..n).map(|_| random_clip(rng)).collect();
+    if equal && n >= 2 {
+        let level = if rng.chance(0.75) {
+            SHARED_LEVELS[rng.below(SHARED_LEVELS.len())]
+        } else {
+            rng.unit().max(1e-3)
+        };
+        let zero_others = rng.chance(0.5);
+        let first = rng.below(n - 1);
+        for (k, clip) in clips.iter_mut().enumerate() {
+            if k == first || k == first + 1 || rng.chance(0.3) {
+                *clip = level;
+            } else if zero_others {
+                *clip = 0.0;
+            }
+        }
+    }
+    clips
+}
+
+/// An output term set compiled for the engine and as corners for the reference.
+struct Compared {
+    memberships: Vec<auv_planner::fuzzy::Membership>,
+    corners: Vec<[f64; 4]>,
+}
+
+fn compared(terms: &[TermConfig]) -> Compared {
+    Compared {
+        memberships: terms
+            .iter()
+            .map(|t| t.membership("t").unwrap_or_else(|e| panic!("{e}")))
+            .collect(),
+        corners: terms.iter().map(corners).collect(),
+    }
+}
+
+/// The reference's own membership evaluation agrees with [`Membership::degree`] at `x`
+/// (which takes one of the one-sided limits at a vertical edge).
+///
+/// [`Membership::degree`]: auv_planner::fuzzy::Membership::degree
+fn check_own_degrees(set: &Compared, x: f64) {
+    for (m, &t) in set.memberships.iter().zip(&set.corners) {
+        let (degree, right, left) = (
+            m.degree(x),
+            degree_beside(t, x, true),
+            degree_beside(t, x, false),
+        );
+        assert!(
+            (degree - right).abs() <= EXACT || (degree - left).abs() <= EXACT,
+            "{t:?} at {x}: degree {degree}, one-sided limits {left} and {right}"
+        );
+    }
+}
+
+/// The difference between the engine and the reference, when above [`EXACT`], with a
+/// description of the case.
+fn compare_centroid(set: &Compared, clips: &[f64]) -> Option<(f64, String)> {
+    let got = centroid(&set.memberships, clips);
+    let want = reference_centroid(&set.corners, clips);
+    let error = match (got, want) {
+        (Some(g), Some(w)) => (g - w).abs(),
+        (None, None) => 0.0,
+        _ => f64::INFINITY,
+    };
+    (error > EXACT).then(|| {
+        (
+            error,
+            format!(
+                "corners {:?}, clips {clips:?}: centroid {got:?}, reference {want:?}",
+                set.corners
+            ),
+        )
+    })
+}
+
+#[test]
+fn centroid_agrees_with_an_independent_exact_integration() {
+    let defaults = auv_planner::TermSets::default();
+    let cases = [
+        RandomCentroidCase {
+            name: "MVFF alpha",
+            terms: OutputTerms::Fixed(defaults.alpha),
+            count: 16_000,
+        },
+        RandomCentroidCase {
+            name: "MVFF beta",
+            terms: OutputTerms::Fixed(defaults.beta),
+            count: 16_000,
+        },
+        RandomCentroidCase {
+            name: "MVFF gamma",
+            terms: OutputTerms::Fixed(defaults.gamma),
+            count: 20_000,
+        },
+        RandomCentroidCase {
+            name: "evenly spaced whole triangles",
+            terms: OutputTerms::EvenlySpaced,
+            count: 16_000,
+        },
+        RandomCentroidCase {
+            name: "random triangles and trapezoids",
+            terms: OutputTerms::Random { grid: None },
+            count: 16_000,
+        },
+        RandomCentroidCase {
+            name: "random triangles and trapezoids on a grid of 1/12",
+            terms: OutputTerms::Random {
+                grid: Some(1.0 / 12.0),
+            },
+            count: 16_000,
+        },
+    ];
+    let mut rng = SplitMix64(0x5eed_f022_c3e7_0001);
+    let mut drawn = 0;
+    for case in &cases {
+        let (mut failures, mut worst) = (0, None::<(f64, String)>);
+        let fixed = match &case.terms {
+            OutputTerms::Fixed(terms) => Some(compared(terms)),
+            _ => None,
+        };
+        let mut generated;
+        for i in 0..case.count {
+            let set = match (&fixed, &case.terms) {
+                (Some(set), _) => set,
+                (None, OutputTerms::EvenlySpaced) => {
+                    let lo = rng.range(-1.0, 0.5);
+                    let hi = lo + rng.range(0.25, 2.0);
+                    let terms = evenly_spaced_output(&NAMES[..2 + rng.below(7)], lo, hi);
+                    generated = compared(&terms);
+                    &generated
+                }
+                (None, OutputTerms::Random { grid }) => {
+                    generated = compared(&random_terms(&mut rng, *grid));
+                    &generated
+                }
+                (None, OutputTerms::Fixed(_)) => unreachable!("fixed sets are compiled once"),
+            };
+            check_own_degrees(set, rng.range(-1.5, 2.5));
+            let clips = random_clips(&mut rng, set.corners.len(), i % 4 == 0);
+            if let Some(found) = compare_centroid(set, &clips) {
+                failures += 1;
+                if worst.as_ref().is_none_or(|w| found.0 > w.0) {
+                    worst = Some(found);
+                }
+            }
+        }
+        drawn += case.count;
+        if let Some((error, text)) = worst {
+            panic!(
+                "{}: {failures} of {} clip sets off by more than {EXACT}; the worst, by \
+                 {error:e}: {text}",
+                case.name, case.count
+            );
+        }
+    }
+    assert!(drawn >= 100_000, "{drawn} clip sets");
+}
+
+/// The gamma system of the MVFF on random crisp inputs: its output is the reference centroid
+/// of its clip levels.
+#[test]
+fn gamma_system_output_is_the_exact_centroid() {
+    let mvff = Mvff::new(&MvffConfig::default()).unwrap_or_else(|e| panic!("{e}"));
+    let system = mvff.gamma_system();
+    let corners: Vec<[f64; 4]> = auv_planner::TermSets::default()
+        .gamma
+        .iter()
+        .map(corners)
+        .collect();
+    let mut rng = SplitMix64(0x6a33_a000_0000_0002);
+    let (mut failures, mut worst) = (0, None::<(f64, String)>);
+    const INPUTS: usize = 10_000;
+    for _ in 0..INPUTS {
+        let x: Vec<f64> = system
+            .inputs()
+            .iter()
+            .map(|v| {
+                let (lo, hi) = v.universe();
+                rng.range(lo, hi)
+            })
+            .collect();
+        let clips = system.clip_levels(&x);
+        let got = system.evaluate(&x);
+        let want = reference_centroid(&corners, clips.as_slice());
+        let error = match (got, want) {
+            (Some(g), Some(w)) => (g - w).abs(),
+            _ => f64::INFINITY,
+        };
+        if error > EXACT {
+            failures += 1;
+            if worst.as_ref().is_none_or(|w| error > w.0) {
+                worst = Some((error, format!("x {x:?}: {got:?}, reference {want:?}")));
+            }
+        }
+    }
+    if let Some((error, text)) = worst {
+        panic!("{failures} of {INPUTS} inputs off; the worst, by {error:e}: {text}");
     }
 }
 

@@ -457,7 +457,7 @@ fn non_finite_inputs_are_handled() {
 
 #[test]
 fn a_rejected_first_input_holds_the_first_leg_direction() {
-    let mut p = planner(PlannerConfig::default());
+    let mut p = planner(paper_config());
     let mut bad = cruising();
     bad.position_m.z = f64::NAN;
     let g = p.step(&bad, &[]);

@@ -24,7 +24,7 @@ fn mvff_config() -> PlannerConfig {
     PlannerConfig {
         waypoints_m: LEVEL_NORTH.to_vec(),
         algorithm: Algorithm::Mvff(Box::default()),
-        ..PlannerConfig::default()
+        ..paper_config()
     }
 }
 
@@ -353,7 +353,7 @@ fn check_validation(case: &ValidationCase) {
     (case.mutate)(&mut mvff);
     let config = PlannerConfig {
         algorithm: Algorithm::Mvff(Box::new(mvff)),
-        ..PlannerConfig::default()
+        ..paper_config()
     };
     let result = config.validate();
     assert_eq!(
@@ -549,7 +549,7 @@ fn mvff_config_from_toml() {
     );
     let round_trip = toml::to_string(&PlannerConfig {
         algorithm: Algorithm::Mvff(Box::new(full())),
-        ..PlannerConfig::default()
+        ..paper_config()
     })
     .unwrap_or_else(|e| panic!("does not serialize: {e}"));
     let round_trip_algorithm = round_trip[round_trip

@@ -166,6 +166,8 @@ fn run(node: &auv_runtime::Node, config: PlantProcessConfig) -> anyhow::Result<(
         let (demand, flags) = hold.demand(k, fin.as_ref());
         let end = if fin.is_some_and(|f| f.status == mission_status::COMPLETE) {
             end_reason::MISSION_COMPLETE
+        } else if fin.is_some_and(|f| f.status == mission_status::MISSED) {
+            end_reason::WAYPOINT_MISSED
         } else if k + 1 == max_cycles {
             end_reason::TIME_LIMIT
         } else {

@@ -135,7 +135,7 @@ pub fn child_config(
     let value = match process {
         ProcessKind::Plant => toml::Value::try_from(&plant),
         ProcessKind::Sonar => toml::Value::try_from(&launch.sonar),
-        ProcessKind::Planner => toml::Value::try_from(&launch.planner),
+        ProcessKind::Planner => toml::Value::try_from(launch.planner_config()),
         ProcessKind::Autopilot => toml::Value::try_from(&autopilot),
         ProcessKind::Logger | ProcessKind::Supervisor => toml::Value::try_from(&logger),
     };

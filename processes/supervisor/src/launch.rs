@@ -576,6 +576,21 @@ impl LaunchFile {
         Ok(launch)
     }
 
+    /// The planner's configuration as its process gets it: the launch file's `[planner]`, with
+    /// the guard's field of view taken from the sonar when the launch file leaves it out (a
+    /// realistic sonar's half angles; the ideal sensor sees all round).
+    pub fn planner_config(&self) -> PlannerConfig {
+        let mut planner = self.planner.clone();
+        let guard = &mut planner.extensions.guard;
+        if guard.view_half_angles_deg.is_none() {
+            if let auv_sonar::SonarModel::Realistic(c) = &self.sonar.model {
+                guard.view_half_angles_deg =
+                    Some([c.half_fov_horizontal_deg, c.half_fov_vertical_deg]);
+            }
+        }
+        planner
+    }
+
     /// Checks what the types alone cannot; the error is the key path and the reason.
     fn validate(&self) -> Result<(), (String, String)> {
         let m = &self.mission;
@@ -815,13 +830,13 @@ fn one_line(message: &str) -> String {
 }
 
 /// 1-based line of byte `offset`.
-fn line_of(text: &str, offset: usize) -> usize {
+pub fn line_of(text: &str, offset: usize) -> usize {
     text[..offset.min(text.len())].matches('\n').count() + 1
 }
 
 /// The key path (`section.key`) of the line holding byte `offset`: the nearest table header
 /// above it (with its index when it is an array of tables) and the key on the line.
-fn key_at(text: &str, offset: usize) -> String {
+pub fn key_at(text: &str, offset: usize) -> String {
     let offset = offset.min(text.len());
     let line_start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
     let line = text[line_start..].lines().next().unwrap_or("").trim();
@@ -871,7 +886,7 @@ fn header_key(above: &str, header: &str) -> String {
 
 /// The line where key path `key` (`a.b[2].c`, indices and all) is written; the line of the
 /// nearest enclosing key that is written when the key itself is not (a default); 1 when none is.
-fn locate(text: &str, key: &str) -> usize {
+pub fn locate(text: &str, key: &str) -> usize {
     let Ok(doc) = text.parse::<toml_edit::ImDocument<String>>() else {
         return 1;
     };
@@ -912,3 +927,46 @@ fn item_span(item: &toml_edit::Item) -> Option<usize> {
 
 #[cfg(test)]
 mod tests;
+
+/// Whether [`set_key`] may create the tables a key path passes through.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MissingTables {
+    /// A table on the path that the launch file lacks is created.
+    Create,
+    /// Every table on the path must exist already.
+    Refuse,
+}
+
+/// Sets the key at `path` (dotted, `section.key`) of a launch file's TOML `table` to `value`.
+/// The launch file's own validation judges the result. Errors say which part of the path is
+/// wrong: an empty part, a part that is not a table, or (with [`MissingTables::Refuse`]) a
+/// table that is not there.
+pub fn set_key(
+    table: &mut toml::Table,
+    path: &str,
+    value: toml::Value,
+    missing: MissingTables,
+) -> Result<(), String> {
+    let keys: Vec<&str> = path.trim().split('.').map(str::trim).collect();
+    if keys.iter().any(|k| k.is_empty()) {
+        return Err(format!("`{path}` is not a key path"));
+    }
+    let Some((last, tables)) = keys.split_last() else {
+        return Err("no key".to_string());
+    };
+    let mut at = table;
+    for (i, key) in tables.iter().enumerate() {
+        if !at.contains_key(*key) {
+            if missing == MissingTables::Refuse {
+                return Err(format!("the launch file has no `{}`", keys[..=i].join(".")));
+            }
+            at.insert(key.to_string(), toml::Value::Table(toml::Table::new()));
+        }
+        at = match at.get_mut(*key) {
+            Some(toml::Value::Table(t)) => t,
+            _ => return Err(format!("`{}` is not a table", keys[..=i].join("."))),
+        };
+    }
+    at.insert(last.to_string(), value);
+    Ok(())
+}

@@ -36,6 +36,24 @@ pub const EXIT_USAGE: u8 = 2;
 pub const EXIT_TIME_LIMIT: u8 = 3;
 /// Exit code of a run whose mission was aborted into the safe state.
 pub const EXIT_ABORTED: u8 = 4;
+/// Exit code of a run in which the vehicle entered an obstacle's sphere, however the mission
+/// ended otherwise (it takes precedence over 0, 3, 4 and 6).
+pub const EXIT_COLLISION: u8 = 5;
+/// Exit code of a run whose planner gave up on a waypoint it kept missing.
+pub const EXIT_WAYPOINT_MISSED: u8 = 6;
+
+/// The exit code of a run that ended as `end` with `summary`.
+pub fn exit_code(end: RunEnd, summary: &Summary) -> u8 {
+    if summary.collision {
+        return EXIT_COLLISION;
+    }
+    match end {
+        RunEnd::MissionComplete => EXIT_COMPLETE,
+        RunEnd::TimeLimit => EXIT_TIME_LIMIT,
+        RunEnd::WaypointMissed => EXIT_WAYPOINT_MISSED,
+        RunEnd::Aborted => EXIT_ABORTED,
+    }
+}
 
 /// Writes `value` as JSON beside the log and says where.
 fn write_json(path: &std::path::Path, what: &str, value: &impl serde::Serialize) {
@@ -86,20 +104,30 @@ pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
     });
     match run(&launch, path, &text, &options) {
         Ok(outcome) => {
-            let (verdict, code) = match outcome.end {
-                RunEnd::MissionComplete => ("mission complete", EXIT_COMPLETE),
-                RunEnd::TimeLimit => (
-                    "time limit reached before the last waypoint",
-                    EXIT_TIME_LIMIT,
-                ),
-                RunEnd::Aborted => ("mission aborted, vehicle in its safe state", EXIT_ABORTED),
+            let verdict = match outcome.end {
+                RunEnd::MissionComplete => "mission complete",
+                RunEnd::TimeLimit => "time limit reached before the last waypoint",
+                RunEnd::WaypointMissed => "waypoint missed: the planner gave up on it",
+                RunEnd::Aborted => "mission aborted, vehicle in its safe state",
             };
+            let code = exit_code(outcome.end, &outcome.summary);
             let speed = outcome.summary.sim_time_s / outcome.wall_time.as_secs_f64().max(1e-9);
             println!(
                 "auv: {verdict}: run {} in {:.2} s wall time ({speed:.0}x real time)",
                 outcome.run_id,
                 outcome.wall_time.as_secs_f64()
             );
+            for c in outcome
+                .summary
+                .clearances
+                .iter()
+                .filter(|c| c.min_clearance_m < 0.0)
+            {
+                println!(
+                    "auv: COLLISION: the vehicle entered the sphere of obstacle {} ({:.1} m inside it at {:.1} s)",
+                    c.obstacle_id, -c.min_clearance_m, c.at_time_s
+                );
+            }
             print!("{}", outcome.summary);
             print!("{}", outcome.timing);
             for incident in outcome
@@ -131,6 +159,59 @@ pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
         Err(e) => {
             eprintln!("auv: {}: {e}", path.display());
             EXIT_FAILED
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ipc_types::{Header, NavState, Obstacle, ObstacleTruth};
+
+    /// A one-cycle summary with the vehicle `distance_m` from an obstacle of radius 60 m.
+    fn summary(distance_m: f64) -> Summary {
+        let mut metrics = Metrics::new(MetricsSetup {
+            waypoints_m: vec![[0.0; 3], [100.0, 0.0, 0.0]],
+            fin_limit_rad: 0.4,
+            vehicle_radius_m: 20.0,
+            period_s: 0.1,
+            acceptance_radius_m: 10.0,
+            avoidance_radius_m: 150.0,
+        });
+        let mut truth = ObstacleTruth {
+            header: Header::new(0, 0.0),
+            count: 1,
+            ..Default::default()
+        };
+        truth.obstacles[0] = Obstacle {
+            id: 1,
+            position_m: [distance_m, 0.0, 0.0],
+            radius_m: 60.0,
+            ..Default::default()
+        };
+        metrics.observe(&NavState::default(), &truth, None, None);
+        metrics.summary()
+    }
+
+    #[test]
+    fn a_collision_decides_the_exit_code_whatever_the_mission_did() {
+        // (how the run ended, distance to the obstacle, code)
+        for (end, distance_m, code) in [
+            (RunEnd::MissionComplete, 100.0, EXIT_COMPLETE),
+            (RunEnd::MissionComplete, 70.0, EXIT_COMPLETE),
+            (RunEnd::MissionComplete, 50.0, EXIT_COLLISION),
+            (RunEnd::TimeLimit, 100.0, EXIT_TIME_LIMIT),
+            (RunEnd::TimeLimit, 50.0, EXIT_COLLISION),
+            (RunEnd::WaypointMissed, 100.0, EXIT_WAYPOINT_MISSED),
+            (RunEnd::WaypointMissed, 50.0, EXIT_COLLISION),
+            (RunEnd::Aborted, 100.0, EXIT_ABORTED),
+            (RunEnd::Aborted, 50.0, EXIT_COLLISION),
+        ] {
+            assert_eq!(
+                exit_code(end, &summary(distance_m)),
+                code,
+                "{end:?} at {distance_m} m"
+            );
         }
     }
 }

@@ -7,7 +7,7 @@ use ipc_types::{
     FinCommand, Guidance, NavState, Obstacle, ObstacleTracks, ObstacleTruth, MAX_OBSTACLES,
 };
 use nalgebra::Vector3;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Fixed facts of the run the metrics need.
 #[derive(Debug, Clone, PartialEq)]
@@ -21,12 +21,46 @@ pub struct MetricsSetup {
     pub vehicle_radius_m: f64,
     /// Control period, s.
     pub period_s: f64,
+    /// The planner's acceptance radius, m: the mission reached its goal when the vehicle ends
+    /// within this distance of the last waypoint.
+    pub acceptance_radius_m: f64,
+    /// The planner's avoidance onset (centre to centre), m: an obstacle whose closest approach
+    /// stays beyond it never made the planner react.
+    pub avoidance_radius_m: f64,
 }
 
+impl MetricsSetup {
+    /// The setup of a run of `launch`, as the supervisor and the report both make it.
+    pub fn from_launch(launch: &crate::LaunchFile) -> MetricsSetup {
+        MetricsSetup {
+            waypoints_m: launch.planner.waypoints_m.clone(),
+            fin_limit_rad: launch.plant.fin_limit_deg.to_radians(),
+            vehicle_radius_m: launch.planner.vehicle_radius_m,
+            period_s: launch.control_period_s(),
+            acceptance_radius_m: launch.planner.acceptance_radius_m,
+            avoidance_radius_m: launch.planner.avoidance_radius_m,
+        }
+    }
+}
+
+/// How close to its least distance from an obstacle the vehicle still counts as passing it,
+/// m (see [`Clearance::passed_at_s`]). A straight pass at 3 m/s and 90 m leaves this band
+/// 4.5 s after the closest approach.
+pub const PASSING_BAND_M: f64 = 1.0;
+
+/// The band about the track that counts as "back on the track" after an avoidance, m: the
+/// paper's Fig. 17 claim (the vehicle returns to the track) made measurable; 5 m is a vehicle
+/// length, well inside the 20 m vehicle circle.
+pub const TRACK_BAND_M: f64 = 5.0;
+
 /// Closest approach to one obstacle.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Clearance {
     pub obstacle_id: u32,
+    /// The obstacle's sphere radius, m.
+    pub radius_m: f64,
+    /// Least centre-to-centre distance over the run (the closest point of approach), m.
+    pub cpa_distance_m: f64,
     /// Minimum over the run of centre distance minus obstacle radius, m. Negative: the vehicle
     /// was inside the sphere (a collision in the paper's sense).
     pub min_clearance_m: f64,
@@ -34,10 +68,15 @@ pub struct Clearance {
     pub margin_m: f64,
     /// Simulation time of the closest approach, s.
     pub at_time_s: f64,
+    /// When the vehicle had passed the obstacle: the last time it was within
+    /// [`PASSING_BAND_M`] of the closest approach, s. A vehicle that rounds an obstacle at a
+    /// constant distance (as a velocity-obstacle guard does, on the edge of its safe set)
+    /// passes it at the end of that arc, not at its start.
+    pub passed_at_s: f64,
 }
 
 /// Error statistics of one series.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 pub struct ErrorStats {
     pub rms_m: f64,
     pub max_m: f64,
@@ -45,7 +84,7 @@ pub struct ErrorStats {
 }
 
 /// Activity of one fin.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 pub struct FinActivity {
     /// Mean absolute deflection, deg.
     pub mean_abs_deg: f64,
@@ -56,7 +95,7 @@ pub struct FinActivity {
 }
 
 /// What a run achieved.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
     pub cycles: u64,
     pub sim_time_s: f64,
@@ -67,11 +106,25 @@ pub struct Summary {
     pub circles_met: bool,
     /// Distance to the track polyline over the whole run.
     pub cross_track: ErrorStats,
-    /// The same, over cycles where no obstacle was inside the avoidance sphere.
+    /// The same, over cycles where the planner avoided nothing ([`avoiding`] false).
     pub cross_track_outside_avoidance: ErrorStats,
+    /// The same, over cycles where it avoided an obstacle ([`avoiding`]).
+    pub cross_track_inside_avoidance: ErrorStats,
     pub path_length_m: f64,
     /// Simulation time when the planner reported the last waypoint reached, s.
     pub time_to_last_waypoint_s: Option<f64>,
+    /// Distance from the vehicle's last position to the last waypoint, m.
+    pub final_distance_to_goal_m: f64,
+    /// The vehicle ended within the acceptance radius of the last waypoint.
+    pub goal_reached: bool,
+    /// The swing of the vehicle's heading, unwrapped, over the run (largest less smallest),
+    /// deg: 360 or more means the vehicle turned a full circle at some point.
+    pub course_swing_deg: f64,
+    /// How long after passing the last obstacle that came within the avoidance onset
+    /// ([`Clearance::passed_at_s`]) the vehicle was back within [`TRACK_BAND_M`] of the track
+    /// for good, s (0 when it never left the band after it). `None`: no such obstacle, or the vehicle was
+    /// outside the band at the end.
+    pub track_regained_s: Option<f64>,
     pub rudder: FinActivity,
     pub stern: FinActivity,
     /// How far the obstacle estimates the planner acted on were from the truth.
@@ -81,7 +134,7 @@ pub struct Summary {
 /// Error of the confirmed tracks attributed to one obstacle (each counts for the true obstacle
 /// nearest to it in the same cycle). Coasting tracks, predicted without a fresh detection, and
 /// tentative ones are left out.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EstimationError {
     pub obstacle_id: u32,
     /// Track position minus true position, m.
@@ -116,6 +169,32 @@ impl SquareSum {
     }
 }
 
+/// An angle unwrapped across the +-pi seam, with the range it covered.
+#[derive(Default, Clone, Copy)]
+struct Unwrapped {
+    last_rad: Option<f64>,
+    value_rad: f64,
+    min_rad: f64,
+    max_rad: f64,
+}
+
+impl Unwrapped {
+    fn add(&mut self, angle_rad: f64) {
+        if let Some(last) = self.last_rad {
+            let step = (angle_rad - last + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                - std::f64::consts::PI;
+            self.value_rad += step;
+            self.min_rad = self.min_rad.min(self.value_rad);
+            self.max_rad = self.max_rad.max(self.value_rad);
+        }
+        self.last_rad = Some(angle_rad);
+    }
+
+    fn swing_rad(&self) -> f64 {
+        self.max_rad - self.min_rad
+    }
+}
+
 #[derive(Default, Clone, Copy)]
 struct FinSum {
     abs_sum_rad: f64,
@@ -134,6 +213,10 @@ pub struct Metrics {
     path_length_m: f64,
     cross_track: SquareSum,
     cross_track_outside: SquareSum,
+    cross_track_inside: SquareSum,
+    heading: Unwrapped,
+    /// Simulation time of the last cycle outside the track band, s.
+    last_outside_band_s: Option<f64>,
     rudder: FinSum,
     stern: FinSum,
     cycles: u64,
@@ -155,6 +238,9 @@ impl Metrics {
             path_length_m: 0.0,
             cross_track: SquareSum::default(),
             cross_track_outside: SquareSum::default(),
+            cross_track_inside: SquareSum::default(),
+            heading: Unwrapped::default(),
+            last_outside_band_s: None,
             rudder: FinSum::default(),
             stern: FinSum::default(),
             cycles: 0,
@@ -182,9 +268,15 @@ impl Metrics {
         self.last_position = Some(p);
         let e = distance_to_polyline(&p, &self.setup.waypoints_m);
         self.cross_track.add(e);
-        if guidance.is_some_and(|g| g.obstacle_count == 0) {
-            self.cross_track_outside.add(e);
+        match guidance.map(avoiding) {
+            Some(false) => self.cross_track_outside.add(e),
+            Some(true) => self.cross_track_inside.add(e),
+            None => {}
         }
+        if e > TRACK_BAND_M {
+            self.last_outside_band_s = Some(nav.header.sim_time_s);
+        }
+        self.heading.add(nav.euler_rad[2]);
         self.cycles = self.cycles.max(nav.header.cycle + 1);
         self.sim_time_s = self.sim_time_s.max(nav.header.sim_time_s);
         for o in truth.active().iter().take(MAX_OBSTACLES) {
@@ -198,18 +290,26 @@ impl Metrics {
                 None => {
                     self.clearances.push(Clearance {
                         obstacle_id: o.id,
+                        radius_m: o.radius_m,
+                        cpa_distance_m: f64::INFINITY,
                         min_clearance_m: f64::INFINITY,
                         margin_m: f64::INFINITY,
                         at_time_s: 0.0,
+                        passed_at_s: 0.0,
                     });
                     let last = self.clearances.len() - 1;
                     &mut self.clearances[last]
                 }
             };
+            let t = truth.header.sim_time_s;
             if clearance < entry.min_clearance_m {
                 entry.min_clearance_m = clearance;
+                entry.cpa_distance_m = clearance + o.radius_m;
                 entry.margin_m = clearance - self.setup.vehicle_radius_m;
-                entry.at_time_s = truth.header.sim_time_s;
+                entry.at_time_s = t;
+            }
+            if clearance <= entry.min_clearance_m + PASSING_BAND_M {
+                entry.passed_at_s = t;
             }
         }
         if let Some(g) = guidance.filter(|g| g.status == ipc_types::mission_status::COMPLETE) {
@@ -280,6 +380,22 @@ impl Metrics {
         };
         let mut clearances = self.clearances.clone();
         clearances.sort_by_key(|c| c.obstacle_id);
+        let final_distance_to_goal_m = match (self.last_position, self.setup.waypoints_m.last()) {
+            (Some(p), Some(goal)) => (p - Vector3::from(*goal)).norm(),
+            _ => f64::INFINITY,
+        };
+        // When the vehicle had passed the last obstacle the planner had to react to.
+        let last_approach_s = clearances
+            .iter()
+            .filter(|c| c.cpa_distance_m < self.setup.avoidance_radius_m)
+            .map(|c| c.passed_at_s)
+            .reduce(f64::max);
+        let track_regained_s = match (last_approach_s, self.last_outside_band_s) {
+            (None, _) => None,
+            (Some(_), Some(out)) if out >= self.sim_time_s => None,
+            (Some(_), None) => Some(0.0),
+            (Some(approach), Some(out)) => Some((out + period - approach).max(0.0)),
+        };
         Summary {
             cycles: self.cycles,
             sim_time_s: self.sim_time_s,
@@ -288,8 +404,13 @@ impl Metrics {
             clearances,
             cross_track: self.cross_track.stats(),
             cross_track_outside_avoidance: self.cross_track_outside.stats(),
+            cross_track_inside_avoidance: self.cross_track_inside.stats(),
             path_length_m: self.path_length_m,
             time_to_last_waypoint_s: self.complete_at_s,
+            final_distance_to_goal_m,
+            goal_reached: final_distance_to_goal_m <= self.setup.acceptance_radius_m,
+            course_swing_deg: self.heading.swing_rad().to_degrees(),
+            track_regained_s,
             rudder: fin(&self.rudder),
             stern: fin(&self.stern),
             estimation: self
@@ -303,6 +424,14 @@ impl Metrics {
                 .collect(),
         }
     }
+}
+
+/// True when the planner avoided an obstacle in the cycle of `g`: its force field had one
+/// inside the avoidance onset, or its guard replaced the proposed command (see
+/// `auv_planner::extensions`). The cross-track statistics inside and outside avoidance split
+/// on this.
+pub fn avoiding(g: &Guidance) -> bool {
+    g.obstacle_count > 0 || g.layers & auv_planner::extensions::layer_bits::GUARD != 0
 }
 
 /// Clearance of the vehicle at `p` to obstacle `o`: centre distance minus the obstacle's
@@ -345,6 +474,16 @@ impl std::fmt::Display for Summary {
             Some(t) => writeln!(f, "  last waypoint        {t:>10.1} s")?,
             None => writeln!(f, "  last waypoint           not reached")?,
         }
+        writeln!(
+            f,
+            "  goal                 {:>10.1} m from the last waypoint at the end ({})",
+            self.final_distance_to_goal_m,
+            if self.goal_reached {
+                "within the acceptance radius"
+            } else {
+                "OUTSIDE the acceptance radius"
+            }
+        )?;
         writeln!(f, "  path length          {:>10.1} m", self.path_length_m)?;
         writeln!(
             f,
@@ -357,6 +496,29 @@ impl std::fmt::Display for Summary {
             self.cross_track_outside_avoidance.rms_m,
             self.cross_track_outside_avoidance.max_m,
             self.cross_track_outside_avoidance.samples
+        )?;
+        writeln!(
+            f,
+            "                       {:>10.2} m RMS, {:.2} m max (inside avoidance, {} cycles)",
+            self.cross_track_inside_avoidance.rms_m,
+            self.cross_track_inside_avoidance.max_m,
+            self.cross_track_inside_avoidance.samples
+        )?;
+        if let Some(t) = self.track_regained_s {
+            writeln!(
+                f,
+                "  track regained       {t:>10.1} s after passing the last obstacle (within {TRACK_BAND_M} m for good)"
+            )?;
+        }
+        writeln!(
+            f,
+            "  course swing         {:>10.0} deg{}",
+            self.course_swing_deg,
+            if self.course_swing_deg >= 360.0 {
+                "  the vehicle turned a full circle"
+            } else {
+                ""
+            }
         )?;
         for c in &self.clearances {
             let flag = if c.min_clearance_m < 0.0 {
@@ -401,6 +563,8 @@ mod tests {
             fin_limit_rad: 0.4,
             vehicle_radius_m: 20.0,
             period_s: 0.1,
+            acceptance_radius_m: 10.0,
+            avoidance_radius_m: 150.0,
         }
     }
 
@@ -477,6 +641,119 @@ mod tests {
         check(&[([50.0, 5.0, 0.0], 0.0, true)], |s| {
             assert!(!s.collision && s.circles_met)
         });
+    }
+
+    /// One cycle of [`trajectory`]: position, heading (deg), and whether the guard acted.
+    type Step = ([f64; 3], f64, bool);
+
+    /// Feeds `steps` (one per 0.1 s cycle) with one static obstacle of radius 10 m at
+    /// (50, 30, 0), the force field never considering it, and returns the summary.
+    fn trajectory(steps: &[Step]) -> Summary {
+        let mut metrics = Metrics::new(setup());
+        for (k, (p, heading_deg, guard)) in steps.iter().enumerate() {
+            let mut n = nav(k as u64, *p, 0.0);
+            n.euler_rad[2] = auv_planner::wrap_angle(heading_deg.to_radians());
+            let mut truth = ObstacleTruth {
+                header: n.header,
+                count: 1,
+                ..Default::default()
+            };
+            truth.obstacles[0] = Obstacle {
+                id: 9,
+                position_m: [50.0, 30.0, 0.0],
+                radius_m: 10.0,
+                ..Default::default()
+            };
+            let guidance = Guidance {
+                header: n.header,
+                layers: if *guard {
+                    auv_planner::extensions::layer_bits::GUARD
+                } else {
+                    0
+                },
+                ..Guidance::default()
+            };
+            metrics.observe(&n, &truth, Some(&guidance), None);
+        }
+        metrics.summary()
+    }
+
+    #[test]
+    fn the_course_swing_counts_full_circles_not_back_and_forth() {
+        let at = |heading: f64| ([0.0, 0.0, 0.0], heading, false);
+        // (headings flown, swing expected)
+        let cases: &[(&[f64], f64)] = &[
+            (&[0.0, 45.0, 90.0, 45.0, 0.0, -45.0, -90.0], 180.0),
+            // Across the +-180 seam: 20 deg, not 340.
+            (&[170.0, 180.0, -170.0], 20.0),
+            // A full circle to starboard, in 30 deg steps.
+            (
+                &[
+                    0.0, 30.0, 60.0, 90.0, 120.0, 150.0, 180.0, 210.0, 240.0, 270.0, 300.0, 330.0,
+                    360.0, 390.0,
+                ],
+                390.0,
+            ),
+        ];
+        for (headings, swing) in cases {
+            let steps: Vec<Step> = headings.iter().map(|h| at(*h)).collect();
+            let s = trajectory(&steps);
+            assert!(
+                (s.course_swing_deg - swing).abs() < 1e-9,
+                "{headings:?}: {}",
+                s.course_swing_deg
+            );
+        }
+    }
+
+    #[test]
+    fn goal_passing_and_track_regained() {
+        // Past the obstacle at 35 m from its centre for three cycles (a constant-distance
+        // arc), then back to the track, ending 6 m from the last waypoint: the guard acted
+        // during the arc.
+        let steps: Vec<Step> = vec![
+            ([0.0, 0.0, 0.0], 0.0, false),
+            ([50.0, -5.0, 0.0], 0.0, true),
+            (
+                [50.0 + 35.0 * 0.6f64.sin(), 30.0 - 35.0 * 0.6f64.cos(), 0.0],
+                0.0,
+                true,
+            ),
+            (
+                [50.0 + 35.0 * 1.0f64.sin(), 30.0 - 35.0 * 1.0f64.cos(), 0.0],
+                0.0,
+                true,
+            ),
+            ([80.0, -3.0, 0.0], 0.0, false),
+            ([94.0, 0.0, 0.0], 0.0, false),
+        ];
+        let s = trajectory(&steps);
+        let c = &s.clearances[0];
+        assert!((c.cpa_distance_m - 35.0).abs() < 1e-9, "{c:?}");
+        assert!((c.min_clearance_m - 25.0).abs() < 1e-9);
+        assert!((c.at_time_s - 0.1).abs() < 1e-9, "the first time at 35 m");
+        assert!(
+            (c.passed_at_s - 0.3).abs() < 1e-9,
+            "the last time within the band"
+        );
+        // Outside the 5 m band last at 0.3 s (11 m off the track at the arc's end), within it
+        // from 0.4 s on: 0.1 s after passing.
+        let regained = s.track_regained_s.expect("regained");
+        assert!((regained - 0.1).abs() < 1e-9, "{regained}");
+        assert!((s.final_distance_to_goal_m - 6.0).abs() < 1e-9);
+        assert!(s.goal_reached, "6 m from the waypoint, within 10 m");
+        assert_eq!(
+            s.cross_track_inside_avoidance.samples, 3,
+            "the guard's cycles"
+        );
+        assert_eq!(s.cross_track_outside_avoidance.samples, 3);
+        // Ending 12 m away is not reaching the goal; ending off the track is not regaining it.
+        let mut short = steps.clone();
+        short[5] = ([88.0, 0.0, 0.0], 0.0, false);
+        assert!(!trajectory(&short).goal_reached);
+        let mut off = steps;
+        off[5] = ([94.0, 9.0, 0.0], 0.0, false);
+        assert_eq!(trajectory(&off).track_regained_s, None);
     }
 
     #[test]

@@ -66,6 +66,8 @@ pub enum RunEnd {
     MissionComplete,
     /// The time limit ran out first.
     TimeLimit,
+    /// The planner gave up on a waypoint it kept missing (see the planner's arrival layer).
+    WaypointMissed,
     /// The supervisor aborted the mission (a configured response, or restarts used up); the
     /// vehicle ended in its safe state.
     Aborted,
@@ -408,12 +410,7 @@ impl<'a> Supervisor<'a> {
             events,
             watch,
             children: Vec::new(),
-            metrics: Metrics::new(MetricsSetup {
-                waypoints_m: launch.planner.waypoints_m.clone(),
-                fin_limit_rad: launch.plant.fin_limit_deg.to_radians(),
-                vehicle_radius_m: launch.planner.vehicle_radius_m,
-                period_s,
-            }),
+            metrics: Metrics::new(MetricsSetup::from_launch(launch)),
             timing: TimingReport::new(launch.deadlines.budgets(period_s)),
             pending: BTreeMap::new(),
             next_cycle: 0,
@@ -536,6 +533,10 @@ impl<'a> Supervisor<'a> {
         let wall_time = self.started_at.elapsed();
         let (kind, text) = match end {
             RunEnd::MissionComplete => (event_kind::MISSION_COMPLETE, "mission complete"),
+            RunEnd::WaypointMissed => (
+                event_kind::WAYPOINT_MISSED,
+                "the planner gave up on a waypoint it kept missing",
+            ),
             RunEnd::TimeLimit => (event_kind::TIME_LIMIT, "time limit reached"),
             RunEnd::Aborted => (
                 event_kind::RUN_ABORTED,
@@ -878,6 +879,7 @@ impl<'a> Supervisor<'a> {
         let run_end = match reason {
             end_reason::ABORTED => RunEnd::Aborted,
             end_reason::MISSION_COMPLETE => RunEnd::MissionComplete,
+            end_reason::WAYPOINT_MISSED => RunEnd::WaypointMissed,
             _ => RunEnd::TimeLimit,
         };
         let stages_done = [

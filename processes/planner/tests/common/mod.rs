@@ -34,11 +34,20 @@ pub fn obstacle(id: u32, position: [f64; 3], velocity: [f64; 3], radius_m: f64) 
     }
 }
 
-/// The default configuration on other waypoints.
+/// The default configuration with the paper's planner alone (no extension layer): what these
+/// tests check is the paper's method.
+pub fn paper_config() -> PlannerConfig {
+    PlannerConfig {
+        extensions: auv_planner::ExtensionsConfig::paper(),
+        ..PlannerConfig::default()
+    }
+}
+
+/// The paper's planner on other waypoints.
 pub fn config_with(waypoints_m: &[[f64; 3]]) -> PlannerConfig {
     PlannerConfig {
         waypoints_m: waypoints_m.to_vec(),
-        ..PlannerConfig::default()
+        ..paper_config()
     }
 }
 

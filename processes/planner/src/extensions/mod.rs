@@ -1,0 +1,152 @@
+//! The planner's extensions of the paper: layers around the force field that make it a
+//! planner people can fly, each switchable on its own (`[planner.extensions]`).
+//!
+//! The paper's method (Eqs. 2-3, Tables I-III, or the baseline VFF) stays the core: it
+//! proposes a heading and a pitch from the resultant `R`. The layers, in the order they act:
+//!
+//! * [`ArrivalConfig`] (`arrival`): a waypoint is reached only within the acceptance radius.
+//!   The paper's plane rule (a leg ends when the along-track position passes its end) called
+//!   missions complete tens of metres from the goal; here passing the plane outside the radius
+//!   is a miss: the planner flies out past the waypoint and approaches it again along a leg it
+//!   can fly, and after `max_approaches` misses it gives up ([`MissionStatus::Missed`]), which
+//!   ends the run with its own exit code.
+//! * [`TrackConfig`] (`track`): the track part of the command follows the leg by line of
+//!   sight (pitch = the leg's own flight-path angle plus `atan(offset / lookahead)`, the
+//!   heading likewise), so a steep track (the paper's dives at 35 deg) is regained from above
+//!   or below at the angle the vehicle can fly, instead of at the 10 deg or so the fuzzy beta of
+//!   Table II allows against alpha, and the vehicle is back on the track within a minute of an
+//!   avoidance instead of two.
+//! * [`GuardConfig`] (`guard`): foresight. A velocity-obstacle check of the commanded
+//!   direction against every obstacle's predicted motion (the tracks' velocities): when flying
+//!   it would bring the vehicle within `margin_m` of the vehicle circle meeting a sphere within
+//!   `horizon_s`, the nearest safe direction is flown instead, passing each obstacle on the
+//!   side first chosen for it (committed until the obstacle recedes: no weaving, no circling),
+//!   with a tie broken to starboard as the collision regulations do (a head-on or on-track
+//!   obstacle, where the force field's attraction, track keeping and repulsion are collinear
+//!   and balance).
+//!
+//! `profile = "paper"` turns every layer off unless a layer's table says `enabled = true`:
+//! the planner is then exactly the paper's. The default profile, `"extended"`, turns them all
+//! on.
+//!
+//! [`MissionStatus::Missed`]: crate::MissionStatus::Missed
+
+mod arrival;
+mod guard;
+mod track;
+
+pub use arrival::{Arrival, ArrivalConfig, ArrivalStep};
+pub use guard::{Guard, GuardConfig, GuardDecision, GuardInput};
+pub use track::TrackConfig;
+
+use serde::{Deserialize, Serialize};
+
+use crate::config::PlannerConfigError;
+
+/// Which layers are on when a layer's table does not say.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Profile {
+    /// Every layer on: the default planner.
+    #[default]
+    Extended,
+    /// Every layer off: the paper's method exactly.
+    Paper,
+}
+
+/// The `[planner.extensions]` table.
+///
+/// ```toml
+/// [planner.extensions]
+/// profile = "extended"          # or "paper"
+/// [planner.extensions.arrival]  # each table optional; keys left out take their defaults
+/// enabled = true
+/// max_approaches = 3
+/// [planner.extensions.track]
+/// vertical_lookahead_m = 40.0
+/// horizontal = true
+/// [planner.extensions.guard]
+/// margin_m = 10.0
+/// ```
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ExtensionsConfig {
+    /// Which layers are on unless their table says otherwise.
+    pub profile: Profile,
+    /// The arrival layer.
+    pub arrival: ArrivalConfig,
+    /// The track layer.
+    pub track: TrackConfig,
+    /// The velocity-obstacle guard.
+    pub guard: GuardConfig,
+}
+
+impl ExtensionsConfig {
+    /// Every layer off: the paper's planner.
+    pub fn paper() -> ExtensionsConfig {
+        ExtensionsConfig {
+            profile: Profile::Paper,
+            ..ExtensionsConfig::default()
+        }
+    }
+
+    fn on(&self, enabled: Option<bool>) -> bool {
+        enabled.unwrap_or(self.profile == Profile::Extended)
+    }
+
+    /// The arrival layer's settings when it is on.
+    pub fn arrival(&self) -> Option<&ArrivalConfig> {
+        self.on(self.arrival.enabled).then_some(&self.arrival)
+    }
+
+    /// The track layer's settings when it is on.
+    pub fn track(&self) -> Option<&TrackConfig> {
+        self.on(self.track.enabled).then_some(&self.track)
+    }
+
+    /// The guard's settings when it is on.
+    pub fn guard(&self) -> Option<&GuardConfig> {
+        self.on(self.guard.enabled).then_some(&self.guard)
+    }
+
+    /// Checks every layer's values (also those of layers that are off).
+    pub fn validate(&self) -> Result<(), PlannerConfigError> {
+        self.arrival.validate()?;
+        self.track.validate()?;
+        self.guard.validate()
+    }
+}
+
+/// Bits of [`crate::Guidance::layers`]: the layers that changed this cycle's commands.
+pub mod layer_bits {
+    /// The guard replaced the proposed direction by a safe one.
+    pub const GUARD: u32 = 1;
+    /// The guard found no safe direction and flew the one with the largest miss distance.
+    pub const GUARD_NO_SAFE: u32 = 2;
+    /// The track layer set the pitch (vertical line of sight).
+    pub const TRACK_VERTICAL: u32 = 4;
+    /// The track layer set the heading (horizontal line of sight).
+    pub const TRACK_HORIZONTAL: u32 = 8;
+    /// The planner flies a re-approach to a missed waypoint.
+    pub const REAPPROACH: u32 = 16;
+}
+
+/// A value check shared by the layers: finite and at least `min` (exclusive when `strict`).
+pub(crate) fn check(
+    key: &str,
+    value: f64,
+    min: f64,
+    strict: bool,
+    requirement: &'static str,
+) -> Result<(), PlannerConfigError> {
+    let ok = value.is_finite() && if strict { value > min } else { value >= min };
+    if ok {
+        Ok(())
+    } else {
+        Err(PlannerConfigError::InvalidSetting {
+            key: format!("extensions.{key}"),
+            value,
+            requirement,
+        })
+    }
+}

@@ -1,0 +1,280 @@
+//! `auv campaign` end to end on the real processes: a campaign of generated encounters, stopped
+//! with SIGINT part way and resumed by the same command, whose report must agree with every
+//! run's own summary, whose failing runs fly again from the launch file written for them, and
+//! which leaves no process or shared-memory file behind.
+
+use auv_tests::{all_run_files, interrupt, run_auv, Scratch};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant, SystemTime};
+
+const AUV: &str = env!("CARGO_BIN_EXE_auv");
+
+/// A short level track at 10 Hz: a debug build flies a run in a few seconds.
+const BASE: &str = r#"
+[mission]
+name = "base"
+control_rate_hz = 10.0
+time_limit_s = 300.0
+
+[vehicle]
+position_m = [0.0, 0.0, 100.0]
+heading_deg = 0.0
+
+[planner]
+waypoints_m = [[0.0, 0.0, 100.0], [300.0, 0.0, 100.0]]
+acceptance_radius_m = 10.0
+vehicle_radius_m = 20.0
+avoidance_radius_m = 150.0
+max_pitch_cmd_deg = 45.0
+algorithm = { kind = "mvff" }
+
+[sonar]
+model = "ideal"
+range_m = 300.0
+"#;
+
+/// 22 encounters (two of each class) flown by the default planner and by the paper's MVFF.
+const CAMPAIGN: &str = r#"
+[campaign]
+name = "t"
+base = "base.toml"
+seed = 3
+
+[[variants]]
+name = "default"
+
+[[variants]]
+name = "paper"
+set = { "planner.extensions.profile" = "paper" }
+
+[encounters]
+count = 22
+tracks = [{ name = "short", waypoints_m = [[0.0, 0.0, 100.0], [300.0, 0.0, 100.0]] }]
+meeting_time_s = [30.0, 50.0]
+min_start_separation_m = 120.0
+"#;
+
+/// Runs `auv campaign` on `campaign` into `out`; returns the child.
+fn start(scratch: &Scratch, campaign: &Path, out: &Path) -> std::process::Child {
+    Command::new(AUV)
+        .arg("campaign")
+        .arg(campaign)
+        .arg("--out")
+        .arg(out)
+        .arg("--jobs")
+        .arg("2")
+        .current_dir(&scratch.path)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("auv campaign starts")
+}
+
+fn finish(child: std::process::Child) -> (Option<i32>, String) {
+    let output = child.wait_with_output().expect("auv campaign ends");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr)
+    );
+    (output.status.code(), text)
+}
+
+fn results(out: &Path) -> Vec<PathBuf> {
+    std::fs::read_dir(out.join("results"))
+        .map(|d| {
+            d.flatten()
+                .map(|e| e.path())
+                .filter(|p| p.extension().is_some_and(|e| e == "json"))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+fn json(path: &Path) -> Value {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The summary `auv run` wrote for run `name`.
+fn run_summary(out: &Path, name: &str) -> Value {
+    let logs = out.join("runs").join(name).join("logs");
+    let file = std::fs::read_dir(&logs)
+        .unwrap_or_else(|e| panic!("{}: {e}", logs.display()))
+        .flatten()
+        .map(|e| e.path())
+        .find(|p| p.to_string_lossy().ends_with(".summary.json"))
+        .unwrap_or_else(|| panic!("{name}: no summary"));
+    json(&file)
+}
+
+fn close(a: &Value, b: &Value) -> bool {
+    match (a.as_f64(), b.as_f64()) {
+        (Some(x), Some(y)) => x == y,
+        _ => a == b,
+    }
+}
+
+#[test]
+fn a_campaign_stops_resumes_and_reports_what_its_runs_said() {
+    let scratch = Scratch::new("campaign");
+    let started = SystemTime::now();
+    scratch.write("base.toml", BASE);
+    let campaign = scratch.write("campaign.toml", CAMPAIGN);
+    let out = scratch.path.join("out");
+
+    // Stopped once a few runs are done: exit 130, and only finished runs have results.
+    let child = start(&scratch, &campaign, &out);
+    let pid = child.id();
+    let deadline = Instant::now() + Duration::from_secs(600);
+    while results(&out).len() < 4 {
+        assert!(Instant::now() < deadline, "no results after 10 minutes");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    interrupt(pid);
+    let (code, text) = finish(child);
+    assert_eq!(code, Some(130), "{text}");
+    assert!(text.contains("the same command resumes it"), "{text}");
+    let first = results(&out);
+    assert!(
+        first.len() >= 4 && first.len() < 44,
+        "{} results",
+        first.len()
+    );
+    for entry in std::fs::read_dir(out.join("runs")).expect("runs").flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        assert!(
+            out.join("results").join(format!("{name}.json")).exists(),
+            "{name}: a folder without a result after the stop"
+        );
+    }
+
+    // The same command goes on from there.
+    let (code, text) = finish(start(&scratch, &campaign, &out));
+    assert_eq!(code, Some(0), "{text}");
+    assert!(
+        text.contains(&format!("{} done already", first.len())),
+        "{text}"
+    );
+    let report = json(&out.join("report.json"));
+    let runs = report["results"].as_array().expect("results");
+    assert_eq!(runs.len(), 44);
+    assert_eq!(report["done"], 44);
+
+    // Every run's result is what its own summary and exit say.
+    for r in runs {
+        let name = r["name"].as_str().expect("name");
+        let s = run_summary(&out, name);
+        let clearances = s["clearances"].as_array().expect("clearances");
+        let least = clearances
+            .iter()
+            .filter_map(|c| c["min_clearance_m"].as_f64())
+            .reduce(f64::min);
+        assert_eq!(r["min_clearance_m"].as_f64(), least, "{name}");
+        let m = &r["metrics"];
+        for (result_key, summary) in [
+            ("goal_reached", &s["goal_reached"]),
+            ("final_distance_to_goal_m", &s["final_distance_to_goal_m"]),
+            ("course_swing_deg", &s["course_swing_deg"]),
+            ("path_length_m", &s["path_length_m"]),
+            ("time_s", &s["sim_time_s"]),
+            (
+                "cross_track_rms_outside_m",
+                &s["cross_track_outside_avoidance"]["rms_m"],
+            ),
+            (
+                "cross_track_rms_inside_m",
+                &s["cross_track_inside_avoidance"]["rms_m"],
+            ),
+            ("rudder_saturated_s", &s["rudder"]["saturated_s"]),
+        ] {
+            assert!(close(&m[result_key], summary), "{name}: {result_key}");
+        }
+        let outcome = match least {
+            Some(c) if c < 0.0 => "collision",
+            Some(c) if c < 20.0 => "near_miss",
+            _ => "clear",
+        };
+        assert_eq!(r["outcome"], outcome, "{name}");
+        let stdout = std::fs::read_to_string(out.join("runs").join(name).join("stdout.txt"))
+            .expect("stdout");
+        let code = r["exit_code"].as_i64().expect("exit code");
+        match code {
+            0 => assert!(stdout.contains("mission complete") && outcome != "collision"),
+            5 => assert!(stdout.contains("COLLISION: the vehicle entered the sphere of obstacle")),
+            _ => {}
+        }
+        assert_eq!(s["collision"] == true, code == 5, "{name}: exit {code}");
+        let failed = !r["failures"].as_array().expect("failures").is_empty();
+        let launch = out.join("failures").join(format!("{name}.toml"));
+        assert_eq!(launch.exists(), failed, "{name}: failure launch file");
+        let mcap = std::fs::read_dir(out.join("runs").join(name).join("logs"))
+            .expect("logs")
+            .flatten()
+            .any(|e| e.file_name().to_string_lossy().ends_with(".mcap"));
+        assert_eq!(mcap, failed, "{name}: logs are kept for failing runs only");
+    }
+
+    // The table counts the runs.
+    for group in report["statistics"]["by_label"].as_array().expect("groups") {
+        let label = group["label"].as_str().expect("label");
+        let of: Vec<&Value> = runs.iter().filter(|r| r["label"] == label).collect();
+        assert_eq!(group["runs"], of.len(), "{label}");
+        for outcome in ["clear", "near_miss", "collision"] {
+            let n = of.iter().filter(|r| r["outcome"] == outcome).count();
+            assert_eq!(group[outcome]["count"], n, "{label} {outcome}");
+        }
+        let reached = of
+            .iter()
+            .filter(|r| r["metrics"]["goal_reached"] == true)
+            .count();
+        assert_eq!(group["goal_reached"]["count"], reached, "{label}");
+    }
+    assert_eq!(
+        report["statistics"]["by_label"].as_array().map(Vec::len),
+        Some(2)
+    );
+    for plot in ["clearance", "cross_track", "outcomes", "collision_rate"] {
+        for ext in ["png", "svg"] {
+            assert!(out.join(format!("{plot}.{ext}")).exists(), "{plot}.{ext}");
+        }
+    }
+
+    // A failing run flies again, sample for sample, from its launch file.
+    let failed = runs
+        .iter()
+        .find(|r| !r["failures"].as_array().expect("failures").is_empty())
+        .expect("the paper's MVFF fails somewhere among 22 encounters");
+    let name = failed["name"].as_str().expect("name");
+    let again = scratch.path.join("again");
+    std::fs::create_dir_all(&again).expect("folder");
+    let rerun = run_auv(
+        Path::new(AUV),
+        &out.join("failures").join(format!("{name}.toml")),
+        &again,
+    );
+    assert_eq!(
+        rerun.code.map(i64::from),
+        failed["exit_code"].as_i64(),
+        "{}",
+        rerun.stdout
+    );
+    let log = rerun.log.expect("log");
+    let summary = json(&log.with_extension("summary.json"));
+    assert_eq!(summary, run_summary(&out, name), "{name}: the same run");
+
+    // Nothing left behind by the campaign's runs.
+    let stale: Vec<PathBuf> = all_run_files()
+        .into_iter()
+        .filter(|(pid, path)| {
+            !Path::new(&format!("/proc/{pid}")).exists()
+                && std::fs::metadata(path)
+                    .and_then(|m| m.modified())
+                    .is_ok_and(|t| t >= started)
+        })
+        .map(|(_, p)| p)
+        .collect();
+    assert!(stale.is_empty(), "left behind: {stale:?}");
+}
