@@ -17,6 +17,10 @@ use auv_supervisor::LaunchFile;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
+/// Silence after which the 1 kHz run counts a process as hung, s: longer than the longest
+/// stall a shared host has been seen to impose on these machines (about 70 ms).
+const HANG_AT_1KHZ_S: f64 = 0.2;
+
 /// One measured line of the table.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Row {
@@ -322,6 +326,7 @@ pub fn run_suite(
         rate_hz: Some(50.0),
         time_limit_s: Some(options.realtime_50hz_s),
         end_to_end_s: None,
+        hang_periods: None,
     };
     let auv = stack::Starter::Auv(options.exe.clone());
     let rt50 = stack::run(&auv, &derived("realtime-50hz", &rt50_variant)?)?;
@@ -346,6 +351,12 @@ pub fn run_suite(
                 rate_hz: Some(1000.0),
                 time_limit_s: Some(options.realtime_1khz_s),
                 end_to_end_s: Some(1e-3),
+                // The default 10 periods are 10 ms at 1 kHz, shorter than the stalls a shared
+                // host imposes (up to about 70 ms): a healthy process stalled that long would
+                // be killed as hung, and after its restarts the run aborts. This run measures
+                // deadline misses, not hang recovery, so silence counts as a hang only after
+                // `HANG_AT_1KHZ_S`.
+                hang_periods: Some((HANG_AT_1KHZ_S * 1000.0) as u32),
             },
         )?,
     )?;
@@ -373,6 +384,7 @@ pub fn run_suite(
             rate_hz: None,
             time_limit_s: None,
             end_to_end_s: None,
+            hang_periods: None,
         },
     )?;
     let mut lockstep_runs = Vec::new();

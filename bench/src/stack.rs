@@ -29,6 +29,8 @@ pub struct Variant {
     pub rate_hz: Option<f64>,
     pub time_limit_s: Option<f64>,
     pub end_to_end_s: Option<f64>,
+    /// `[deadlines] hang_periods`: how many control periods of silence make a process hung.
+    pub hang_periods: Option<u32>,
 }
 
 /// Memory of one process, kB (from `/proc/PID/status`, the largest seen while it ran).
@@ -95,9 +97,14 @@ pub fn derive_launch(
         mission.insert("time_limit_s".into(), limit.into());
     }
     table.insert("mission".into(), mission.into());
-    if let Some(deadline) = variant.end_to_end_s {
+    if variant.end_to_end_s.is_some() || variant.hang_periods.is_some() {
         let mut deadlines = section(&mut table, "deadlines")?;
-        deadlines.insert("end_to_end_s".into(), deadline.into());
+        if let Some(deadline) = variant.end_to_end_s {
+            deadlines.insert("end_to_end_s".into(), deadline.into());
+        }
+        if let Some(periods) = variant.hang_periods {
+            deadlines.insert("hang_periods".into(), i64::from(periods).into());
+        }
         table.insert("deadlines".into(), deadlines.into());
     }
     let mut logger = section(&mut table, "logger")?;

@@ -136,6 +136,24 @@ fn the_papers_results_hold() {
     let (fig17, log) = fly(&scratch, "fig17", &read("fig17.toml"));
     assert_eq!(fig17["collision"], false, "{fig17}");
     assert_eq!(fig17["clearances"].as_array().expect("clearances").len(), 2);
+    // The default planner on both figures: the vehicle circle stays outside every sphere, the
+    // vehicle is back within 5 m of the track (a distance in 3D: horizontally and vertically)
+    // within 60 s of passing the last obstacle, and the mission ends within the acceptance
+    // radius; Fig. 17 without a loop, its cross-track error at most the obstacle radius plus
+    // the vehicle circle.
+    for (name, s) in [("fig16", &mvff), ("fig17", &fig17)] {
+        assert_eq!(s["circles_met"], false, "{name}: {s}");
+        assert_eq!(s["goal_reached"], true, "{name}: {s}");
+        let regained = s["track_regained_s"].as_f64();
+        assert!(
+            regained.is_some_and(|t| t <= 60.0),
+            "{name}: track regained {regained:?} s after the last obstacle"
+        );
+    }
+    let swing = fig17["course_swing_deg"].as_f64().expect("swing");
+    assert!(swing < 360.0, "Fig. 17 looped: {swing} deg");
+    let worst = fig17["cross_track"]["max_m"].as_f64().expect("max");
+    assert!(worst <= 80.0, "Fig. 17 cross-track max {worst} m");
     let after = after_avoidance(&log);
     let back = after
         .iter()

@@ -1,6 +1,7 @@
 //! A run's shared memory is its user's alone: while a run is going, every file of it in
-//! `/dev/shm` has mode 0600 (owner read and write, nothing for group or others) and belongs to
-//! the user running it, and nothing in its iceoryx2 folder can be written by anyone else. A
+//! `/dev/shm` has mode 0600 (owner read and write, nothing for group or others; 0200 while
+//! iceoryx2 is still setting a new file up, as one created the moment the folder is read) and
+//! belongs to the user running it, and nothing in its iceoryx2 folder can be written by anyone else. A
 //! supervisor stopped with SIGTERM then removes all of it.
 
 use auv_tests::{effective_uid, leftovers, start_long_run, terminate, Scratch, StartedRun};
@@ -10,6 +11,8 @@ use std::path::{Path, PathBuf};
 const AUV: &str = env!("CARGO_BIN_EXE_auv");
 /// Owner read and write.
 const OWNER_ONLY: u32 = 0o600;
+/// Owner write only: iceoryx2's mode for a file it has created and not yet initialised.
+const BEING_SET_UP: u32 = 0o200;
 /// Write permission for group or others.
 const WRITABLE_BY_OTHERS: u32 = 0o022;
 
@@ -45,7 +48,8 @@ fn a_runs_shared_memory_is_owner_only() {
         .collect();
     for file in &shm {
         let meta = std::fs::metadata(file).expect("metadata");
-        if meta.mode() & 0o777 != OWNER_ONLY || meta.uid() != me {
+        let mode = meta.mode() & 0o777;
+        if (mode != OWNER_ONLY && mode != BEING_SET_UP) || meta.uid() != me {
             wrong.push(format!(
                 "{}: mode {:o}, owner {}",
                 file.display(),

@@ -1,12 +1,16 @@
 //! One planner step (geometry, the algorithm's magnitudes, force assembly, commands) with 1, 4
-//! and 16 tracked obstacles inside the avoidance sphere, for the fuzzy MVFF (its defaults:
-//! 140 gamma rules in two planes per obstacle) and, for comparison, the constant-magnitude VFF.
+//! and 16 tracked obstacles inside the avoidance sphere, for the default planner (the fuzzy
+//! MVFF, 140 gamma rules in two planes per obstacle, with the extension layers: the guard's
+//! velocity-obstacle search is most of its cost), the paper's MVFF alone and, for comparison,
+//! the paper's constant-magnitude VFF.
 //!
 //! `cargo bench -p auv-planner --bench step -- --warm-up-time 1 --measurement-time 3`
 
 use std::hint::black_box;
 
-use auv_planner::{Algorithm, ObstacleInput, Planner, PlannerConfig, VehicleInput, MAX_OBSTACLES};
+use auv_planner::{
+    Algorithm, ExtensionsConfig, ObstacleInput, Planner, PlannerConfig, VehicleInput, MAX_OBSTACLES,
+};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use nalgebra::Vector3;
 
@@ -54,20 +58,26 @@ fn obstacles(vehicle: &VehicleInput, n: usize) -> Vec<ObstacleInput> {
         .collect()
 }
 
-fn planner(algorithm: Algorithm) -> Planner {
+fn planner(algorithm: Algorithm, extensions: &ExtensionsConfig) -> Planner {
     Planner::new(PlannerConfig {
         algorithm,
+        extensions: extensions.clone(),
         ..PlannerConfig::default()
     })
     .unwrap_or_else(|e| panic!("configuration refused: {e}"))
 }
 
-fn bench_algorithm(c: &mut Criterion, name: &str, algorithm: Algorithm) {
+fn bench_algorithm(
+    c: &mut Criterion,
+    name: &str,
+    algorithm: Algorithm,
+    extensions: &ExtensionsConfig,
+) {
     let mut group = c.benchmark_group(name);
     let v = vehicle();
     for n in COUNTS {
         let obs = obstacles(&v, n.min(MAX_OBSTACLES));
-        let mut p = planner(algorithm.clone());
+        let mut p = planner(algorithm.clone(), extensions);
         let g = p.step(&v, &obs);
         assert_eq!(g.obstacle_count, n, "every obstacle inside the sphere");
         group.bench_with_input(BenchmarkId::from_parameter(n), &obs, |b, obs| {
@@ -78,8 +88,23 @@ fn bench_algorithm(c: &mut Criterion, name: &str, algorithm: Algorithm) {
 }
 
 fn step(c: &mut Criterion) {
-    bench_algorithm(c, "mvff_step", Algorithm::Mvff(Box::default()));
-    bench_algorithm(c, "vff_step", PlannerConfig::default().algorithm);
+    // The default planner (the paper's MVFF with every extension layer), the paper's MVFF
+    // alone, and the paper's VFF alone.
+    let default = ExtensionsConfig::default();
+    let paper = ExtensionsConfig::paper();
+    bench_algorithm(c, "mvff_step", Algorithm::Mvff(Box::default()), &default);
+    bench_algorithm(
+        c,
+        "mvff_paper_step",
+        Algorithm::Mvff(Box::default()),
+        &paper,
+    );
+    bench_algorithm(
+        c,
+        "vff_paper_step",
+        PlannerConfig::default().algorithm,
+        &paper,
+    );
 }
 
 criterion_group!(benches, step);

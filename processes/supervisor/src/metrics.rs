@@ -122,8 +122,8 @@ pub struct Summary {
     pub course_swing_deg: f64,
     /// How long after passing the last obstacle that came within the avoidance onset
     /// ([`Clearance::passed_at_s`]) the vehicle was back within [`TRACK_BAND_M`] of the track
-    /// for good, s (0 when it never left the band after it). `None`: no such obstacle, or the vehicle was
-    /// outside the band at the end.
+    /// for good, s (0 when it never left the band after it). `None`: no such obstacle, or the
+    /// vehicle was outside the band at the end.
     pub track_regained_s: Option<f64>,
     pub rudder: FinActivity,
     pub stern: FinActivity,

@@ -27,8 +27,10 @@
 //! change from the guard's own previous command (it holds its manoeuvre), plus
 //! `reverse_weight` per degree beyond 90 deg from the leg's course (turning back is where
 //! loops begin), plus `side_change_cost_deg` for passing an obstacle on the other side than
-//! the one committed for it, plus `starboard_bias_deg` for passing an uncommitted obstacle with it to starboard (a
-//! symmetric conflict goes to starboard, as the collision regulations have it), plus
+//! the one committed for it (`side_change_near_cost_deg` once it is within
+//! `side_change_range_m`), plus `starboard_bias_deg` for passing an uncommitted obstacle with
+//! it to starboard (a symmetric conflict goes to starboard, as the collision regulations have
+//! it), plus
 //! `view_weight` per degree by which an avoided, closing obstacle lies outside the sensor's
 //! field of view less `view_margin_deg` (a forward-looking sonar loses what it turns from).
 //! Each obstacle the proposed direction conflicted with is committed to the side the flown
@@ -83,11 +85,20 @@ pub struct GuardConfig {
     pub pitch_step_deg: f64,
     /// Cost of a degree of pitch change against a degree of heading change. Default 2.
     pub pitch_weight: f64,
-    /// Cost of passing an obstacle on the other side than the committed one, deg. Default 20:
-    /// enough to hold a side through the small swings of the safe set, not so much that a
-    /// side chosen a minute before the encounter (when the guard first sees a conflict far
-    /// out) is held when the obstacles' motion makes the other side the short way round.
+    /// Cost of passing an obstacle on the other side than the committed one while its centre
+    /// is beyond `side_change_range_m`, deg. Default 20: enough to hold a side through the
+    /// small swings of the safe set, not so much that a side chosen a minute before the
+    /// encounter (when the guard first sees a conflict far out) is held when the obstacles'
+    /// motion makes the other side the short way round (Fig. 17).
     pub side_change_cost_deg: f64,
+    /// The same within `side_change_range_m`, deg. Default 100: close in, a change of side
+    /// means crossing the obstacle's path again (a crossing obstacle passed ahead after it
+    /// was being passed astern); at 20 the command flips from side to side while the
+    /// obstacle closes.
+    pub side_change_near_cost_deg: f64,
+    /// Range of an obstacle's centre within which a side change costs
+    /// `side_change_near_cost_deg`, m. Default 150 m, the paper's avoidance onset.
+    pub side_change_range_m: f64,
     /// Cost of passing an uncommitted obstacle with it to starboard, deg. Default 10: a
     /// symmetric conflict (head-on, an obstacle on the track) goes to starboard.
     pub starboard_bias_deg: f64,
@@ -132,6 +143,8 @@ impl Default for GuardConfig {
             pitch_step_deg: 5.0,
             pitch_weight: 2.0,
             side_change_cost_deg: 20.0,
+            side_change_near_cost_deg: 100.0,
+            side_change_range_m: 150.0,
             starboard_bias_deg: 10.0,
             release_margin_m: 5.0,
             continuity_weight: 0.25,
@@ -163,6 +176,12 @@ impl GuardConfig {
                 self.side_change_cost_deg,
                 false,
             ),
+            (
+                "guard.side_change_near_cost_deg",
+                self.side_change_near_cost_deg,
+                false,
+            ),
+            ("guard.side_change_range_m", self.side_change_range_m, false),
             ("guard.starboard_bias_deg", self.starboard_bias_deg, false),
             ("guard.release_margin_m", self.release_margin_m, false),
             ("guard.continuity_weight", self.continuity_weight, false),
@@ -307,6 +326,8 @@ struct Threat {
     relative_velocity_mps: Vector3<f64>,
     safe_distance_m: f64,
     receding: bool,
+    /// True when the centre is within `side_change_range_m`.
+    near: bool,
 }
 
 /// What the evaluation of every candidate of one cycle shares.
@@ -503,6 +524,7 @@ impl Guard {
                 relative_velocity_mps: o.relative_velocity_mps,
                 safe_distance_m: o.radius_m + vehicle_radius_m + self.config.margin_m,
                 receding: o.d_rel_rate_mps > 0.0,
+                near: o.relative_position_m.norm() <= self.config.side_change_range_m,
             });
         }
         let threats = &mut threats[..obstacles.len().min(MAX_OBSTACLES)];
@@ -746,7 +768,11 @@ impl Guard {
             match self.committed(t.id) {
                 Some(committed) => {
                     if *side != Side::Neither && committed != Side::Neither && *side != committed {
-                        cost += self.config.side_change_cost_deg;
+                        cost += if t.near {
+                            self.config.side_change_near_cost_deg
+                        } else {
+                            self.config.side_change_cost_deg
+                        };
                     }
                 }
                 None => {

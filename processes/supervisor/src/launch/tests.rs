@@ -67,6 +67,33 @@ fn valid_files_parse() {
     check(&[("", "\n[plant]\nfin_limit_deg = 20.0\n")], Ok(()));
 }
 
+/// Every launch file the repository ships (`launch/`, `launch/encounters/`, the campaigns'
+/// base) loads, planner configuration included; the refused examples of `launch/bad/` are the
+/// bad-launch test's.
+#[test]
+fn every_shipped_launch_file_loads() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut files = Vec::new();
+    for dir in ["launch", "launch/encounters", "campaigns"] {
+        for entry in std::fs::read_dir(root.join(dir)).expect("a launch folder") {
+            let path = entry.expect("an entry").path();
+            let is_launch = path.extension().is_some_and(|e| e == "toml")
+                && (dir != "campaigns" || path.ends_with("encounter_base.toml"));
+            if is_launch {
+                files.push(path);
+            }
+        }
+    }
+    assert!(files.len() > 20, "only {} launch files found", files.len());
+    for path in &files {
+        let launch = LaunchFile::load(path).unwrap_or_else(|e| panic!("{e}"));
+        launch
+            .planner_config()
+            .validate()
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    }
+}
+
 #[test]
 fn errors_name_line_and_key() {
     check(
