@@ -3,7 +3,7 @@
 
 use crate::inprocess::{run_in_process, InProcessError, InProcessRun};
 use auv_logger::{McapSink, SinkOptions};
-use auv_planner::{PlannerConfig, PlannerStage};
+use auv_planner::PlannerStage;
 use auv_runtime::monotonic_ns;
 use auv_supervisor::timing::Distribution;
 use auv_supervisor::LaunchFile;
@@ -22,11 +22,7 @@ pub fn planner_step(
     obstacles: usize,
     batches: usize,
 ) -> Result<Distribution, String> {
-    let config: PlannerConfig = toml::Value::try_from(&launch.planner)
-        .map_err(|e| e.to_string())?
-        .try_into()
-        .map_err(|e: toml::de::Error| e.to_string())?;
-    let mut stage = PlannerStage::new(config).map_err(|e| e.to_string())?;
+    let mut stage = PlannerStage::new(launch.planner_config()).map_err(|e| e.to_string())?;
     let start = launch
         .planner
         .waypoints_m

@@ -739,29 +739,23 @@ impl Problem<'_> {
                 }
             }
         }
-        // With a zero turn the fraction is irrelevant: one of each.
-        let first: Vec<(f64, f64)> = signed_angles(s.max_turn_angle_rad)
-            .into_iter()
-            .flat_map(|a| {
-                let fs = if a == 0.0 {
-                    &fractions[..1]
-                } else {
-                    &fractions[..]
-                };
-                fs.iter().map(move |f| (a, *f)).collect::<Vec<_>>()
-            })
-            .collect();
-        let second: Vec<(f64, f64)> = signed_angles(s.max_second_turn_angle_rad)
-            .into_iter()
-            .flat_map(|a| {
-                let fs = if a == 0.0 {
-                    &fractions[..1]
-                } else {
-                    &fractions[..]
-                };
-                fs.iter().map(move |f| (a, *f)).collect::<Vec<_>>()
-            })
-            .collect();
+        // Every (turn angle, fraction) of turns up to `max`; with a zero turn the fraction is
+        // irrelevant: one of each.
+        let turns = |max: f64| -> Vec<(f64, f64)> {
+            signed_angles(max)
+                .into_iter()
+                .flat_map(|a| {
+                    let fs = if a == 0.0 {
+                        &fractions[..1]
+                    } else {
+                        &fractions[..]
+                    };
+                    fs.iter().map(move |f| (a, *f))
+                })
+                .collect()
+        };
+        let first = turns(s.max_turn_angle_rad);
+        let second = turns(s.max_second_turn_angle_rad);
         let mut grid = Vec::new();
         for &pitch in &pitches {
             for &(a1, f1) in &first {

@@ -128,9 +128,6 @@ pub struct MeasureConfig {
     pub pitch_reference_rate_limit_radps: f64,
 }
 
-/// Default pitch-reference rate limit, deg/s: the autopilot's
-/// `CommandFilter::PITCH_DEFAULT.rate_limit_dps`.
-const AUTOPILOT_PITCH_REFERENCE_RATE_DPS: f64 = 5.0;
 /// Default [`MeasureConfig::min_fit_pitch_rad`], deg.
 const DEFAULT_MIN_FIT_PITCH_DEG: f64 = 10.0;
 
@@ -143,7 +140,9 @@ impl Default for MeasureConfig {
             steady_tolerance: 0.01,
             pitch_timeout_s: 30.0,
             min_fit_pitch_rad: DEFAULT_MIN_FIT_PITCH_DEG.to_radians(),
-            pitch_reference_rate_limit_radps: AUTOPILOT_PITCH_REFERENCE_RATE_DPS.to_radians(),
+            pitch_reference_rate_limit_radps: auv_autopilot::CommandFilter::PITCH_DEFAULT
+                .rate_limit_dps
+                .to_radians(),
         }
     }
 }

@@ -1012,6 +1012,49 @@ where
     Ok(())
 }
 
+/// A chart of shares by encounter class on `panel`: `cats` class slots across (the last, the
+/// whole variant, set apart by a dashed line), 0 to `top` up in percent, with its mesh drawn.
+fn class_chart<'a, DB: DrawingBackend>(
+    panel: &'a DrawingArea<DB, Shift>,
+    caption: &str,
+    cats: usize,
+    top: f64,
+    y_desc: &str,
+) -> Result<ChartContext<'a, DB, Cartesian2d<Ticked, Ticked>>, Box<dyn std::error::Error>>
+where
+    DB::ErrorType: 'static,
+{
+    let mut chart = ChartBuilder::on(panel)
+        .caption(caption, (FONT, CAPTION))
+        .margin(MARGIN)
+        .margin_right(2 * MARGIN)
+        .x_label_area_size(CLASS_AREA)
+        .y_label_area_size(PERCENT_AREA)
+        .build_cartesian_2d(
+            Ticked::categories(cats, 0.0),
+            Ticked::new(0.0, top, PERCENT_TICKS),
+        )?;
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_label_formatter(&|_| String::new())
+        .y_label_formatter(&percent)
+        .y_desc(y_desc)
+        .label_style((FONT, TICK))
+        .axis_desc_style((FONT, DESC))
+        .bold_line_style(BLACK.mix(0.12))
+        .draw()?;
+    if cats > 1 {
+        chart.draw_series(DashedLineSeries::new(
+            vec![(cats as f64 - 1.5, 0.0), (cats as f64 - 1.5, top)],
+            6,
+            6,
+            TRACK_COLOUR.stroke_width(1),
+        ))?;
+    }
+    Ok(chart)
+}
+
 fn percent(v: &f64) -> String {
     format!("{:.0} %", v * 100.0)
 }
@@ -1031,46 +1074,17 @@ where
     let top = 1.14;
     for (panel, label) in panels.iter().zip(&data.labels) {
         let runs = data.group(label, cats - 1).map_or(0, |g| g.runs);
-        let mut chart = ChartBuilder::on(panel)
-            .caption(
-                fit(
-                    &format!("{label} ({runs} run{})", if runs == 1 { "" } else { "s" }),
-                    CAPTION,
-                    panel.dim_in_pixel().0.saturating_sub(4 * MARGIN),
-                ),
-                (FONT, CAPTION),
-            )
-            .margin(MARGIN)
-            .margin_right(2 * MARGIN)
-            .x_label_area_size(CLASS_AREA)
-            .y_label_area_size(PERCENT_AREA)
-            .build_cartesian_2d(
-                Ticked::categories(cats, 0.0),
-                Ticked::new(0.0, top, PERCENT_TICKS),
-            )?;
-        chart
-            .configure_mesh()
-            .disable_x_mesh()
-            .x_label_formatter(&|_| String::new())
-            .y_label_formatter(&percent)
-            .y_desc("share of runs")
-            .label_style((FONT, TICK))
-            .axis_desc_style((FONT, DESC))
-            .bold_line_style(BLACK.mix(0.12))
-            .draw()?;
+        let caption = fit(
+            &format!("{label} ({runs} run{})", if runs == 1 { "" } else { "s" }),
+            CAPTION,
+            panel.dim_in_pixel().0.saturating_sub(4 * MARGIN),
+        );
+        let mut chart = class_chart(panel, &caption, cats, top, "share of runs")?;
         let (plot_w, plot_h) = chart.plotting_area().dim_in_pixel();
         let slot_px = f64::from(plot_w) / cats as f64;
         // Bars of 60 % of their class, at most MAX_BAR_PX wide.
         let half = 0.3f64.min(0.5 * f64::from(MAX_BAR_PX) / slot_px);
         let bar_px = 2.0 * half * slot_px;
-        if cats > 1 {
-            chart.draw_series(DashedLineSeries::new(
-                vec![(cats as f64 - 1.5, 0.0), (cats as f64 - 1.5, top)],
-                6,
-                6,
-                TRACK_COLOUR.stroke_width(1),
-            ))?;
-        }
         for j in 0..cats {
             let x = j as f64;
             let Some(g) = data.group(label, j).filter(|g| g.runs > 0) else {
@@ -1143,34 +1157,7 @@ where
         ),
     ];
     for (panel, (caption, rate_of)) in panels.iter().zip(panel_specs) {
-        let mut chart = ChartBuilder::on(panel)
-            .caption(caption, (FONT, CAPTION))
-            .margin(MARGIN)
-            .margin_right(2 * MARGIN)
-            .x_label_area_size(CLASS_AREA)
-            .y_label_area_size(PERCENT_AREA)
-            .build_cartesian_2d(
-                Ticked::categories(cats, 0.0),
-                Ticked::new(0.0, top, PERCENT_TICKS),
-            )?;
-        chart
-            .configure_mesh()
-            .disable_x_mesh()
-            .x_label_formatter(&|_| String::new())
-            .y_label_formatter(&percent)
-            .y_desc("runs that collided")
-            .label_style((FONT, TICK))
-            .axis_desc_style((FONT, DESC))
-            .bold_line_style(BLACK.mix(0.12))
-            .draw()?;
-        if cats > 1 {
-            chart.draw_series(DashedLineSeries::new(
-                vec![(cats as f64 - 1.5, 0.0), (cats as f64 - 1.5, top)],
-                6,
-                6,
-                TRACK_COLOUR.stroke_width(1),
-            ))?;
-        }
+        let mut chart = class_chart(panel, caption, cats, top, "runs that collided")?;
         let plot_w = chart.plotting_area().dim_in_pixel().0;
         let slot_px = f64::from(plot_w) / cats as f64;
         // Each label's share of a class, its bar 80 % of that, at most MAX_BAR_PX wide.

@@ -6,7 +6,7 @@
 //! to find a run's processes, [`replay_auv`] to replay one process against a log
 //! ([`ReplayResult`]), [`start_run`] to start a run in the background and wait until it has
 //! started ([`StartedRun`], on a [`long_realtime_launch`]: [`start_long_run`]), [`wait_gone`] to wait for a process
-//! to end, [`SHORT_MISSION`], the
+//! to end, [`wait_in_dir`] to wait for files to appear in a folder, [`SHORT_MISSION`], the
 //! quick mission most tests fly, and [`soak`], the long real-time run that `scripts/soak` and
 //! the `soak` test share.
 
@@ -434,6 +434,60 @@ pub fn wait_gone(pid: u32, timeout: std::time::Duration) -> bool {
     // SAFETY: `fd` is ours to close.
     unsafe { libc::close(fd) };
     ready == 1
+}
+
+/// Waits up to `timeout` until `done()` holds, woken by every file created in or moved into
+/// `dir` (created first when missing) instead of polling; true when it held.
+pub fn wait_in_dir(
+    dir: &Path,
+    timeout: std::time::Duration,
+    mut done: impl FnMut() -> bool,
+) -> bool {
+    use std::os::unix::ffi::OsStrExt;
+    std::fs::create_dir_all(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+    let path = std::ffi::CString::new(dir.as_os_str().as_bytes()).expect("a path without NUL");
+    // SAFETY: inotify_init1 takes flags and returns a new descriptor or -1.
+    let fd = unsafe { libc::inotify_init1(libc::IN_CLOEXEC) };
+    assert!(
+        fd >= 0,
+        "inotify_init1: {}",
+        std::io::Error::last_os_error()
+    );
+    // SAFETY: a valid descriptor and a NUL-terminated path.
+    let watch =
+        unsafe { libc::inotify_add_watch(fd, path.as_ptr(), libc::IN_CREATE | libc::IN_MOVED_TO) };
+    assert!(
+        watch >= 0,
+        "inotify_add_watch: {}",
+        std::io::Error::last_os_error()
+    );
+    // The watch is in place before the first look: no change between the two is missed.
+    let deadline = std::time::Instant::now() + timeout;
+    let held = loop {
+        if done() {
+            break true;
+        }
+        let left = deadline.saturating_duration_since(std::time::Instant::now());
+        if left.is_zero() {
+            break false;
+        }
+        let mut pfd = libc::pollfd {
+            fd,
+            events: libc::POLLIN,
+            revents: 0,
+        };
+        // SAFETY: one valid pollfd.
+        let ready =
+            unsafe { libc::poll(&mut pfd, 1, left.as_millis().min(i32::MAX as u128) as i32) };
+        if ready == 1 {
+            let mut events = [0u8; 4096];
+            // SAFETY: reads at most the buffer's length into it.
+            unsafe { libc::read(fd, events.as_mut_ptr().cast(), events.len()) };
+        }
+    };
+    // SAFETY: `fd` is ours to close.
+    unsafe { libc::close(fd) };
+    held
 }
 
 /// What one `auv replay` said.

@@ -3,11 +3,11 @@
 //! run's own summary, whose failing runs fly again from the launch file written for them, and
 //! which leaves no process or shared-memory file behind.
 
-use auv_tests::{all_run_files, interrupt, run_auv, Scratch};
+use auv_tests::{all_run_files, interrupt, run_auv, wait_in_dir, Scratch};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant, SystemTime};
+use std::time::{Duration, SystemTime};
 
 const AUV: &str = env!("CARGO_BIN_EXE_auv");
 
@@ -128,11 +128,12 @@ fn a_campaign_stops_resumes_and_reports_what_its_runs_said() {
     // Stopped once a few runs are done: exit 130, and only finished runs have results.
     let child = start(&scratch, &campaign, &out);
     let pid = child.id();
-    let deadline = Instant::now() + Duration::from_secs(600);
-    while results(&out).len() < 4 {
-        assert!(Instant::now() < deadline, "no results after 10 minutes");
-        std::thread::sleep(Duration::from_millis(100));
-    }
+    assert!(
+        wait_in_dir(&out.join("results"), Duration::from_secs(600), || {
+            results(&out).len() >= 4
+        }),
+        "no results after 10 minutes"
+    );
     interrupt(pid);
     let (code, text) = finish(child);
     assert_eq!(code, Some(130), "{text}");

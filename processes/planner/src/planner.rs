@@ -350,13 +350,15 @@ impl Planner {
     ) -> Guidance {
         let mut considered = [ObstacleGeometry::default(); MAX_OBSTACLES];
         let mut obstacle_count = 0;
-        // What the guard watches: every valid obstacle within its own radius.
+        // What the guard watches (when there is one): every valid obstacle within its own
+        // radius, at least the avoidance onset.
         let mut watched = [ObstacleGeometry::default(); MAX_OBSTACLES];
         let mut watched_count = 0;
-        let watch_radius_m = self
-            .guard
-            .as_ref()
-            .map_or(0.0, |g| g.config().watch_radius_m);
+        let watch_radius_m = self.guard.as_ref().map(|g| {
+            g.config()
+                .watch_radius_m
+                .max(self.config.avoidance_radius_m)
+        });
         let mut obstacles_invalid = 0;
         for obstacle in obstacles.iter().take(MAX_OBSTACLES) {
             if !obstacle.is_valid() {
@@ -370,7 +372,7 @@ impl Planner {
                 considered[obstacle_count] = geometry;
                 obstacle_count += 1;
             }
-            if geometry.d_rel_m < watch_radius_m.max(self.config.avoidance_radius_m) {
+            if watch_radius_m.is_some_and(|r| geometry.d_rel_m < r) {
                 watched[watched_count] = geometry;
                 watched_count += 1;
             }

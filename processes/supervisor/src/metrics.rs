@@ -181,9 +181,7 @@ struct Unwrapped {
 impl Unwrapped {
     fn add(&mut self, angle_rad: f64) {
         if let Some(last) = self.last_rad {
-            let step = (angle_rad - last + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
-                - std::f64::consts::PI;
-            self.value_rad += step;
+            self.value_rad += auv_planner::wrap_angle(angle_rad - last);
             self.min_rad = self.min_rad.min(self.value_rad);
             self.max_rad = self.max_rad.max(self.value_rad);
         }
@@ -577,23 +575,29 @@ mod tests {
         }
     }
 
+    /// The truth of one cycle: one static obstacle of radius 10 m at (50, 30, 0).
+    fn one_obstacle(header: Header) -> ObstacleTruth {
+        let mut truth = ObstacleTruth {
+            header,
+            count: 1,
+            ..Default::default()
+        };
+        truth.obstacles[0] = Obstacle {
+            id: 9,
+            position_m: [50.0, 30.0, 0.0],
+            radius_m: 10.0,
+            ..Default::default()
+        };
+        truth
+    }
+
     /// Feeds one (position, rudder, obstacle in avoidance?) per cycle with one obstacle of
     /// radius 10 m at (50, 30, 0), and compares the summary with `expect`.
     fn check(cycles: &[([f64; 3], f64, bool)], expect: impl Fn(&Summary)) {
         let mut metrics = Metrics::new(setup());
         for (k, (p, rudder, avoiding)) in cycles.iter().enumerate() {
             let n = nav(k as u64, *p, *rudder);
-            let mut truth = ObstacleTruth {
-                header: n.header,
-                count: 1,
-                ..Default::default()
-            };
-            truth.obstacles[0] = Obstacle {
-                id: 9,
-                position_m: [50.0, 30.0, 0.0],
-                radius_m: 10.0,
-                ..Default::default()
-            };
+            let truth = one_obstacle(n.header);
             let guidance = Guidance {
                 header: n.header,
                 obstacle_count: u32::from(*avoiding),
@@ -653,17 +657,7 @@ mod tests {
         for (k, (p, heading_deg, guard)) in steps.iter().enumerate() {
             let mut n = nav(k as u64, *p, 0.0);
             n.euler_rad[2] = auv_planner::wrap_angle(heading_deg.to_radians());
-            let mut truth = ObstacleTruth {
-                header: n.header,
-                count: 1,
-                ..Default::default()
-            };
-            truth.obstacles[0] = Obstacle {
-                id: 9,
-                position_m: [50.0, 30.0, 0.0],
-                radius_m: 10.0,
-                ..Default::default()
-            };
+            let truth = one_obstacle(n.header);
             let guidance = Guidance {
                 header: n.header,
                 layers: if *guard {
