@@ -123,6 +123,11 @@ enum Command {
         /// file's `keep_logs` (failures).
         #[arg(long, value_parser = ["failures", "all", "none"])]
         keep_logs: Option<String>,
+        /// Fly each run inside this process with the same libraries, lockstep, no log:
+        /// for tuning (several times faster; the results are the real runs' own). Not for
+        /// launch files with faults or a real-time clock.
+        #[arg(long, conflicts_with = "keep_logs")]
+        in_process: bool,
     },
     /// Print a logged run's metrics and timing and draw its plots (PNG and SVG).
     Report {
@@ -194,21 +199,25 @@ fn replay(
         }
         Err(e) => {
             eprintln!("auv: replay of {}: {e}", file.display());
+            hint_recover(std::slice::from_ref(&file));
             ExitCode::from(EXIT_USAGE)
         }
     }
 }
 
-/// Exit code of a campaign stopped by SIGINT or SIGTERM (the same command resumes it).
-const EXIT_INTERRUPTED: u8 = 130;
-
-fn campaign(
-    file: &Path,
-    out: Option<PathBuf>,
+/// How `auv campaign` flies its runs.
+struct CampaignRuns<'a> {
     jobs: Option<usize>,
-    keep_logs: Option<&str>,
-    exe: PathBuf,
-) -> ExitCode {
+    keep_logs: Option<&'a str>,
+    in_process: bool,
+}
+
+fn campaign(file: &Path, out: Option<PathBuf>, how: &CampaignRuns, exe: PathBuf) -> ExitCode {
+    let CampaignRuns {
+        jobs,
+        keep_logs,
+        in_process,
+    } = *how;
     use auv_campaign::{runner, Assessor, Campaign, CampaignReport, KeepLogs};
     let campaign = match Campaign::load(file) {
         Ok(c) => c,
@@ -235,11 +244,12 @@ fn campaign(
     }
     let done = runner::existing_results(&out, &campaign.runs);
     println!(
-        "auv: campaign {} ({}): {} runs, {} done already, {jobs} at a time, into {}",
+        "auv: campaign {} ({}): {} runs, {} done already, {jobs} at a time{}, into {}",
         campaign.file.campaign.name,
         campaign.path.display(),
         campaign.runs.len(),
         done.len(),
+        if in_process { " in-process" } else { "" },
         out.display()
     );
     let options = runner::RunnerOptions {
@@ -247,6 +257,7 @@ fn campaign(
         auv: exe,
         jobs,
         keep_logs,
+        in_process,
     };
     let assessor = Assessor::new();
     let mut bar = auv_supervisor::progress::Progress::new(
@@ -295,7 +306,8 @@ fn campaign(
             "auv: campaign stopped with {} of {} runs done; the same command resumes it",
             report.done, report.runs
         );
-        return ExitCode::from(EXIT_INTERRUPTED);
+        // Stopped by SIGINT or SIGTERM: the same command resumes it.
+        return ExitCode::from(auv_supervisor::EXIT_INTERRUPTED);
     }
     code
 }
@@ -308,8 +320,22 @@ fn report(options: &auv_report::ReportOptions) -> ExitCode {
         }
         Err(e) => {
             eprintln!("auv: {e}");
+            let mut files = options.files.clone();
+            files.extend(options.compare.clone());
+            hint_recover(&files);
             ExitCode::from(EXIT_FAILED)
         }
+    }
+}
+
+/// Points at `auv recover` for every file of `files` that is an unfinished MCAP log.
+fn hint_recover(files: &[PathBuf]) {
+    for f in files.iter().filter(|f| auv_logger::is_unfinished(f)) {
+        eprintln!(
+            "auv: {} was never finished (its run was stopped or killed): `auv recover {}` saves what it holds",
+            f.display(),
+            f.display()
+        );
     }
 }
 
@@ -398,7 +424,15 @@ fn main() -> ExitCode {
             out,
             jobs,
             keep_logs,
-        }) => return campaign(&file, out, jobs, keep_logs.as_deref(), exe),
+            in_process,
+        }) => {
+            let how = CampaignRuns {
+                jobs,
+                keep_logs: keep_logs.as_deref(),
+                in_process,
+            };
+            return campaign(&file, out, &how, exe);
+        }
         Some(Command::Report {
             files,
             compare,

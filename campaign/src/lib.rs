@@ -2,18 +2,20 @@
 //! one report. [`CampaignFile`] is the campaign file (a base launch file, named variants and
 //! grids over launch keys, and an [`EncounterSpec`] for the seeded encounter generator of
 //! [`encounter`]); [`plan`] turns it into [`RunSpec`]s, complete launch texts checked like any
-//! launch file; [`runner::run_all`] flies them `jobs` at a time through `auv run`, resumably;
+//! launch file; [`runner::run_all`] flies them `jobs` at a time through `auv run`, resumably
+//! (or, for tuning, each inside the campaign's process with the same libraries: [`inprocess`]);
 //! each run's [`RunResult`] comes from its own summary and exit code and the encounter's
 //! avoidability ([`avoidability`], a kinematic search with the vehicle's limits measured from
 //! the plant, [`limits`]); [`stats`] adds them up per variant and class with Wilson
 //! intervals into a [`CampaignReport`], and [`plots`] draws it.
 //!
-//! Everything but [`runner`] is pure: planning, assessing and counting are functions of the
+//! Everything but [`runner`] and [`inprocess`] is pure: planning, assessing and counting are functions of the
 //! files' contents.
 
 pub mod avoidability;
 mod campaign;
 pub mod encounter;
+pub mod inprocess;
 pub mod limits;
 mod plan;
 pub mod plots;

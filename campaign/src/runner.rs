@@ -16,6 +16,12 @@
 //! reaches only the campaign. When `stop()` turns true no run is started any more; the runs in
 //! flight get SIGTERM (the supervisor stops its children and removes its iceoryx2 files), and
 //! their folders are removed: a run that did not end has no result.
+//!
+//! # In-process
+//!
+//! With [`RunnerOptions::in_process`], each run is flown by [`crate::inprocess::fly`] in a
+//! thread of the campaign instead: no run folder, no log, the same result file. A failed run's
+//! launch file is written as always, so it can be flown for real.
 
 use std::collections::{BTreeMap, VecDeque};
 use std::os::unix::process::CommandExt;
@@ -47,6 +53,14 @@ pub enum RunnerError {
         /// What failed.
         reason: String,
     },
+    /// A run could not be flown in-process.
+    #[error("run {run} in-process: {source}")]
+    InProcess {
+        /// The run's name.
+        run: String,
+        /// Why.
+        source: crate::inprocess::InProcessError,
+    },
     /// `auv run` could not be started.
     #[error("starting {}: {reason}", program.display())]
     Spawn {
@@ -75,6 +89,8 @@ pub struct RunnerOptions {
     pub jobs: usize,
     /// Which runs keep their logs.
     pub keep_logs: KeepLogs,
+    /// Fly each run inside this process ([`crate::inprocess`]), not through `auv run`.
+    pub in_process: bool,
 }
 
 /// The folder of run `name`.
@@ -161,6 +177,23 @@ fn terminate(pid: u32) {
 /// What a run that ended left: its exit code (`None`: killed by a signal), its summary (if it
 /// wrote one) and its wall time, s.
 type Flown = (Option<i32>, Option<Summary>, f64);
+
+/// One run flown in this process.
+fn fly_in_process(spec: &RunSpec) -> Result<Option<Flown>, RunnerError> {
+    let started = Instant::now();
+    let path = Path::new("launch.toml");
+    let (code, summary) = crate::inprocess::fly(path, &spec.launch_text).map_err(|source| {
+        RunnerError::InProcess {
+            run: spec.name.clone(),
+            source,
+        }
+    })?;
+    Ok(Some((
+        Some(code),
+        Some(summary),
+        started.elapsed().as_secs_f64(),
+    )))
+}
 
 /// One run: start `auv run`, wait, read what it wrote; `None` when the campaign was stopped.
 fn fly(
@@ -261,7 +294,12 @@ pub fn run_all(
                 }
                 let next = queue.lock().unwrap_or_else(|e| e.into_inner()).pop_front();
                 let Some(spec) = next else { return };
-                let outcome = fly(spec, options, running, stopped).and_then(|flown| {
+                let flown = if options.in_process {
+                    fly_in_process(spec)
+                } else {
+                    fly(spec, options, running, stopped)
+                };
+                let outcome = flown.and_then(|flown| {
                     let Some((code, summary, wall_s)) = flown else {
                         return Ok(None);
                     };

@@ -497,13 +497,18 @@ pub mod event_kind {
     pub const LOG_RECOVERED: u32 = 11;
     /// The planner gave up on a waypoint it kept missing; the run ends.
     pub const WAYPOINT_MISSED: u32 = 12;
+    /// SIGINT or SIGTERM stopped the run; the log, summary and timing are finished as at any
+    /// other end.
+    pub const RUN_INTERRUPTED: u32 = 13;
 
     /// How serious an event of `kind` is.
     pub fn severity(kind: u32) -> super::Severity {
         use super::Severity::*;
         match kind {
             RUN_STARTED | MISSION_COMPLETE | PROCESS_RESTARTED | LOG_RECOVERED => Info,
-            TIME_LIMIT | DEADLINE_MISS | FAULT_INJECTED | WAYPOINT_MISSED => Warning,
+            TIME_LIMIT | DEADLINE_MISS | FAULT_INJECTED | WAYPOINT_MISSED | RUN_INTERRUPTED => {
+                Warning
+            }
             PROCESS_EXITED | PROCESS_HUNG | INVALID_OUTPUT | OUTPUT_DROPPED => Error,
             RUN_ABORTED => Fatal,
             _ => Warning,

@@ -1,7 +1,8 @@
 //! `auv campaign` end to end on the real processes: a campaign of generated encounters, stopped
 //! with SIGINT part way and resumed by the same command, whose report must agree with every
 //! run's own summary, whose failing runs fly again from the launch file written for them, and
-//! which leaves no process or shared-memory file behind.
+//! which leaves no process or shared-memory file behind; flown in-process, the same campaign
+//! gives every run's result.
 
 use auv_tests::{all_run_files, interrupt, run_auv, wait_in_dir, Scratch};
 use serde_json::Value;
@@ -265,6 +266,44 @@ fn a_campaign_stops_resumes_and_reports_what_its_runs_said() {
     let log = rerun.log.expect("log");
     let summary = json(&log.with_extension("summary.json"));
     assert_eq!(summary, run_summary(&out, name), "{name}: the same run");
+
+    // Flown in-process, every run gives the real run's result (all but its wall time).
+    let inner = scratch.path.join("inner");
+    let output = Command::new(AUV)
+        .arg("campaign")
+        .arg(&campaign)
+        .arg("--out")
+        .arg(&inner)
+        .arg("--in-process")
+        .current_dir(&scratch.path)
+        .output()
+        .expect("auv campaign --in-process");
+    assert_eq!(
+        output.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert!(
+        !inner
+            .join("runs")
+            .read_dir()
+            .is_ok_and(|mut d| d.next().is_some()),
+        "in-process runs have no run folders"
+    );
+    let without_wall = |mut v: Value| {
+        v.as_object_mut().expect("a result").remove("wall_s");
+        v
+    };
+    for run in runs.iter() {
+        let name = run["name"].as_str().expect("name");
+        let flown = json(&inner.join("results").join(format!("{name}.json")));
+        assert_eq!(
+            without_wall(flown),
+            without_wall(run.clone()),
+            "{name}: in-process and real"
+        );
+    }
 
     // Nothing left behind by the campaign's runs.
     let stale: Vec<PathBuf> = all_run_files()

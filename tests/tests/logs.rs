@@ -1,5 +1,6 @@
 //! Logs people and tools can use: the 3D scene topics of a Fig. 17 log, replaying its planner
-//! and autopilot against it, and a killed logger that loses at most a second of the run.
+//! and autopilot against it, a killed logger that loses at most a second of the run, and a run
+//! stopped by SIGINT or SIGTERM that finishes its log, summary and timing.
 
 use auv_logger::scene::{
     SceneConfig, NED_FRAME, POSE_TOPIC, SCENE_TOPIC, TRANSFORM_TOPIC, VEHICLE_FRAME, WORLD_FRAME,
@@ -321,4 +322,90 @@ fn a_killed_logger_loses_at_most_a_second_of_the_run_and_its_successor_goes_on()
         after,
         (first..first + after.len() as u64).collect::<Vec<_>>()
     );
+}
+
+/// `auv run` on `launch` in `scratch`, stopped by `signal` once every child has joined: its exit
+/// code and everything it printed.
+fn stopped_run(scratch: &Scratch, launch: &Path, signal: fn(u32)) -> (Option<i32>, String) {
+    use std::io::{BufRead, BufReader};
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(AUV)
+        .arg("run")
+        .arg(launch)
+        .current_dir(&scratch.path)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("auv run starts");
+    let stdout = child.stdout.take().expect("stdout");
+    let (tx, rx) = std::sync::mpsc::channel::<String>();
+    let reader = std::thread::spawn(move || {
+        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
+            let _ = tx.send(line);
+        }
+    });
+    let mut text = String::new();
+    for line in rx.iter() {
+        text.push_str(&line);
+        text.push('\n');
+        if line.contains(" started: ") {
+            break;
+        }
+    }
+    assert!(text.contains(" started: "), "no start line: {text}");
+    signal(child.id());
+    let output = child.wait_with_output().expect("auv run ends");
+    reader.join().expect("reader");
+    for line in rx.try_iter() {
+        text.push_str(&line);
+        text.push('\n');
+    }
+    text.push_str(&String::from_utf8_lossy(&output.stderr));
+    (output.status.code(), text)
+}
+
+#[test]
+fn a_run_stopped_by_a_signal_finishes_its_log_summary_and_timing() {
+    // Far enough that neither run can end on its own before the signal.
+    let default = std::fs::read_to_string(launch("default.toml")).expect("default launch file");
+    let long = default
+        .replace("time_limit_s = 300.0", "time_limit_s = 20000.0")
+        .replace("[400.0, 0.0, 50.0]]", "[40000.0, 0.0, 50.0]]");
+    for (name, clock, signal) in [
+        (
+            "lockstep-sigint",
+            "lockstep",
+            auv_tests::interrupt as fn(u32),
+        ),
+        ("realtime-sigterm", "realtime", auv_tests::terminate),
+    ] {
+        let scratch = Scratch::new(name);
+        let text = long.replace("clock = \"lockstep\"", &format!("clock = \"{clock}\""));
+        let file = scratch.write("long.toml", &text);
+        let (code, said) = stopped_run(&scratch, &file, signal);
+        assert_eq!(code, Some(130), "{name}: exit code\n{said}");
+        assert!(
+            said.contains("stopped by a signal"),
+            "{name}: says why\n{said}"
+        );
+        let log = said
+            .lines()
+            .find_map(|l| l.trim().strip_prefix("log "))
+            .map(|p| scratch.path.join(p.trim()))
+            .unwrap_or_else(|| panic!("{name}: no log line\n{said}"));
+        assert!(!auv_logger::is_unfinished(&log), "{name}: log finished");
+        let samples = topic_samples(&log);
+        assert!(
+            samples.get("auv/nav_state").is_some_and(|s| !s.is_empty()),
+            "{name}: the log holds the run"
+        );
+        python_check(&log, &["auv/nav_state"]);
+        for (what, ext) in [("summary", "summary.json"), ("timing", "timing.json")] {
+            let path = log.with_extension(ext);
+            let body = std::fs::read_to_string(&path)
+                .unwrap_or_else(|e| panic!("{name}: {what} {}: {e}", path.display()));
+            serde_json::from_str::<Value>(&body)
+                .unwrap_or_else(|e| panic!("{name}: {what} is not JSON: {e}"));
+        }
+    }
 }

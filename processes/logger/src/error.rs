@@ -17,6 +17,13 @@ pub enum LogError {
         /// The underlying error.
         source: std::io::Error,
     },
+    /// A file given to recover is not an MCAP file (it does not start with the MCAP magic):
+    /// nothing is written, the file stays as it is.
+    #[error("{} is not an MCAP file (it does not start with the MCAP magic); left as it is", path.display())]
+    NotMcap {
+        /// The file.
+        path: PathBuf,
+    },
     /// Reading a log file into memory failed.
     #[error("cannot read log file {}: {source}", path.display())]
     Read {

@@ -50,7 +50,7 @@ pub use read::{
     read_messages, LogFile, LogSummary, LoggedAttachment, LoggedChannel, LoggedMessage,
     LoggedMetadata,
 };
-pub use recover::{recover, recover_in_place, Recovered};
+pub use recover::{is_unfinished, recover, recover_in_place, Recovered};
 pub use scene_log::SceneLog;
 pub use schema::json_schema_of;
 pub use sink::{ChannelId, Compression, McapSink, SinkOptions, MESSAGE_ENCODING, SCHEMA_ENCODING};

@@ -30,17 +30,25 @@ impl Recovered {
 /// Reads `input` (a finished log, or one cut short by a crash) from the start and writes every
 /// message and metadata record that survived into `output`, finished and indexed, with the
 /// chunking and compression of `options`. Records after the first damaged one are lost: with
-/// the logger closing a chunk every second, that is at most about the last second.
+/// the logger closing a chunk every second, that is at most about the last second. A file that
+/// does not start with the MCAP magic is refused, and so is an `output` that exists: recovery
+/// never writes over anything.
 pub fn recover(input: &Path, output: &Path, options: &SinkOptions) -> Result<Recovered, LogError> {
     let bytes = std::fs::read(input).map_err(|source| LogError::Read {
         path: input.to_path_buf(),
         source,
     })?;
+    if !bytes.starts_with(mcap::MAGIC) {
+        return Err(LogError::NotMcap {
+            path: input.to_path_buf(),
+        });
+    }
     let mut report = Recovered {
         was_finished: mcap::read::footer(&bytes).is_ok() && bytes.ends_with(mcap::MAGIC),
         ..Recovered::default()
     };
-    let file = std::fs::File::create(output).map_err(|source| LogError::Create {
+    // Never over another file: an existing output is refused.
+    let file = std::fs::File::create_new(output).map_err(|source| LogError::Create {
         path: output.to_path_buf(),
         source,
     })?;
@@ -75,11 +83,39 @@ pub fn recover(input: &Path, output: &Path, options: &SinkOptions) -> Result<Rec
     Ok(report)
 }
 
+/// True when `path` is an MCAP file that was never finished (it starts with the MCAP magic
+/// and does not end with it: its writer was stopped or killed), the files [`recover`] is for.
+pub fn is_unfinished(path: &Path) -> bool {
+    use std::io::{Read, Seek, SeekFrom};
+    let magic = mcap::MAGIC;
+    let Ok(mut file) = std::fs::File::open(path) else {
+        return false;
+    };
+    let mut head = vec![0; magic.len()];
+    if file.read_exact(&mut head).is_err() || head != magic {
+        return false;
+    }
+    let mut tail = vec![0; magic.len()];
+    let at_end = file
+        .seek(SeekFrom::End(-(magic.len() as i64)))
+        .and_then(|_| file.read_exact(&mut tail));
+    at_end.is_err()
+        || tail != magic
+        || file
+            .metadata()
+            .is_ok_and(|m| m.len() < 2 * magic.len() as u64)
+}
+
 /// Recovers `path` in place: into a temporary file beside it, then renamed over it.
 pub fn recover_in_place(path: &Path, options: &SinkOptions) -> Result<Recovered, LogError> {
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".recovering");
     let tmp = std::path::PathBuf::from(tmp);
+    // A temporary file left by a recovery that was itself killed is ours to replace.
+    match std::fs::remove_file(&tmp) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(LogError::Io(e)),
+        _ => {}
+    }
     let report = recover(path, &tmp, options)?;
     std::fs::rename(&tmp, path).map_err(LogError::Io)?;
     Ok(report)
@@ -145,6 +181,73 @@ mod tests {
             .iter()
             .enumerate()
             .all(|(i, m)| m.json["k"] == i as u64));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn what_is_not_mcap_is_refused_and_left_alone() {
+        let dir = std::env::temp_dir().join(format!("auv-recover-refused-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("folder");
+        for (name, bytes) in [
+            ("notes.txt", &b"# Notes\nnot a log\n"[..]),
+            ("empty.mcap", &b""[..]),
+            ("short.mcap", &mcap::MAGIC[..4]),
+        ] {
+            let path = dir.join(name);
+            std::fs::write(&path, bytes).expect("write");
+            let in_place = recover_in_place(&path, &SinkOptions::default());
+            assert!(
+                matches!(in_place, Err(LogError::NotMcap { .. })),
+                "{name}: {in_place:?}"
+            );
+            assert_eq!(
+                std::fs::read(&path).expect("read"),
+                bytes,
+                "{name}: untouched"
+            );
+            let out = dir.join(format!("{name}.out"));
+            assert!(recover(&path, &out, &SinkOptions::default()).is_err());
+            assert!(!out.exists(), "{name}: nothing written");
+        }
+        // An existing output is refused and kept.
+        let log = dir.join("log.mcap");
+        let sink = McapSink::create(&log, SinkOptions::default()).expect("sink");
+        sink.finish().expect("finish");
+        let other = dir.join("other.txt");
+        std::fs::write(&other, "keep me").expect("write");
+        let refused = recover(&log, &other, &SinkOptions::default());
+        assert!(
+            matches!(refused, Err(LogError::Create { .. })),
+            "{refused:?}"
+        );
+        assert_eq!(std::fs::read_to_string(&other).expect("read"), "keep me");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn unfinished_files_are_told_apart() {
+        let dir = std::env::temp_dir().join(format!("auv-unfinished-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("folder");
+        let finished = dir.join("finished.mcap");
+        McapSink::create(&finished, SinkOptions::default())
+            .expect("sink")
+            .finish()
+            .expect("finish");
+        let bytes = std::fs::read(&finished).expect("read");
+        let cut = dir.join("cut.mcap");
+        std::fs::write(&cut, &bytes[..bytes.len() - 1]).expect("write");
+        let text = dir.join("notes.txt");
+        std::fs::write(&text, "notes").expect("write");
+        for (path, unfinished) in [
+            (&finished, false),
+            (&cut, true),
+            (&text, false),
+            (&dir.join("absent.mcap"), false),
+        ] {
+            assert_eq!(is_unfinished(path), unfinished, "{}", path.display());
+        }
         let _ = std::fs::remove_dir_all(&dir);
     }
 

@@ -1,7 +1,8 @@
 //! The extension layers around the paper's method (`auv_planner::extensions`), each on its
 //! own: arrival within the acceptance radius and the re-approach, the line-of-sight track
 //! layer, and the velocity-obstacle guard (its choice, its starboard tie-break, its
-//! committed side, its watch beyond the onset), plus their configuration.
+//! committed side, its watch beyond the onset, astern of a faster crossing obstacle), plus
+//! their configuration.
 
 mod common;
 
@@ -291,6 +292,52 @@ fn the_guard_watches_only_within_its_radius() {
         assert_eq!(
             g.obstacle_count, 0,
             "the force field considers it only inside 150 m"
+        );
+    }
+}
+
+#[test]
+fn the_guard_s_margin_grows_with_the_time_to_the_closest_approach() {
+    // A static obstacle the vehicle would pass 95 m off, 5 m beyond the sphere, the circle and
+    // the 10 m margin: 80 s ahead the forecast is worth 8 m less, and the guard acts; with no
+    // growth it does not, and 5 s ahead it does not either.
+    for (ahead_s, growth, acts) in [(80.0, 0.1, true), (80.0, 0.0, false), (5.0, 0.1, false)] {
+        let beside = obstacle(1, [100.0 + 3.0 * ahead_s, 95.0, 100.0], [0.0; 3], 60.0);
+        let mut p = extended(&NORTH, |e| e.guard.margin_growth_mps = growth);
+        let g = p.step(&north_at([100.0, 0.0, 100.0]), &[beside]);
+        assert_eq!(
+            g.layers & layer_bits::GUARD != 0,
+            acts,
+            "{ahead_s} s ahead, {growth} m/s: heading {} deg",
+            g.heading_cmd_rad.to_degrees()
+        );
+    }
+}
+
+#[test]
+fn the_guard_passes_astern_of_a_faster_crossing_obstacle() {
+    // Crossing from port at 3.5 m/s, faster than the vehicle, on a collision course 40 s out
+    // (meeting at 220 m on the leg): ahead of
+    // it (to starboard, with it) the vehicle is safe over the horizon but still has it close
+    // at the horizon's end, an escort; astern of it (to port) the encounter is over. Without
+    // the cost of an unresolved encounter the guard takes the nearer side, ahead.
+    let crossing = obstacle(1, [220.0, -140.0, 100.0], [0.0, 3.5, 0.0], 60.0);
+    for (unresolved_cost_deg, turn) in [
+        (GuardConfig::default().unresolved_cost_deg, -1.0),
+        (0.0, 1.0),
+    ] {
+        let mut p = extended(&NORTH, |e| {
+            e.guard.unresolved_cost_deg = unresolved_cost_deg
+        });
+        let g = p.step(&north_at([100.0, 0.0, 100.0]), &[crossing]);
+        assert!(
+            g.layers & layer_bits::GUARD != 0,
+            "cost {unresolved_cost_deg}: acts"
+        );
+        assert!(
+            g.heading_cmd_rad * turn > 0.05,
+            "cost {unresolved_cost_deg}: heading {} deg",
+            g.heading_cmd_rad.to_degrees()
         );
     }
 }

@@ -32,8 +32,8 @@ pub use child::{
 };
 pub use clock::{monotonic_ns, realtime_minus_monotonic_ns, sleep_until};
 pub use node::{
-    observer_behind, wait_any, wait_any_until, Input, Node, Output, RuntimeError, Services,
-    WaitOutcome, Wakeable,
+    observer_behind, wait_any, wait_any_through_stop, wait_any_until, Input, Node, Output,
+    RuntimeError, Services, WaitOutcome, Wakeable,
 };
 pub use os::{
     allowed_cpus, available_cpus, cpu_wake_latency_us, fifo_permitted, OsOptions, WakeLatencyBound,

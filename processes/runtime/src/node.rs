@@ -493,23 +493,16 @@ pub enum WaitOutcome {
     Stop,
 }
 
-/// Sleeps until one of `inputs` is woken, the timeout passes (`None`: no timeout; nanosecond
-/// resolution) or a stop is requested. Never spins.
-pub fn wait_any(
-    inputs: &[&dyn Wakeable],
-    timeout: Option<Duration>,
-) -> Result<WaitOutcome, RuntimeError> {
-    const MAX_INPUTS: usize = 16;
-    if stop_requested() {
-        return Ok(WaitOutcome::Stop);
-    }
+/// Most inputs one wait takes.
+const MAX_INPUTS: usize = 16;
+
+/// The poll entries of `inputs` (room for one more after them).
+fn input_fds(inputs: &[&dyn Wakeable]) -> Result<[libc::pollfd; MAX_INPUTS + 1], RuntimeError> {
     if inputs.len() > MAX_INPUTS {
         return Err(RuntimeError::Setup(format!(
             "at most {MAX_INPUTS} inputs per wait"
         )));
     }
-    // The inputs, then the stop descriptor: a signal that came after the check above still
-    // ends the wait.
     let mut fds = [libc::pollfd {
         fd: -1,
         events: 0,
@@ -519,6 +512,21 @@ pub fn wait_any(
         slot.fd = input.wake_fd();
         slot.events = libc::POLLIN;
     }
+    Ok(fds)
+}
+
+/// Sleeps until one of `inputs` is woken, the timeout passes (`None`: no timeout; nanosecond
+/// resolution) or a stop is requested. Never spins.
+pub fn wait_any(
+    inputs: &[&dyn Wakeable],
+    timeout: Option<Duration>,
+) -> Result<WaitOutcome, RuntimeError> {
+    if stop_requested() {
+        return Ok(WaitOutcome::Stop);
+    }
+    // The inputs, then the stop descriptor: a signal that came after the check above still
+    // ends the wait.
+    let mut fds = input_fds(inputs)?;
     fds[inputs.len()] = libc::pollfd {
         fd: crate::signals::stop_fd(),
         events: libc::POLLIN,
@@ -565,6 +573,53 @@ pub fn wait_any(
     } else {
         WaitOutcome::Woken
     })
+}
+
+/// Sleeps until one of `inputs` is woken or `timeout` passes, whether or not a stop has been
+/// requested: for a supervisor that has been asked to stop and now waits for its children to
+/// finish (a child given SIGTERM needs the time to close its files; [`wait_any`] would return
+/// at once). Returns [`WaitOutcome::Woken`] or [`WaitOutcome::Timeout`], never `Stop`.
+pub fn wait_any_through_stop(
+    inputs: &[&dyn Wakeable],
+    timeout: Duration,
+) -> Result<WaitOutcome, RuntimeError> {
+    let mut fds = input_fds(inputs)?;
+    let deadline = std::time::Instant::now() + timeout;
+    loop {
+        let left = deadline.saturating_duration_since(std::time::Instant::now());
+        let timespec = libc::timespec {
+            tv_sec: left.as_secs().min(i64::MAX as u64) as libc::time_t,
+            tv_nsec: left.subsec_nanos() as libc::c_long,
+        };
+        // SAFETY: `fds` holds `inputs.len()` initialised pollfd entries; `timespec` outlives
+        // the call; a null signal mask keeps the current one.
+        let ready = unsafe {
+            libc::ppoll(
+                fds.as_mut_ptr(),
+                inputs.len() as libc::nfds_t,
+                &timespec,
+                core::ptr::null(),
+            )
+        };
+        if ready < 0 {
+            let error = std::io::Error::last_os_error();
+            if error.kind() == std::io::ErrorKind::Interrupted {
+                // A signal (another SIGINT, a SIGCHLD): wait on for the time left.
+                continue;
+            }
+            return Err(RuntimeError::Wait(error));
+        }
+        for (slot, input) in fds.iter().zip(inputs) {
+            if slot.revents != 0 {
+                input.woken();
+            }
+        }
+        return Ok(if ready == 0 {
+            WaitOutcome::Timeout
+        } else {
+            WaitOutcome::Woken
+        });
+    }
 }
 
 /// [`wait_any`] with an absolute deadline in ns of CLOCK_MONOTONIC.

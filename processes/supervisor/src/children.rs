@@ -182,7 +182,9 @@ impl ChildProcess {
     /// Waits up to `timeout` for the child to exit, without spinning.
     pub fn wait_for(&mut self, timeout: Duration) -> Option<ExitStatus> {
         if self.exited().is_none() {
-            let _ = auv_runtime::wait_any(&[&*self], Some(timeout));
+            // Through a stop request: a run asked to stop waits for its children to finish
+            // their files within `timeout`, not a moment less.
+            let _ = auv_runtime::wait_any_through_stop(&[&*self], timeout);
         }
         self.exited()
     }

@@ -8,8 +8,8 @@ use crate::metrics::{Metrics, MetricsSetup, Summary};
 use crate::timing::{TimingReport, TimingSummary};
 use auv_plant::ResumePoint;
 use auv_runtime::{
-    cleanup_run, observer_behind, stop_requested, wait_any, Input, Node, Output, RunId,
-    RuntimeError, Services, WaitOutcome, Wakeable,
+    cleanup_run, observer_behind, stop_requested, wait_any, wait_any_through_stop, Input, Node,
+    Output, RunId, RuntimeError, Services, WaitOutcome, Wakeable,
 };
 use ipc_types::{
     end_reason, event_kind, FinCommand, Guidance, Header, NavState, ObstacleTracks, ObstacleTruth,
@@ -71,6 +71,9 @@ pub enum RunEnd {
     /// The supervisor aborted the mission (a configured response, or restarts used up); the
     /// vehicle ended in its safe state.
     Aborted,
+    /// SIGINT or SIGTERM stopped the run: it ends there as at any other end (the logger
+    /// finishes its file, the summary and timing are written).
+    Interrupted,
 }
 
 /// Something the supervisor saw or did during the run.
@@ -542,6 +545,7 @@ impl<'a> Supervisor<'a> {
                 event_kind::RUN_ABORTED,
                 "mission aborted; vehicle in its safe state",
             ),
+            RunEnd::Interrupted => (event_kind::RUN_INTERRUPTED, "stopped by a signal"),
         };
         self.incident(kind, ProcessKind::Supervisor, 0.0, text.to_string())?;
         // The logger first: every sample is published by now, and it drains its queues on
@@ -581,14 +585,15 @@ impl<'a> Supervisor<'a> {
         let deadline = Instant::now() + grace;
         while !self.children[index].has_exited() {
             let now = Instant::now();
-            if now >= deadline || stop_requested() {
-                // Out of time, or told to stop ourselves: no more waiting on the logger.
+            if now >= deadline {
+                // Out of time: no more waiting on the logger.
                 break;
             }
             self.drain()?;
             let mut wakeables: Vec<&dyn Wakeable> = vec![&self.children[index]];
             wakeables.extend(self.watch.timing.iter().map(|t| t as &dyn Wakeable));
-            wait_any(&wakeables, Some(POLL.min(deadline - now)))?;
+            // Through a stop request: a run stopped by a signal still lets the logger finish.
+            wait_any_through_stop(&wakeables, POLL.min(deadline - now))?;
         }
         let logger = &mut self.children[index];
         let status = match logger.exited() {
@@ -687,7 +692,8 @@ impl<'a> Supervisor<'a> {
             wakeables.extend(w.timing.iter().map(|t| t as &dyn Wakeable));
             wakeables.extend(self.children.iter().map(|c| c as &dyn Wakeable));
             if wait_any(&wakeables, Some(tick))? == WaitOutcome::Stop {
-                return Err(RunError::Interrupted);
+                // The run ends here, and like any other end.
+                return Ok(RunEnd::Interrupted);
             }
         }
     }

@@ -12,7 +12,9 @@
 //! velocity. The miss distance is the least centre distance over the horizon (`horizon_s`, or
 //! on the last leg the time left to its waypoint, where the run ends), the closest point of
 //! approach of the two straight relative motions in closed form; its *slack* is that distance
-//! less the obstacle's radius, the vehicle circle and `margin_m`. `u` is safe when every
+//! less the obstacle's radius, the vehicle circle and the margin: `margin_m`, and
+//! `margin_growth_mps` more per second to that closest approach (up to `margin_growth_max_m`),
+//! since a straight-line forecast is worse the further it looks. `u` is safe when every
 //! obstacle's slack is at least zero.
 //!
 //! # The choice
@@ -32,7 +34,12 @@
 //! it to starboard (a symmetric conflict goes to starboard, as the collision regulations have
 //! it), plus
 //! `view_weight` per degree by which an avoided, closing obstacle lies outside the sensor's
-//! field of view less `view_margin_deg` (a forward-looking sonar loses what it turns from).
+//! field of view less `view_margin_deg` (a forward-looking sonar loses what it turns from),
+//! plus `unresolved_cost_deg` per obstacle the candidate does not leave behind within the
+//! horizon (at its end still closing inside the watch radius, or still within
+//! `side_change_range_m`): safe over the horizon is not the same as done with, and a vehicle
+//! that runs ahead of a faster crossing obstacle, or escorts one, is safe at every cycle
+//! for minutes while the track waits.
 //! Each obstacle the proposed direction conflicted with is committed to the side the flown
 //! direction passes it on, until it recedes or leaves the watch. With no safe candidate, the
 //! one with the largest slack is flown.
@@ -58,7 +65,8 @@ use crate::MAX_OBSTACLES;
 pub struct GuardConfig {
     /// On or off; left out: as the profile says.
     pub enabled: Option<bool>,
-    /// Clearance kept beyond the vehicle circle meeting a sphere, m. Default 10 m.
+    /// Clearance kept beyond the vehicle circle meeting a sphere, m, for a closest approach
+    /// now; `margin_growth_mps` adds to it for one further ahead. Default 10 m.
     pub margin_m: f64,
     /// With the guard on, the force field's repulsion `sum F_ri` is scaled by this before it
     /// joins the resultant. Default 0.125: the paper's gamma gains (4 horizontally, 5.5
@@ -107,7 +115,7 @@ pub struct GuardConfig {
     pub release_margin_m: f64,
     /// Cost of a degree of change from the guard's own previous command (heading, and pitch
     /// times `pitch_weight`), against a degree of change from the proposed direction. Default
-    /// 0.5: once avoiding, the vehicle holds its manoeuvre instead of chasing the cheapest
+    /// 0.25: once avoiding, the vehicle holds its manoeuvre instead of chasing the cheapest
     /// direction of the moment, which with two obstacles swings from side to side.
     pub continuity_weight: f64,
     /// Cost of a degree of heading beyond 90 deg from the leg's course. Default 2: turning
@@ -128,6 +136,24 @@ pub struct GuardConfig {
     /// Cost of a degree by which an avoided, closing obstacle lies beyond that, against a
     /// degree of heading change. Default 1.
     pub view_weight: f64,
+    /// Cost of leaving an obstacle's encounter unresolved, deg: a direction that is safe over
+    /// the horizon but at its end still has the obstacle closing within the watch radius, or
+    /// within `side_change_range_m` at all (running ahead of a faster crossing obstacle,
+    /// escorting one that moves alongside), pays this per such obstacle. Default 100, more
+    /// than a side change close in: of two safe directions (ahead of a crossing obstacle or
+    /// astern of it) the one that ends the encounter is flown; a direction safe within the
+    /// horizon is still preferred to none.
+    pub unresolved_cost_deg: f64,
+    /// Margin added per second to an obstacle's closest approach, m/s: the straight-line
+    /// forecast of a turning vehicle and of a tracked obstacle is off by more the further
+    /// ahead it looks. Default 0.1 m/s (10 m more for a closest approach 100 s ahead): on the
+    /// tuning campaign it takes the collisions of a fixed 10 m from 3 to 0 and the near
+    /// misses from 44 to 33 in 1500; a fixed 20 m does better there but closes the gap
+    /// Fig. 17's vehicle passes through, and it goes round both obstacles 165 m off the
+    /// track.
+    pub margin_growth_mps: f64,
+    /// The most `margin_growth_mps` adds, m. Default 10 m.
+    pub margin_growth_max_m: f64,
 }
 
 impl Default for GuardConfig {
@@ -152,6 +178,9 @@ impl Default for GuardConfig {
             view_half_angles_deg: None,
             view_margin_deg: 10.0,
             view_weight: 1.0,
+            unresolved_cost_deg: 100.0,
+            margin_growth_mps: 0.1,
+            margin_growth_max_m: 10.0,
         }
     }
 }
@@ -188,6 +217,9 @@ impl GuardConfig {
             ("guard.reverse_weight", self.reverse_weight, false),
             ("guard.view_margin_deg", self.view_margin_deg, false),
             ("guard.view_weight", self.view_weight, false),
+            ("guard.unresolved_cost_deg", self.unresolved_cost_deg, false),
+            ("guard.margin_growth_mps", self.margin_growth_mps, false),
+            ("guard.margin_growth_max_m", self.margin_growth_max_m, false),
         ] {
             check(
                 key,
@@ -337,6 +369,10 @@ struct Context {
     heading_unit: Option<Vector3<f64>>,
     speed_mps: f64,
     horizon_s: f64,
+    /// The watch radius, squared, m^2.
+    watch2_m2: f64,
+    /// `side_change_range_m`, squared, m^2.
+    near2_m2: f64,
     /// Seconds of lag per radian of turn: half the turn's time at the turn rate.
     lag_per_rad_s: f64,
 }
@@ -357,6 +393,8 @@ struct Evaluation {
     /// Per obstacle, in the order of the threats.
     slacks: [f64; MAX_OBSTACLES],
     sides: [Side; MAX_OBSTACLES],
+    /// How many obstacles are cleared over the horizon but not left behind at its end.
+    unresolved: u32,
 }
 
 /// `angle` (rad, in (-2 pi, 2 pi]: a difference or sum of two angles of (-pi, pi]) wrapped into
@@ -406,8 +444,8 @@ impl Direction {
 }
 
 /// Closest approach of `r + w t` over `[0, t_max]`: (squared distance, relative position
-/// there).
-fn closest2(r: &Vector3<f64>, w: &Vector3<f64>, t_max: f64) -> (f64, Vector3<f64>) {
+/// there, its time).
+fn closest2(r: &Vector3<f64>, w: &Vector3<f64>, t_max: f64) -> (f64, Vector3<f64>, f64) {
     let ww = w.norm_squared();
     let t = if ww > 0.0 {
         (-r.dot(w) / ww).clamp(0.0, t_max.max(0.0))
@@ -415,7 +453,7 @@ fn closest2(r: &Vector3<f64>, w: &Vector3<f64>, t_max: f64) -> (f64, Vector3<f64
         0.0
     };
     let m = r + w * t;
-    (m.norm_squared(), m)
+    (m.norm_squared(), m, t)
 }
 
 impl Guard {
@@ -549,6 +587,8 @@ impl Guard {
             heading_unit: velocity_mps.try_normalize(1e-9),
             speed_mps: speed,
             horizon_s,
+            watch2_m2: self.config.watch_radius_m * self.config.watch_radius_m,
+            near2_m2: self.config.side_change_range_m * self.config.side_change_range_m,
             lag_per_rad_s: 0.5 / self.config.turn_rate_dps.to_radians(),
         };
         let proposed = self.evaluate(
@@ -597,6 +637,7 @@ impl Guard {
         };
         let full_cost = |base: f64, e: &Evaluation, heading: f64, pitch: f64| {
             base + self.side_cost(threats, e)
+                + self.config.unresolved_cost_deg * f64::from(e.unresolved)
                 + self.manoeuvre_cost(heading, pitch, leg_course_rad)
                 + climb_penalty(pitch - proposed_pitch_rad)
                 + self.view_cost(threats, &proposed, needed, (heading, pitch))
@@ -762,6 +803,11 @@ impl Guard {
         cost
     }
 
+    /// The margin added for a closest approach `at_s` ahead, m.
+    fn growth_m(&self, at_s: f64) -> f64 {
+        (self.config.margin_growth_mps * at_s).min(self.config.margin_growth_max_m)
+    }
+
     fn side_cost(&self, threats: &[Option<Threat>], e: &Evaluation) -> f64 {
         let mut cost = 0.0;
         for (t, side) in threats.iter().flatten().zip(e.sides.iter()) {
@@ -793,14 +839,19 @@ impl Guard {
         let lag_s = ctx.lag_s(&u);
         let new_velocity = u * ctx.speed_mps;
         threats.iter().flatten().all(|t| {
-            let safe2 = t.safe_distance_m * t.safe_distance_m;
-            let (d2_turn, _) = closest2(&t.relative_position_m, &t.relative_velocity_mps, lag_s);
-            if d2_turn < safe2 {
+            let safe2 = |at_s: f64| {
+                let safe = t.safe_distance_m + self.growth_m(at_s);
+                safe * safe
+            };
+            let (d2_turn, _, t_turn) =
+                closest2(&t.relative_position_m, &t.relative_velocity_mps, lag_s);
+            if d2_turn < safe2(t_turn) {
                 return false;
             }
             let r = t.relative_position_m + t.relative_velocity_mps * lag_s;
             let w = t.velocity_mps - new_velocity;
-            closest2(&r, &w, ctx.horizon_s - lag_s).0 >= safe2
+            let (d2_after, _, t_after) = closest2(&r, &w, ctx.horizon_s - lag_s);
+            d2_after >= safe2(lag_s + t_after)
         })
     }
 
@@ -818,6 +869,7 @@ impl Guard {
             slack_m: f64::INFINITY,
             slacks: [f64::INFINITY; MAX_OBSTACLES],
             sides: [Side::Neither; MAX_OBSTACLES],
+            unresolved: 0,
         };
         for ((slot, slack_slot), t) in e
             .sides
@@ -825,13 +877,26 @@ impl Guard {
             .zip(e.slacks.iter_mut())
             .zip(threats.iter().flatten())
         {
-            let (d2_turn, _) = closest2(&t.relative_position_m, &t.relative_velocity_mps, lag_s);
+            let (d2_turn, _, t_turn) =
+                closest2(&t.relative_position_m, &t.relative_velocity_mps, lag_s);
             let r = t.relative_position_m + t.relative_velocity_mps * lag_s;
             let w = t.velocity_mps - new_velocity;
-            let (d2_after, m) = closest2(&r, &w, ctx.horizon_s - lag_s);
-            let slack = d2_turn.min(d2_after).sqrt() - t.safe_distance_m;
+            let (d2_after, m, t_after) = closest2(&r, &w, ctx.horizon_s - lag_s);
+            let slack = (d2_turn.sqrt() - self.growth_m(t_turn))
+                .min(d2_after.sqrt() - self.growth_m(lag_s + t_after))
+                - t.safe_distance_m;
             *slack_slot = slack;
             e.slack_m = e.slack_m.min(slack);
+            // Not left behind within the horizon: at its end still closing and watched, or
+            // still near.
+            if slack >= 0.0 {
+                let left = ctx.horizon_s - lag_s;
+                let end = r + w * left;
+                let end2 = end.norm_squared();
+                if (end.dot(&w) < 0.0 && end2 < ctx.watch2_m2) || end2 < ctx.near2_m2 {
+                    e.unresolved += 1;
+                }
+            }
             // Which side of the vehicle the obstacle lies on at the closest approach (squared
             // comparisons: no root).
             let across = u.x * m.y - u.y * m.x;

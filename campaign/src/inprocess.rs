@@ -1,0 +1,129 @@
+//! Flying a run inside the campaign's own process: [`fly`] steps the plant, the sonar, the
+//! planner and the autopilot of one lockstep run in the order the run's processes take them,
+//! with the configurations the supervisor would hand them, and measures it with the
+//! supervisor's own [`Metrics`].
+//!
+//! It is the tuning path (`auv campaign --in-process`): thousands of encounters in minutes,
+//! where a real run pays for six processes, shared memory and a log. It is not the real
+//! path: no process, no deadline, no fault, no log, so a run with faults, a real-time clock or
+//! anything else only the processes can do is refused. The workspace's campaign test flies a
+//! campaign both ways and requires the same result for every run.
+
+use auv_autopilot::{AutopilotProcessConfig, AutopilotStage};
+use auv_planner::{PlannerConfig, PlannerStage};
+use auv_plant::{nav_sample, truth_sample, ClockMode, FinDemand, Plant, PlantProcessConfig};
+use auv_runtime::RunId;
+use auv_sonar::{SonarConfig, SonarStage};
+use auv_supervisor::config::{child_config, Restart, RunContext};
+use auv_supervisor::launch::Machine;
+use auv_supervisor::{LaunchFile, Metrics, MetricsSetup, Summary};
+use ipc_types::{mission_status, Header, ProcessKind};
+use std::path::Path;
+
+/// Why a run cannot be flown in-process.
+#[derive(Debug, thiserror::Error)]
+pub enum InProcessError {
+    #[error("{0}")]
+    Launch(String),
+    #[error("the {process} configuration: {reason}")]
+    Config {
+        process: &'static str,
+        reason: String,
+    },
+    #[error("in-process runs are lockstep only: the launch file asks for a real-time clock")]
+    Realtime,
+    #[error("in-process runs have no processes to inject faults into: the launch file has {0}")]
+    Faults(usize),
+    #[error("{stage}: {reason}")]
+    Step { stage: &'static str, reason: String },
+}
+
+/// The configuration the supervisor would give `process` for the launch file `launch`.
+fn config<C: serde::de::DeserializeOwned>(
+    launch: &LaunchFile,
+    path: &Path,
+    process: ProcessKind,
+) -> Result<C, InProcessError> {
+    let bad = |reason: String| InProcessError::Config {
+        process: process.name(),
+        reason,
+    };
+    let run = RunId::new("inprocess").map_err(|e| bad(e.to_string()))?;
+    let machine = Machine::this();
+    let context = RunContext {
+        launch,
+        run: &run,
+        log_path: Path::new("inprocess.mcap"),
+        launch_path: path,
+        launch_text: "",
+        machine: &machine,
+    };
+    let text = child_config(&context, process, &Restart::default()).map_err(bad)?;
+    auv_runtime::parse_config::<C>(&text)
+        .map(|(c, _)| c)
+        .map_err(|e| bad(e.to_string()))
+}
+
+/// Flies the launch file `text` (read as if from `path`) to its end in lockstep: the exit
+/// code `auv run` would give (complete, collision, waypoint missed, time limit) and the
+/// run's summary.
+pub fn fly(path: &Path, text: &str) -> Result<(i32, Summary), InProcessError> {
+    let launch =
+        LaunchFile::parse(path, text).map_err(|e| InProcessError::Launch(e.to_string()))?;
+    if launch.mission.clock != ClockMode::Lockstep {
+        return Err(InProcessError::Realtime);
+    }
+    if !launch.faults.is_empty() {
+        return Err(InProcessError::Faults(launch.faults.len()));
+    }
+    let plant_config: PlantProcessConfig = config(&launch, path, ProcessKind::Plant)?;
+    let sonar_config: SonarConfig = config(&launch, path, ProcessKind::Sonar)?;
+    let planner_config: PlannerConfig = config(&launch, path, ProcessKind::Planner)?;
+    let autopilot_config: AutopilotProcessConfig = config(&launch, path, ProcessKind::Autopilot)?;
+    let step = |stage: &'static str| {
+        move |e: &dyn std::fmt::Display| InProcessError::Step {
+            stage,
+            reason: e.to_string(),
+        }
+    };
+    let mut plant = Plant::new(plant_config.plant.clone(), plant_config.initial)
+        .map_err(|e| step("plant")(&e))?;
+    let mut world = plant_config.world().map_err(|e| step("world")(&e))?;
+    let mut sonar = SonarStage::new(sonar_config).map_err(|e| step("sonar")(&e))?;
+    let mut planner = PlannerStage::new(planner_config).map_err(|e| step("planner")(&e))?;
+    let mut autopilot = AutopilotStage::new(autopilot_config).map_err(|e| step("autopilot")(&e))?;
+    let period_s = plant_config.control_period_s;
+    let mut metrics = Metrics::new(MetricsSetup::from_launch(&launch));
+    let mut code = i32::from(auv_supervisor::EXIT_TIME_LIMIT);
+    for cycle in 0..plant_config.max_cycles() {
+        let header = Header::new(cycle, cycle as f64 * period_s);
+        let nav = nav_sample(header, plant.state());
+        let truth = truth_sample(header, &world);
+        let tracks = sonar.step(&nav, &truth);
+        let guidance = planner.step(&nav, &tracks);
+        let (fins, _) = autopilot.step(&nav, &guidance);
+        metrics.observe(&nav, &truth, Some(&guidance), Some(&fins));
+        metrics.observe_tracks(&truth, &tracks);
+        if fins.status == mission_status::COMPLETE {
+            code = i32::from(auv_supervisor::EXIT_COMPLETE);
+            break;
+        }
+        if fins.status == mission_status::MISSED {
+            code = i32::from(auv_supervisor::EXIT_WAYPOINT_MISSED);
+            break;
+        }
+        let demand = FinDemand {
+            rudder_rad: fins.rudder_cmd_rad,
+            stern_rad: fins.stern_cmd_rad,
+        };
+        plant
+            .step(demand, period_s)
+            .map_err(|e| step("plant")(&e))?;
+        world.step(period_s).map_err(|e| step("world")(&e))?;
+    }
+    let summary = metrics.summary();
+    if summary.collision {
+        code = i32::from(auv_supervisor::EXIT_COLLISION);
+    }
+    Ok((code, summary))
+}
