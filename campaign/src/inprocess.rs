@@ -38,30 +38,27 @@ pub enum InProcessError {
     Step { stage: &'static str, reason: String },
 }
 
-/// The configuration the supervisor would give `process` for the launch file `launch`.
+/// The configuration the supervisor would give `process` in `context`.
 fn config<C: serde::de::DeserializeOwned>(
-    launch: &LaunchFile,
-    path: &Path,
+    context: &RunContext,
     process: ProcessKind,
 ) -> Result<C, InProcessError> {
     let bad = |reason: String| InProcessError::Config {
         process: process.name(),
         reason,
     };
-    let run = RunId::new("inprocess").map_err(|e| bad(e.to_string()))?;
-    let machine = Machine::this();
-    let context = RunContext {
-        launch,
-        run: &run,
-        log_path: Path::new("inprocess.mcap"),
-        launch_path: path,
-        launch_text: "",
-        machine: &machine,
-    };
-    let text = child_config(&context, process, &Restart::default()).map_err(bad)?;
+    let text = child_config(context, process, &Restart::default()).map_err(bad)?;
     auv_runtime::parse_config::<C>(&text)
         .map(|(c, _)| c)
         .map_err(|e| bad(e.to_string()))
+}
+
+/// Maps a stage's error to [`InProcessError::Step`].
+fn step_error<E: std::fmt::Display>(stage: &'static str) -> impl Fn(E) -> InProcessError {
+    move |e| InProcessError::Step {
+        stage,
+        reason: e.to_string(),
+    }
 }
 
 /// Flies the launch file `text` (read as if from `path`) to its end in lockstep: the exit
@@ -76,22 +73,30 @@ pub fn fly(path: &Path, text: &str) -> Result<(i32, Summary), InProcessError> {
     if !launch.faults.is_empty() {
         return Err(InProcessError::Faults(launch.faults.len()));
     }
-    let plant_config: PlantProcessConfig = config(&launch, path, ProcessKind::Plant)?;
-    let sonar_config: SonarConfig = config(&launch, path, ProcessKind::Sonar)?;
-    let planner_config: PlannerConfig = config(&launch, path, ProcessKind::Planner)?;
-    let autopilot_config: AutopilotProcessConfig = config(&launch, path, ProcessKind::Autopilot)?;
-    let step = |stage: &'static str| {
-        move |e: &dyn std::fmt::Display| InProcessError::Step {
-            stage,
-            reason: e.to_string(),
-        }
+    // One context for the four configurations, as the supervisor has one per run.
+    let run = RunId::new("inprocess").map_err(|e| InProcessError::Config {
+        process: ProcessKind::Supervisor.name(),
+        reason: e.to_string(),
+    })?;
+    let machine = Machine::this();
+    let context = RunContext {
+        launch: &launch,
+        run: &run,
+        log_path: Path::new("inprocess.mcap"),
+        launch_path: path,
+        launch_text: "",
+        machine: &machine,
     };
+    let plant_config: PlantProcessConfig = config(&context, ProcessKind::Plant)?;
+    let sonar_config: SonarConfig = config(&context, ProcessKind::Sonar)?;
+    let planner_config: PlannerConfig = config(&context, ProcessKind::Planner)?;
+    let autopilot_config: AutopilotProcessConfig = config(&context, ProcessKind::Autopilot)?;
     let mut plant = Plant::new(plant_config.plant.clone(), plant_config.initial)
-        .map_err(|e| step("plant")(&e))?;
-    let mut world = plant_config.world().map_err(|e| step("world")(&e))?;
-    let mut sonar = SonarStage::new(sonar_config).map_err(|e| step("sonar")(&e))?;
-    let mut planner = PlannerStage::new(planner_config).map_err(|e| step("planner")(&e))?;
-    let mut autopilot = AutopilotStage::new(autopilot_config).map_err(|e| step("autopilot")(&e))?;
+        .map_err(step_error("plant"))?;
+    let mut world = plant_config.world().map_err(step_error("world"))?;
+    let mut sonar = SonarStage::new(sonar_config).map_err(step_error("sonar"))?;
+    let mut planner = PlannerStage::new(planner_config).map_err(step_error("planner"))?;
+    let mut autopilot = AutopilotStage::new(autopilot_config).map_err(step_error("autopilot"))?;
     let period_s = plant_config.control_period_s;
     let mut metrics = Metrics::new(MetricsSetup::from_launch(&launch));
     let mut code = i32::from(auv_supervisor::EXIT_TIME_LIMIT);
@@ -116,10 +121,8 @@ pub fn fly(path: &Path, text: &str) -> Result<(i32, Summary), InProcessError> {
             rudder_rad: fins.rudder_cmd_rad,
             stern_rad: fins.stern_cmd_rad,
         };
-        plant
-            .step(demand, period_s)
-            .map_err(|e| step("plant")(&e))?;
-        world.step(period_s).map_err(|e| step("world")(&e))?;
+        plant.step(demand, period_s).map_err(step_error("plant"))?;
+        world.step(period_s).map_err(step_error("world"))?;
     }
     let summary = metrics.summary();
     if summary.collision {
