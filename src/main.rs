@@ -62,13 +62,16 @@ enum Command {
         #[arg(long)]
         one_executable: bool,
     },
-    /// Turn a log whose logger was killed into a finished, indexed file (in place, or into
-    /// --output).
+    /// Turn a log whose logger was killed into a finished, indexed file, written beside it
+    /// (FILE's name with `.recovered.mcap`), into --output, or over FILE with --replace.
     Recover {
         file: PathBuf,
-        /// Where to write the recovered log; default: replace FILE.
-        #[arg(long, short)]
+        /// Where to write the recovered log (refused when it exists).
+        #[arg(long, short, conflicts_with = "replace")]
         output: Option<PathBuf>,
+        /// Replace FILE: the recovered log is written beside it, then renamed over it.
+        #[arg(long)]
+        replace: bool,
     },
     /// Measure the transport floor beside the stack and print the table of BENCHMARKS.md
     /// (build with --release: a debug build measures the compiler, not the stack).
@@ -307,7 +310,7 @@ fn campaign(file: &Path, out: Option<PathBuf>, how: &CampaignRuns, exe: PathBuf)
             report.done, report.runs
         );
         // Stopped by SIGINT or SIGTERM: the same command resumes it.
-        return ExitCode::from(auv_supervisor::EXIT_INTERRUPTED);
+        return ExitCode::from(auv_supervisor::stop_exit_code(auv_runtime::stop_signal()));
     }
     code
 }
@@ -339,11 +342,22 @@ fn hint_recover(files: &[PathBuf]) {
     }
 }
 
-fn recover(file: &Path, output: Option<&Path>) -> ExitCode {
+fn recover(file: &Path, output: Option<&Path>, replace: bool) -> ExitCode {
     let options = auv_logger::SinkOptions::default();
-    let result = match output {
-        Some(out) => auv_logger::recover(file, out, &options),
-        None => auv_logger::recover_in_place(file, &options),
+    let beside = || {
+        let stem = file.file_stem().unwrap_or(file.as_os_str()).to_owned();
+        let mut name = stem;
+        name.push(".recovered.mcap");
+        file.with_file_name(name)
+    };
+    let (result, written) = if replace {
+        (
+            auv_logger::recover_in_place(file, &options),
+            file.to_path_buf(),
+        )
+    } else {
+        let out = output.map_or_else(beside, Path::to_path_buf);
+        (auv_logger::recover(file, &out, &options), out)
     };
     match result {
         Ok(r) => {
@@ -359,13 +373,22 @@ fn recover(file: &Path, output: Option<&Path>) -> ExitCode {
                 r.channels,
                 r.span_s(),
                 r.metadata,
-                output.unwrap_or(file).display()
+                written.display()
             );
             ExitCode::SUCCESS
         }
         Err(e) => {
             eprintln!("auv: {}: {e}", file.display());
-            ExitCode::from(EXIT_FAILED)
+            // Refused before anything was written: not an MCAP file, not a readable file, or
+            // an output that exists.
+            let refused = match &e {
+                auv_logger::LogError::NotMcap { .. } | auv_logger::LogError::Read { .. } => true,
+                auv_logger::LogError::Create { source, .. } => {
+                    source.kind() == std::io::ErrorKind::AlreadyExists
+                }
+                _ => false,
+            };
+            ExitCode::from(if refused { EXIT_USAGE } else { EXIT_FAILED })
         }
     }
 }
@@ -418,7 +441,11 @@ fn main() -> ExitCode {
             launch.unwrap_or_else(|| source_file(DEFAULT_LAUNCH)),
             one_executable,
         ),
-        Some(Command::Recover { file, output }) => return recover(&file, output.as_deref()),
+        Some(Command::Recover {
+            file,
+            output,
+            replace,
+        }) => return recover(&file, output.as_deref(), replace),
         Some(Command::Campaign {
             file,
             out,

@@ -255,7 +255,10 @@ pub struct ObstacleTruth {
     pub header: Header,
     /// Number of valid entries at the front of `obstacles`.
     pub count: u32,
+    #[schemars(skip)]
     pub _reserved: u32,
+    /// Logged: the valid entries only.
+    #[schemars(with = "Vec<Obstacle>", length(max = 16))]
     pub obstacles: [Obstacle; MAX_OBSTACLES],
 }
 
@@ -308,7 +311,10 @@ pub struct ObstacleTracks {
     pub header: Header,
     /// Number of valid entries at the front of `tracks`.
     pub count: u32,
+    #[schemars(skip)]
     pub _reserved: u32,
+    /// Logged: the valid entries only.
+    #[schemars(with = "Vec<Track>", length(max = 16))]
     pub tracks: [Track; MAX_OBSTACLES],
 }
 
@@ -452,7 +458,11 @@ pub struct StageTiming {
     pub input_published_ns: u64,
     /// Bits of [`timing_flags`].
     pub flags: u32,
-    pub _reserved: u32,
+    /// Cycles the process went past without computing them, just before this one: a late
+    /// real-time stage goes on with the newest input; the logger, the navigation cycles it never
+    /// received. 0 in lockstep. (Logs written before it was a field hold `_reserved`, always 0.)
+    #[serde(default)]
+    pub skipped: u32,
 }
 
 /// Bits of [`StageTiming::flags`].
@@ -600,7 +610,10 @@ pub struct RunControl {
     /// 1 when the mission is aborted: the plant puts the vehicle in its safe state and ends.
     pub aborted: u32,
     /// The last cycle the plant may publish (lockstep fault injection parks the run at a
-    /// cycle); `u64::MAX`: no limit.
+    /// cycle); `u64::MAX`: no limit, logged as `null` (JSON readers that hold numbers as
+    /// doubles, JavaScript's, would round 2^64 - 1).
+    #[serde(with = "no_limit_as_null")]
+    #[schemars(with = "Option<u64>")]
     pub run_until_cycle: u64,
     /// Raised each time a process joined late: every publisher connects to the newcomer and
     /// hands it its newest sample.
@@ -739,6 +752,18 @@ impl Topic for StageTiming {
     }
     fn corrupt(&mut self, _how: Corruption) {
         self.header.sim_time_s = f64::NAN;
+    }
+}
+
+/// `u64::MAX` (no limit) as JSON `null`, every other value as itself.
+mod no_limit_as_null {
+    pub fn serialize<S: serde::Serializer>(value: &u64, serializer: S) -> Result<S::Ok, S::Error> {
+        serde::Serialize::serialize(&(*value != u64::MAX).then_some(*value), serializer)
+    }
+
+    pub fn deserialize<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<u64, D::Error> {
+        let value: Option<u64> = serde::Deserialize::deserialize(deserializer)?;
+        Ok(value.unwrap_or(u64::MAX))
     }
 }
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Check MCAP logs with the independent reader from the PyPI package ``mcap``.
 
-Usage: check_mcap.py [--expect-topic NAME ...] FILE...
+Usage: check_mcap.py [--expect-topic NAME ...] [--validate-schemas] FILE...
 
 For each FILE this opens a seeking reader with CRC validation
 (``mcap.reader.make_reader(f, validate_crcs=True)``) and requires:
@@ -13,6 +13,10 @@ For each FILE this opens a seeking reader with CRC validation
   data is a JSON object;
 - every message, read through the chunk indexes, has data that ``json.loads``
   decodes to a JSON object, and a log time within the statistics' time range;
+- every channel's schema is a valid JSON schema (with the PyPI package
+  ``jsonschema``, for the draft the schema's ``$schema`` names), and with
+  ``--validate-schemas`` every message validates against it (thorough and slow:
+  about a millisecond a message);
 - the message count, in total and per channel, equals the statistics;
 - a second, linear pass (``NonSeekingReader``, which also checks the data
   section CRC) sees the same number of messages;
@@ -24,7 +28,7 @@ On success it prints one line per file:
 
 Failures go to stderr as ``check_mcap.py: FILE: FAILED: reason``; all files are
 checked, and the exit status is 1 if any failed (2 for usage errors or a
-missing ``mcap`` package).
+missing ``mcap`` or ``jsonschema`` package).
 """
 
 from __future__ import annotations
@@ -37,10 +41,12 @@ from collections import Counter
 PROG = "check_mcap.py"
 
 try:
+    import jsonschema
     from mcap.reader import NonSeekingReader, SeekingReader, make_reader
 except ImportError as exc:  # pragma: no cover - depends on the environment
     print(
-        f"{PROG}: the Python package 'mcap' is required (pip install mcap): {exc}",
+        f"{PROG}: the Python packages 'mcap' and 'jsonschema' are required "
+        f"(pip install mcap jsonschema): {exc}",
         file=sys.stderr,
     )
     sys.exit(2)
@@ -56,7 +62,7 @@ def _describe(exc: BaseException) -> str:
     return f"{name}: {detail}" if detail else name
 
 
-def _check_file(path: str, expect_topics: list[str]) -> str:
+def _check_file(path: str, expect_topics: list[str], validate: bool) -> str:
     with open(path, "rb") as f:
         reader = make_reader(f, validate_crcs=True)
         if not isinstance(reader, SeekingReader):
@@ -93,6 +99,7 @@ def _check_file(path: str, expect_topics: list[str]) -> str:
         if stats.message_count > 0 and not summary.chunk_indexes:
             raise CheckError("messages but no chunk indexes (not chunked and indexed)")
 
+        validators = {}
         for channel_id, channel in sorted(summary.channels.items()):
             where = f"channel {channel_id} (topic {channel.topic!r})"
             if channel.message_encoding != "json":
@@ -117,6 +124,15 @@ def _check_file(path: str, expect_topics: list[str]) -> str:
                 ) from exc
             if not isinstance(schema_json, dict):
                 raise CheckError(f"{where} schema {schema.name!r} is not a JSON object")
+            try:
+                cls = jsonschema.validators.validator_for(schema_json)
+                cls.check_schema(schema_json)
+            except jsonschema.exceptions.SchemaError as exc:
+                raise CheckError(
+                    f"{where} schema {schema.name!r} is not a valid JSON schema: "
+                    f"{exc.message}"
+                ) from exc
+            validators[channel_id] = cls(schema_json)
 
         counts: Counter[int] = Counter()
         for _schema, channel, message in reader.iter_messages():
@@ -131,6 +147,14 @@ def _check_file(path: str, expect_topics: list[str]) -> str:
             if not isinstance(value, dict):
                 raise CheckError(
                     f"{where} is JSON {type(value).__name__}, not a JSON object"
+                )
+            error = validate and jsonschema.exceptions.best_match(
+                validators[channel.id].iter_errors(value)
+            )
+            if error:
+                path = "/".join(str(p) for p in error.absolute_path) or "(the message)"
+                raise CheckError(
+                    f"{where} does not match its schema at {path}: {error.message}"
                 )
             if not stats.message_start_time <= message.log_time <= stats.message_end_time:
                 raise CheckError(
@@ -188,12 +212,17 @@ def main(argv: list[str] | None = None) -> int:
         default=[],
         help="require a topic with at least one message (repeatable)",
     )
+    parser.add_argument(
+        "--validate-schemas",
+        action="store_true",
+        help="validate every message against its channel's JSON schema",
+    )
     args = parser.parse_intermixed_args(argv)
 
     failed = 0
     for path in args.files:
         try:
-            print(_check_file(path, args.expect_topic), flush=True)
+            print(_check_file(path, args.expect_topic, args.validate_schemas), flush=True)
         except CheckError as exc:
             failed += 1
             print(f"{PROG}: {path}: FAILED: {exc}", file=sys.stderr, flush=True)

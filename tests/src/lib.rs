@@ -387,16 +387,28 @@ pub fn processes_of_run(run_id: &str) -> Vec<String> {
 /// `None` when Python's `mcap` package is missing and `AUV_REQUIRE_PYTHON_MCAP` is not set;
 /// panics when it is set and the package is missing.
 pub fn python_check(log: &Path, topics: &[&str]) -> Option<String> {
+    python_check_with(log, topics, &[])
+}
+
+/// [`python_check`] that also validates every message against its channel's embedded JSON
+/// schema (with Python's `jsonschema`; about a millisecond a message).
+pub fn python_check_schemas(log: &Path, topics: &[&str]) -> Option<String> {
+    python_check_with(log, topics, &["--validate-schemas"])
+}
+
+fn python_check_with(log: &Path, topics: &[&str], extra: &[&str]) -> Option<String> {
     let has_mcap = Command::new("python3")
-        .args(["-c", "import mcap"])
+        .args(["-c", "import mcap, jsonschema"])
         .status()
         .is_ok_and(|s| s.success());
     if !has_mcap {
         assert!(
             std::env::var_os("AUV_REQUIRE_PYTHON_MCAP").is_none(),
-            "AUV_REQUIRE_PYTHON_MCAP is set but Python's mcap package is missing"
+            "AUV_REQUIRE_PYTHON_MCAP is set but Python's mcap or jsonschema package is missing"
         );
-        eprintln!("note: Python's mcap package is missing; the strict reader check is skipped");
+        eprintln!(
+            "note: Python's mcap or jsonschema package is missing; the strict reader check is skipped"
+        );
         return None;
     }
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("python/check_mcap.py");
@@ -405,6 +417,7 @@ pub fn python_check(log: &Path, topics: &[&str]) -> Option<String> {
     for t in topics {
         command.args(["--expect-topic", t]);
     }
+    command.args(extra);
     let output = command.arg(log).output().expect("python runs");
     assert!(
         output.status.success(),

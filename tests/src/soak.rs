@@ -296,6 +296,8 @@ impl ProcessReport {
 #[derive(Debug, Clone, Serialize)]
 pub struct MissReport {
     pub cycle: u64,
+    /// The cycles the event stands for: 1, or the cycles a stage skipped from `cycle` on.
+    pub cycles: u64,
     pub process: String,
     pub text: String,
     /// How long the control loop's CPU was stalled during the cycle, ms: the probe's late
@@ -435,7 +437,8 @@ impl SoakReport {
             Misses::Every => {}
             Misses::NotTheMachines => {
                 // Misses beyond the listed ones cannot be checked against the machine.
-                let unlisted = self.total_misses().saturating_sub(self.misses.len() as u64);
+                let listed: u64 = self.misses.iter().map(|m| m.cycles).sum();
+                let unlisted = self.total_misses().saturating_sub(listed);
                 if unlisted > 0 {
                     problems.push(format!("{unlisted} deadline misses beyond the listed ones"));
                 }
@@ -1156,8 +1159,15 @@ fn misses_of(
             } else {
                 matches!((loop_cpu_stall_ms, slack_ms), (Some(stall), Some(slack)) if stall >= slack)
             };
+            // "cycle K: P skipped N cycle(s) ...": one event for N missed cycles.
+            let cycles = text
+                .split_once(" skipped ")
+                .and_then(|(_, rest)| rest.split_whitespace().next())
+                .and_then(|n| n.parse().ok())
+                .unwrap_or(1);
             MissReport {
                 cycle,
+                cycles,
                 process,
                 text,
                 loop_cpu_stall_ms,

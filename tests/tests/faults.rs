@@ -153,17 +153,29 @@ fn a_killed_child_is_restarted_and_the_mission_completes_unchanged() {
                 assert!(events.iter().any(|e| e.1 == LOG_RECOVERED), "{events:?}");
                 auv_tests::python_check(&first_log, &[]);
                 let before = topic_samples(&first_log);
-                if let Some(navs) = before.get("auv/nav_state") {
-                    let last = navs
-                        .last()
-                        .map_or(0, |n| n["header"]["cycle"].as_u64().expect("cycle"));
-                    assert!(
-                        last <= FAULT_CYCLE,
-                        "logger: the first file goes on after the kill, to {last}"
-                    );
-                }
+                let written = cycles_of(&before, "auv/nav_state");
+                let last = written.last().copied().unwrap_or(0);
                 assert!(
-                    cycles_of(&samples, "auv/nav_state").last()
+                    last <= FAULT_CYCLE,
+                    "logger: the first file goes on after the kill, to {last}"
+                );
+                // The run is held while the logger is restarted: the new file goes on from the
+                // cycle the kill came at, so all that is lost is what the dead logger had not
+                // flushed (at most a second: 20 cycles at 20 Hz), and every cycle after it is
+                // in the new file, once.
+                let after = cycles_of(&samples, "auv/nav_state");
+                let first_after = after.first().copied().expect("the new file holds cycles");
+                assert!(
+                    first_after <= FAULT_CYCLE + 1 && first_after <= last + 21,
+                    "logger: the new file starts at {first_after}, the old one ends at {last}"
+                );
+                assert_eq!(
+                    after,
+                    (first_after..first_after + after.len() as u64).collect::<Vec<_>>(),
+                    "logger: the new file's cycles"
+                );
+                assert!(
+                    after.last()
                         == Some(
                             &cycles_of(&reference, "auv/nav_state")
                                 [reference["auv/nav_state"].len() - 1]
@@ -171,12 +183,18 @@ fn a_killed_child_is_restarted_and_the_mission_completes_unchanged() {
                 );
             }
             // A restarted plant publishes the cycle it resumes at once more, from the state the
-            // supervisor last saw; its speed loop's integral starts again from zero. A restarted
-            // planner or autopilot loses its filters' and loops' state (the autopilot starts
-            // from the fins' angles). So the path may differ by a little.
+            // supervisor last saw (the log keeps it once); its speed loop's integral starts
+            // again from zero. A restarted planner or autopilot loses its filters' and loops'
+            // state (the autopilot starts from the fins' angles). So the path may differ by a
+            // little.
             "plant" | "planner" | "autopilot" => {
-                let mut navs = samples["auv/nav_state"].clone();
-                navs.dedup_by_key(|n| n["header"]["cycle"].as_u64());
+                let navs = &samples["auv/nav_state"];
+                for topic in PIPELINE {
+                    let cycles = cycles_of(&samples, topic);
+                    let mut unique = cycles.clone();
+                    unique.dedup();
+                    assert_eq!(cycles, unique, "{process}: {topic} has a cycle twice");
+                }
                 let cycles: Vec<u64> = navs
                     .iter()
                     .map(|n| n["header"]["cycle"].as_u64().expect("cycle"))

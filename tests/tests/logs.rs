@@ -1,14 +1,15 @@
 //! Logs people and tools can use: the 3D scene topics of a Fig. 17 log, replaying its planner
-//! and autopilot against it, a killed logger that loses at most a second of the run, and a run
-//! stopped by SIGINT or SIGTERM that finishes its log, summary and timing.
+//! and autopilot against it, a killed logger that loses at most a second of the run (and
+//! messages that match their channels' schemas), and a run stopped by SIGINT or SIGTERM that
+//! finishes its log, summary and timing.
 
 use auv_logger::scene::{
     SceneConfig, NED_FRAME, POSE_TOPIC, SCENE_TOPIC, TRANSFORM_TOPIC, VEHICLE_FRAME, WORLD_FRAME,
 };
 use auv_logger::{LogFile, LoggerProcessConfig};
 use auv_tests::{
-    check_log_times, cycles, leftovers, python_check, replay_auv, run_auv, topic_samples,
-    ExpectedClock, Scratch, SHORT_MISSION,
+    check_log_times, cycles, leftovers, python_check, python_check_schemas, replay_auv, run_auv,
+    topic_samples, ExpectedClock, Scratch, SHORT_MISSION,
 };
 use serde_json::Value;
 use std::collections::BTreeMap;
@@ -298,8 +299,20 @@ fn a_killed_logger_loses_at_most_a_second_of_the_run_and_its_successor_goes_on()
         .map(|p| scratch.path.join(p.trim()))
         .collect();
     assert_eq!(logs.len(), 2, "{}", run.stdout);
+    // Both files, every message against its channel's embedded schema (the obstacle topics,
+    // the run control with its held and unlimited cycles, the events, the scene).
     for log in &logs {
-        python_check(log, &["auv/nav_state", SCENE_TOPIC]);
+        python_check_schemas(
+            log,
+            &[
+                "auv/nav_state",
+                "auv/obstacle_truth",
+                "auv/obstacle_tracks",
+                "auv/run_control",
+                "auv/supervisor_event",
+                SCENE_TOPIC,
+            ],
+        );
     }
     // The killed logger's file, recovered: every cycle from the start up to what it had flushed,
     // which is at most a flush interval of simulation time before the cycle the run was held at.
@@ -371,19 +384,21 @@ fn a_run_stopped_by_a_signal_finishes_its_log_summary_and_timing() {
     let long = default
         .replace("time_limit_s = 300.0", "time_limit_s = 20000.0")
         .replace("[400.0, 0.0, 50.0]]", "[40000.0, 0.0, 50.0]]");
-    for (name, clock, signal) in [
+    // (name, clock, signal, exit code: 128 + the signal)
+    for (name, clock, signal, expected) in [
         (
             "lockstep-sigint",
             "lockstep",
             auv_tests::interrupt as fn(u32),
+            130,
         ),
-        ("realtime-sigterm", "realtime", auv_tests::terminate),
+        ("realtime-sigterm", "realtime", auv_tests::terminate, 143),
     ] {
         let scratch = Scratch::new(name);
         let text = long.replace("clock = \"lockstep\"", &format!("clock = \"{clock}\""));
         let file = scratch.write("long.toml", &text);
         let (code, said) = stopped_run(&scratch, &file, signal);
-        assert_eq!(code, Some(130), "{name}: exit code\n{said}");
+        assert_eq!(code, Some(expected), "{name}: exit code\n{said}");
         assert!(
             said.contains("stopped by a signal"),
             "{name}: says why\n{said}"
@@ -400,6 +415,16 @@ fn a_run_stopped_by_a_signal_finishes_its_log_summary_and_timing() {
             "{name}: the log holds the run"
         );
         python_check(&log, &["auv/nav_state"]);
+        let run_id = said
+            .split_whitespace()
+            .skip_while(|w| *w != "run")
+            .nth(1)
+            .unwrap_or_else(|| panic!("{name}: no run id\n{said}"));
+        assert_eq!(
+            leftovers(run_id),
+            Vec::<PathBuf>::new(),
+            "{name}: nothing left in /dev/shm"
+        );
         for (what, ext) in [("summary", "summary.json"), ("timing", "timing.json")] {
             let path = log.with_extension(ext);
             let body = std::fs::read_to_string(&path)
@@ -408,4 +433,102 @@ fn a_run_stopped_by_a_signal_finishes_its_log_summary_and_timing() {
                 .unwrap_or_else(|e| panic!("{name}: {what} is not JSON: {e}"));
         }
     }
+}
+
+/// The file's bytes and, for a directory, its listing: what "untouched" compares.
+fn contents(path: &Path) -> Vec<u8> {
+    if path.is_dir() {
+        let mut names: Vec<String> = std::fs::read_dir(path)
+            .expect("listing")
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names.join("\n").into_bytes()
+    } else {
+        std::fs::read(path).expect("readable")
+    }
+}
+
+#[test]
+fn recover_refuses_what_is_not_an_mcap_log_and_saves_a_truncated_one() {
+    let scratch = Scratch::new("recover");
+    let path = scratch.write("short.toml", SHORT_MISSION);
+    let run = run_auv(Path::new(AUV), &path, &scratch.path);
+    assert_eq!(run.code, Some(0), "{}\n{}", run.stdout, run.stderr);
+    let log = run.log.expect("a log");
+    let bytes = std::fs::read(&log).expect("log");
+    let truncated = scratch.write("truncated.mcap", "");
+    std::fs::write(&truncated, &bytes[..bytes.len() * 3 / 5]).expect("truncated copy");
+    let text = scratch.write("notes.txt", "# notes\nnot a log\n");
+    let empty = scratch.write("empty.mcap", "");
+    let dir = scratch.path.join("a-folder.mcap");
+    std::fs::create_dir(&dir).expect("folder");
+    let recover = |file: &Path, extra: &[&str]| {
+        let output = std::process::Command::new(AUV)
+            .arg("recover")
+            .arg(file)
+            .args(extra)
+            .current_dir(&scratch.path)
+            .output()
+            .expect("auv recover runs");
+        (
+            output.status.code(),
+            String::from_utf8_lossy(&output.stderr).into_owned(),
+        )
+    };
+    // Refused, exit 2, the input as it was and nothing written beside it; with --replace too.
+    for (file, says) in [
+        (&text, "not an MCAP file"),
+        (&empty, "not an MCAP file"),
+        (&dir, "cannot read"),
+    ] {
+        for extra in [&[][..], &["--replace"]] {
+            let before = contents(file);
+            let (code, said) = recover(file, extra);
+            assert_eq!(code, Some(2), "{} {extra:?}: {said}", file.display());
+            assert!(said.contains(says), "{} {extra:?}: {said}", file.display());
+            assert_eq!(
+                contents(file),
+                before,
+                "{} {extra:?}: touched",
+                file.display()
+            );
+            let stem = file.file_stem().expect("stem").to_string_lossy();
+            for left in [
+                format!("{stem}.recovered.mcap"),
+                format!(
+                    "{}.recovering",
+                    file.file_name().expect("name").to_string_lossy()
+                ),
+            ] {
+                assert!(!scratch.path.join(&left).exists(), "{left} written");
+            }
+        }
+    }
+    // The truncated log: recovered beside it (the input untouched), and refused a second time
+    // as the output then exists.
+    let before = contents(&truncated);
+    let (code, said) = recover(&truncated, &[]);
+    assert_eq!(code, Some(0), "{said}");
+    assert_eq!(
+        contents(&truncated),
+        before,
+        "the truncated input stays as it was"
+    );
+    let saved = scratch.path.join("truncated.recovered.mcap");
+    python_check(&saved, &["auv/nav_state"]);
+    let navs = cycles(&topic_samples(&saved)["auv/nav_state"]);
+    assert!(
+        !navs.is_empty() && navs == (0..navs.len() as u64).collect::<Vec<_>>(),
+        "the saved log holds the first cycles: {} of them",
+        navs.len()
+    );
+    let (code, said) = recover(&truncated, &[]);
+    assert_eq!(code, Some(2), "an existing output is refused: {said}");
+    // With --replace the file itself becomes the finished log.
+    let (code, said) = recover(&truncated, &["--replace"]);
+    assert_eq!(code, Some(0), "{said}");
+    python_check(&truncated, &["auv/nav_state"]);
+    assert_eq!(cycles(&topic_samples(&truncated)["auv/nav_state"]), navs);
 }

@@ -60,6 +60,16 @@ struct TopicTap<T: Topic + SceneSample> {
     channel: ChannelId,
     sequence: u32,
     time: TimeBase,
+    /// For a topic with one sample per cycle, the newest cycle written: a process restarted
+    /// where the run stood publishes that cycle again, and the log keeps it once.
+    newest_cycle: Option<Option<u64>>,
+}
+
+/// Whether a topic has one sample per cycle (the run control and the events do not).
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Cycles {
+    OnePerCycle,
+    Any,
 }
 
 /// The simulation time of a sample, ns.
@@ -73,6 +83,7 @@ impl<T: Topic + SceneSample> TopicTap<T> {
         sink: &mut Sink,
         from: ProcessKind,
         time: TimeBase,
+        cycles: Cycles,
     ) -> anyhow::Result<Box<dyn Tap>> {
         let input = node.subscriber_of::<T>(from)?;
         let channel = sink.add_json_topic_for::<T>(input.name())?;
@@ -81,6 +92,7 @@ impl<T: Topic + SceneSample> TopicTap<T> {
             channel,
             sequence: 0,
             time,
+            newest_cycle: (cycles == Cycles::OnePerCycle).then_some(None),
         }))
     }
 }
@@ -94,11 +106,18 @@ impl<T: Topic + SceneSample> Tap for TopicTap<T> {
     ) -> anyhow::Result<usize> {
         let mut result = Ok(());
         let (channel, sequence, base) = (self.channel, &mut self.sequence, self.time);
+        let newest_cycle = &mut self.newest_cycle;
         let count = self.input.receive_each(|sample| {
             if result.is_err() {
                 return;
             }
             let header = sample.header();
+            if let Some(newest) = newest_cycle.as_mut() {
+                if newest.is_some_and(|n| header.cycle <= n) {
+                    return;
+                }
+                *newest = Some(header.cycle);
+            }
             let time = base.log_time_ns(header);
             result = sink.write_json(channel, *sequence, time, time, sample);
             *sequence = sequence.wrapping_add(1);
@@ -201,18 +220,36 @@ impl Tap for EventTap {
 
 fn open_taps(node: &Node, sink: &mut Sink, time: TimeBase) -> anyhow::Result<Vec<Box<dyn Tap>>> {
     let mut taps = vec![
-        TopicTap::<NavState>::open(node, sink, ProcessKind::Plant, time)?,
-        TopicTap::<ObstacleTruth>::open(node, sink, ProcessKind::Plant, time)?,
-        TopicTap::<ObstacleTracks>::open(node, sink, ProcessKind::Sonar, time)?,
-        TopicTap::<Guidance>::open(node, sink, ProcessKind::Planner, time)?,
-        TopicTap::<FinCommand>::open(node, sink, ProcessKind::Autopilot, time)?,
+        TopicTap::<NavState>::open(node, sink, ProcessKind::Plant, time, Cycles::OnePerCycle)?,
+        TopicTap::<ObstacleTruth>::open(node, sink, ProcessKind::Plant, time, Cycles::OnePerCycle)?,
+        TopicTap::<ObstacleTracks>::open(
+            node,
+            sink,
+            ProcessKind::Sonar,
+            time,
+            Cycles::OnePerCycle,
+        )?,
+        TopicTap::<Guidance>::open(node, sink, ProcessKind::Planner, time, Cycles::OnePerCycle)?,
+        TopicTap::<FinCommand>::open(
+            node,
+            sink,
+            ProcessKind::Autopilot,
+            time,
+            Cycles::OnePerCycle,
+        )?,
         EventTap::open(node, sink, time)?,
-        TopicTap::<RunControl>::open(node, sink, ProcessKind::Supervisor, time)?,
+        TopicTap::<RunControl>::open(node, sink, ProcessKind::Supervisor, time, Cycles::Any)?,
     ];
     // Its own timing samples it writes directly (see `drain_all`).
     for child in ProcessKind::CHILDREN {
         if child != ProcessKind::Logger {
-            taps.push(TopicTap::<StageTiming>::open(node, sink, child, time)?);
+            taps.push(TopicTap::<StageTiming>::open(
+                node,
+                sink,
+                child,
+                time,
+                Cycles::OnePerCycle,
+            )?);
         }
     }
     Ok(taps)
@@ -224,6 +261,9 @@ struct OwnTiming {
     channel: ChannelId,
     sequence: u32,
     time: TimeBase,
+    /// The newest navigation cycle written: a later one that is not the next says how many
+    /// the logger never received.
+    newest_nav: Option<u64>,
 }
 
 /// When the logger flushes: at least every `wall_ns` of wall time and every `sim_ns` of
@@ -292,8 +332,12 @@ fn drain_all(
             output_sent_ns: sent,
             exec_ns: per_cycle_ns,
             input_published_ns: header.publish_ns,
+            skipped: timing.newest_nav.map_or(0, |n| {
+                u32::try_from(header.cycle.saturating_sub(n + 1)).unwrap_or(u32::MAX)
+            }),
             ..StageTiming::default()
         };
+        timing.newest_nav = Some(header.cycle);
         // Written as published, about now.
         sample.header.publish_ns = sent;
         let time = timing.time.log_time_ns(&sample.header);
@@ -339,6 +383,7 @@ fn run(node: &Node, config: LoggerProcessConfig) -> anyhow::Result<()> {
         channel,
         sequence: 0,
         time,
+        newest_nav: None,
     };
     let mut flushing = Flushing {
         wall_ns: flush_ns,

@@ -44,8 +44,8 @@ pub use run::{
     claim_run, cleanup_run, iceoryx_config, restrict_to_owner, sweep_stale_runs, CleanupReport,
     RunId, RunIdError,
 };
-pub use settings::{FaultEffect, InjectedFault, ProcessSettings};
-pub use signals::{install_stop_handlers, request_stop, stop_requested};
+pub use settings::{Delivery, FaultEffect, InjectedFault, ProcessSettings};
+pub use signals::{install_stop_handlers, request_stop, stop_requested, stop_signal};
 pub use stage::{apply_fault, run_stage, Control};
 
 #[cfg(test)]

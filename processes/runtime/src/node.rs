@@ -145,20 +145,23 @@ impl Node {
     pub fn publisher<T: Topic>(&self) -> Result<Output<T>, RuntimeError> {
         let name = T::service_name(self.process);
         let (data, wake) = self.services::<T>(&name)?;
-        let give_up = self.settings.delivery_give_up();
         let builder = data.publisher_builder();
-        let builder = if give_up.is_zero() {
-            builder.backpressure_strategy(BackpressureStrategy::DiscardData)
-        } else {
-            builder
+        let builder = match self.settings.delivery {
+            crate::Delivery::Drop => {
+                builder.backpressure_strategy(BackpressureStrategy::DiscardData)
+            }
+            // iceoryx2 retries while the reader is connected (a dead reader's port is removed
+            // by the supervisor's clean-up, which ends the wait); a stop ends it too, so a
+            // publisher blocked by a hung reader still exits when told to.
+            crate::Delivery::Wait => builder
                 .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
-                .set_backpressure_handler(move |info: &iceoryx2::port::BackpressureInfo| {
-                    if info.elapsed_time > give_up {
+                .set_backpressure_handler(|_: &iceoryx2::port::BackpressureInfo| {
+                    if crate::stop_requested() {
                         iceoryx2::port::BackpressureAction::DiscardData
                     } else {
                         iceoryx2::port::BackpressureAction::Retry
                     }
-                })
+                }),
         };
         let publisher = builder.create().map_err(|e| topic_error(&name, e))?;
         let notifier = wake

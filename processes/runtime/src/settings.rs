@@ -14,10 +14,8 @@ pub struct ProcessSettings {
     /// How long a stage waits for its second input once the first input of a cycle is there,
     /// before it uses the last good one (and flags the cycle), s.
     pub input_timeout_s: f64,
-    /// How long a publisher keeps retrying to deliver to a reader whose buffer is full, s;
-    /// 0: drop the sample for that reader at once. Lockstep runs wait (so the logger loses
-    /// nothing), real-time runs never do (so a stuck reader cannot stall the control loop).
-    pub delivery_give_up_s: f64,
+    /// What a publisher does for a reader whose buffer is full.
+    pub delivery: Delivery,
     /// Faults this process injects into itself, for fault-isolated testing.
     pub faults: Vec<InjectedFault>,
     /// 0: the process's inputs wake it when a sample arrives. Above 0: the process observes,
@@ -30,6 +28,21 @@ pub struct ProcessSettings {
     /// (a cycle comes when the last is done). A stage waiting for the next cycle then sleeps
     /// until that cycle is due instead of looking every input timeout.
     pub cycle_period_s: f64,
+}
+
+/// What a publisher does when a reader's buffer is full.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Delivery {
+    /// Drops the sample for that reader at once: real time, where a stuck reader must not
+    /// stall the control loop (the drop shows in the reader's own count of what it missed).
+    #[default]
+    Drop,
+    /// Waits until the reader has room, for as long as the reader is connected and no stop
+    /// was requested: lockstep, which can always wait and so never loses a sample. A dead
+    /// reader's connection goes when the supervisor cleans up after it, a hung reader is the
+    /// supervisor's to find and restart; the run is held meanwhile.
+    Wait,
 }
 
 /// A fault a process injects into itself over a window of cycles.
@@ -57,15 +70,13 @@ pub enum FaultEffect {
 
 /// Default input timeout, s: long enough that only a fault triggers it.
 const DEFAULT_INPUT_TIMEOUT_S: f64 = 0.2;
-/// Default delivery give-up time, s.
-const DEFAULT_DELIVERY_GIVE_UP_S: f64 = 1.0;
 
 impl Default for ProcessSettings {
     fn default() -> Self {
         ProcessSettings {
             os: OsOptions::default(),
             input_timeout_s: DEFAULT_INPUT_TIMEOUT_S,
-            delivery_give_up_s: DEFAULT_DELIVERY_GIVE_UP_S,
+            delivery: Delivery::default(),
             faults: Vec::new(),
             poll_interval_s: 0.0,
             cycle_period_s: 0.0,
@@ -78,7 +89,6 @@ impl ProcessSettings {
         self.os.validate()?;
         for (key, v) in [
             ("input_timeout_s", self.input_timeout_s),
-            ("delivery_give_up_s", self.delivery_give_up_s),
             ("poll_interval_s", self.poll_interval_s),
             ("cycle_period_s", self.cycle_period_s),
         ] {
@@ -99,10 +109,6 @@ impl ProcessSettings {
 
     pub fn input_timeout(&self) -> Duration {
         Duration::from_secs_f64(self.input_timeout_s)
-    }
-
-    pub fn delivery_give_up(&self) -> Duration {
-        Duration::from_secs_f64(self.delivery_give_up_s)
     }
 
     /// The wall time between two cycles; `None` in lockstep.

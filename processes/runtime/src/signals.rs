@@ -6,6 +6,8 @@
 use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 
 static STOP: AtomicBool = AtomicBool::new(false);
+/// The first stop signal that arrived, or 0 (none, or a [`request_stop`]).
+static SIGNAL: AtomicI32 = AtomicI32::new(0);
 /// The stop eventfd, or -1 before [`install_stop_handlers`] (a negative descriptor is one
 /// `poll` leaves out).
 static STOP_FD: AtomicI32 = AtomicI32::new(-1);
@@ -23,7 +25,9 @@ fn raise() {
     }
 }
 
-extern "C" fn on_signal(_: libc::c_int) {
+extern "C" fn on_signal(signal: libc::c_int) {
+    // Only the first counts; a compare-exchange on an atomic is async-signal-safe.
+    let _ = SIGNAL.compare_exchange(0, signal, Ordering::SeqCst, Ordering::SeqCst);
     raise();
 }
 
@@ -66,6 +70,15 @@ pub fn install_stop_handlers() -> std::io::Result<()> {
 /// Whether SIGTERM or SIGINT has arrived (or [`request_stop`] was called).
 pub fn stop_requested() -> bool {
     STOP.load(Ordering::SeqCst)
+}
+
+/// The signal that stopped the process, when one did (`libc::SIGTERM` or `libc::SIGINT`):
+/// `None` before a stop and after a [`request_stop`] without one.
+pub fn stop_signal() -> Option<i32> {
+    match SIGNAL.load(Ordering::SeqCst) {
+        0 => None,
+        signal => Some(signal),
+    }
 }
 
 /// Asks the process's loops to end, as a signal would.

@@ -126,6 +126,9 @@ pub fn run_stage<A: Topic, B: Topic, O: Topic>(
                 output.publish(&sample)?;
             }
             let sent = monotonic_ns();
+            // Cycles gone past since the last computed one (a late stage goes on with the
+            // newest input); a restarted stage does not know what its predecessor computed.
+            let skipped = last_done.map_or(0, |done| hx.cycle.saturating_sub(done + 1));
             timing.publish_timing(&StageTiming {
                 header: Header::new(hx.cycle, hx.sim_time_s),
                 process: node.process() as u32,
@@ -134,6 +137,7 @@ pub fn run_stage<A: Topic, B: Topic, O: Topic>(
                 exec_ns: computed.saturating_sub(received),
                 input_published_ns: hx.publish_ns.max(hy.publish_ns),
                 flags,
+                skipped: u32::try_from(skipped).unwrap_or(u32::MAX),
                 ..StageTiming::default()
             })?;
             last_done = Some(hx.cycle);

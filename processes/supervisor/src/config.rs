@@ -118,9 +118,9 @@ pub fn child_config(
             ClockMode::Lockstep => LOCKSTEP_INPUT_TIMEOUT_S,
             ClockMode::Realtime => REALTIME_INPUT_TIMEOUT_SHARE * period_s,
         },
-        delivery_give_up_s: match launch.mission.clock {
-            ClockMode::Lockstep => LOCKSTEP_DELIVERY_GIVE_UP_S,
-            ClockMode::Realtime => 0.0,
+        delivery: match launch.mission.clock {
+            ClockMode::Lockstep => auv_runtime::Delivery::Wait,
+            ClockMode::Realtime => auv_runtime::Delivery::Drop,
         },
         faults: injected_faults(launch, process),
         cycle_period_s: match launch.mission.clock {
@@ -193,9 +193,6 @@ pub fn injected_faults(
 const LOCKSTEP_INPUT_TIMEOUT_S: f64 = 2.0;
 /// In real time a stage waits this share of the control period for its second input.
 const REALTIME_INPUT_TIMEOUT_SHARE: f64 = 0.3;
-/// In lockstep a publisher waits this long for a reader with a full buffer (the logger)
-/// before it drops the sample for that reader, s.
-const LOCKSTEP_DELIVERY_GIVE_UP_S: f64 = 1.0;
 
 /// How often the observers of a run (the logger and the supervisor) read their inputs, s. They
 /// are never woken by a sample, so a publish wakes only the stages that compute from it. In

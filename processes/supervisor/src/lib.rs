@@ -41,9 +41,20 @@ pub const EXIT_ABORTED: u8 = 4;
 pub const EXIT_COLLISION: u8 = 5;
 /// Exit code of a run whose planner gave up on a waypoint it kept missing.
 pub const EXIT_WAYPOINT_MISSED: u8 = 6;
-/// Exit code of a run stopped by SIGINT or SIGTERM (128 + SIGINT, as shells report it), its
-/// log, summary and timing finished.
+/// Exit code of a run stopped by SIGINT (Ctrl-C), or by the stop of its caller (128 + SIGINT,
+/// as shells report it), its log, summary and timing finished.
 pub const EXIT_INTERRUPTED: u8 = 130;
+/// Exit code of a run stopped by SIGTERM (128 + SIGTERM), finished as one stopped by SIGINT.
+pub const EXIT_TERMINATED: u8 = 143;
+
+/// The exit code of a process stopped by `signal` (see [`auv_runtime::stop_signal`]).
+pub fn stop_exit_code(signal: Option<i32>) -> u8 {
+    if signal == Some(libc::SIGTERM) {
+        EXIT_TERMINATED
+    } else {
+        EXIT_INTERRUPTED
+    }
+}
 
 /// The exit code of a run that ended as `end` with `summary`.
 pub fn exit_code(end: RunEnd, summary: &Summary) -> u8 {
@@ -55,7 +66,7 @@ pub fn exit_code(end: RunEnd, summary: &Summary) -> u8 {
         RunEnd::TimeLimit => EXIT_TIME_LIMIT,
         RunEnd::WaypointMissed => EXIT_WAYPOINT_MISSED,
         RunEnd::Aborted => EXIT_ABORTED,
-        RunEnd::Interrupted => EXIT_INTERRUPTED,
+        RunEnd::Interrupted { signal } => stop_exit_code(signal),
     }
 }
 
@@ -113,7 +124,7 @@ pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
                 RunEnd::TimeLimit => "time limit reached before the last waypoint",
                 RunEnd::WaypointMissed => "waypoint missed: the planner gave up on it",
                 RunEnd::Aborted => "mission aborted, vehicle in its safe state",
-                RunEnd::Interrupted => "stopped by a signal",
+                RunEnd::Interrupted { .. } => "stopped by a signal",
             };
             let code = exit_code(outcome.end, &outcome.summary);
             let speed = outcome.summary.sim_time_s / outcome.wall_time.as_secs_f64().max(1e-9);
@@ -211,8 +222,32 @@ mod tests {
             (RunEnd::WaypointMissed, 50.0, EXIT_COLLISION),
             (RunEnd::Aborted, 100.0, EXIT_ABORTED),
             (RunEnd::Aborted, 50.0, EXIT_COLLISION),
-            (RunEnd::Interrupted, 100.0, EXIT_INTERRUPTED),
-            (RunEnd::Interrupted, 50.0, EXIT_COLLISION),
+            (
+                RunEnd::Interrupted { signal: None },
+                100.0,
+                EXIT_INTERRUPTED,
+            ),
+            (
+                RunEnd::Interrupted {
+                    signal: Some(libc::SIGINT),
+                },
+                100.0,
+                EXIT_INTERRUPTED,
+            ),
+            (
+                RunEnd::Interrupted {
+                    signal: Some(libc::SIGTERM),
+                },
+                100.0,
+                EXIT_TERMINATED,
+            ),
+            (
+                RunEnd::Interrupted {
+                    signal: Some(libc::SIGTERM),
+                },
+                50.0,
+                EXIT_COLLISION,
+            ),
         ] {
             assert_eq!(
                 exit_code(end, &summary(distance_m)),

@@ -73,7 +73,10 @@ pub enum RunEnd {
     Aborted,
     /// SIGINT or SIGTERM stopped the run: it ends there as at any other end (the logger
     /// finishes its file, the summary and timing are written).
-    Interrupted,
+    Interrupted {
+        /// The signal, as [`auv_runtime::stop_signal`] gives it.
+        signal: Option<i32>,
+    },
 }
 
 /// Something the supervisor saw or did during the run.
@@ -202,6 +205,9 @@ struct Supervisor<'a> {
     node: Node,
     services: Services,
     control: Output<RunControl>,
+    /// In lockstep, a cycle the run is held at until the logger has written it (see
+    /// [`Self::held_until`]).
+    logger_hold: Option<u64>,
     order: RunControl,
     events: Output<SupervisorEvent>,
     watch: Watch,
@@ -410,6 +416,7 @@ impl<'a> Supervisor<'a> {
                 run_until_cycle: u64::MAX,
                 ..RunControl::default()
             },
+            logger_hold: None,
             events,
             watch,
             children: Vec::new(),
@@ -528,7 +535,11 @@ impl<'a> Supervisor<'a> {
         let text = format!("run {} started", self.run_id);
         self.incident(event_kind::RUN_STARTED, ProcessKind::Supervisor, 0.0, text)?;
         if self.lockstep() {
-            self.order.run_until_cycle = self.barrier();
+            // Held at cycle 0 until the logger has written it: a subscriber connects to a
+            // publisher when it first reads, and a lockstep loop could otherwise fill a
+            // buffer the logger has not connected to yet, whose samples no wait can save.
+            self.logger_hold = Some(0);
+            self.order.run_until_cycle = self.held_until();
         }
         self.order.started = 1;
         self.publish_order()?;
@@ -545,7 +556,7 @@ impl<'a> Supervisor<'a> {
                 event_kind::RUN_ABORTED,
                 "mission aborted; vehicle in its safe state",
             ),
-            RunEnd::Interrupted => (event_kind::RUN_INTERRUPTED, "stopped by a signal"),
+            RunEnd::Interrupted { .. } => (event_kind::RUN_INTERRUPTED, "stopped by a signal"),
         };
         self.incident(kind, ProcessKind::Supervisor, 0.0, text.to_string())?;
         // The logger first: every sample is published by now, and it drains its queues on
@@ -606,6 +617,13 @@ impl<'a> Supervisor<'a> {
         }))
     }
 
+    /// The last cycle a lockstep run may go to: the [`Self::barrier`], or before it the cycle
+    /// the run waits at for the logger.
+    fn held_until(&self) -> u64 {
+        self.logger_hold
+            .map_or(self.barrier(), |h| h.min(self.barrier()))
+    }
+
     /// The cycle before the next planned fault: a lockstep run is held there while the fault is
     /// injected.
     fn barrier(&self) -> u64 {
@@ -662,6 +680,21 @@ impl<'a> Supervisor<'a> {
             if let Some(bar) = &mut bar {
                 bar.set(self.next_cycle);
             }
+            // Released once the logger has written the held cycle, or when there is no logger
+            // to wait for (it died, or hangs and the launch file lets the run go on without it).
+            let logger = ProcessKind::Logger;
+            let released = self.logger_hold.is_some_and(|hold| {
+                self.answered.get(logger.name()).is_some_and(|n| *n > hold)
+                    || !self.children.iter().any(|c| c.kind == logger)
+                    || self.hung.iter().any(|(p, _)| *p == logger)
+            });
+            if released {
+                self.logger_hold = None;
+                if self.order.aborted == 0 {
+                    self.order.run_until_cycle = self.held_until();
+                    self.publish_order()?;
+                }
+            }
             if let Some(end) = self.finished() {
                 return Ok(end);
             }
@@ -693,7 +726,9 @@ impl<'a> Supervisor<'a> {
             wakeables.extend(self.children.iter().map(|c| c as &dyn Wakeable));
             if wait_any(&wakeables, Some(tick))? == WaitOutcome::Stop {
                 // The run ends here, and like any other end.
-                return Ok(RunEnd::Interrupted);
+                return Ok(RunEnd::Interrupted {
+                    signal: auv_runtime::stop_signal(),
+                });
             }
         }
     }
@@ -971,7 +1006,7 @@ impl<'a> Supervisor<'a> {
             self.handle_exits()?;
         }
         if self.lockstep() {
-            self.order.run_until_cycle = self.barrier();
+            self.order.run_until_cycle = self.held_until();
             self.publish_order()?;
         }
         self.expect_from = Instant::now();
@@ -1124,8 +1159,18 @@ impl<'a> Supervisor<'a> {
     /// Starts `kind` again after `backoff`: cleans up what the dead one left, starts the new
     /// one where the run stands, waits until it has joined and connects everyone to it.
     fn restart(&mut self, kind: ProcessKind, backoff: Duration) -> Result<(), RunError> {
-        // The configured back-off itself: the restart waits on purpose, nothing to wake it.
-        std::thread::sleep(backoff);
+        // The configured back-off itself: the restart waits on purpose, for nothing but a stop
+        // (then the run ends as stopped, without the restart).
+        let until = Instant::now() + backoff;
+        loop {
+            let left = until.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                break;
+            }
+            if wait_any(&[], Some(left))? == WaitOutcome::Stop {
+                return Ok(());
+            }
+        }
         let cleaned = self.node.cleanup_dead_nodes();
         let count = {
             let c = self.restarts.entry(kind.name()).or_default();
@@ -1177,9 +1222,34 @@ impl<'a> Supervisor<'a> {
             }
             _ => Restart::default(),
         };
+        // A lockstep run waits for the new process: held at the cycle it stands at, it loses
+        // nothing to the restart (a restarted logger writes on from there).
+        let hold = self.lockstep() && self.order.aborted == 0;
+        if hold {
+            let at = self.last_nav.map_or(0, |n| n.header.cycle);
+            self.order.run_until_cycle = self.order.run_until_cycle.min(at);
+            self.publish_order()?;
+        }
         self.spawn(kind, &restart)?;
         self.wait_for_join(self.options.startup_timeout)?;
         self.order.reconnect_epoch += 1;
+        if hold {
+            // The logger connects to a new publisher (or, restarted itself, to every one) when
+            // it next reads: the run goes one cycle on and waits until the logger has written
+            // it. A restarted logger's count starts again.
+            let at = self.last_nav.map_or(0, |n| n.header.cycle);
+            if kind == ProcessKind::Logger {
+                self.answered.remove(ProcessKind::Logger.name());
+            }
+            let after = self
+                .answered
+                .get(ProcessKind::Logger.name())
+                .copied()
+                .unwrap_or(0)
+                .max(at + 1);
+            self.logger_hold = Some(self.logger_hold.map_or(after, |h| h.max(after)));
+            self.order.run_until_cycle = self.held_until();
+        }
         self.publish_order()?;
         self.expect_from = Instant::now();
         self.hung.retain(|(p, _)| *p != kind);

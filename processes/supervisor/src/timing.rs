@@ -38,9 +38,13 @@ pub struct Miss {
     pub process: ProcessKind,
     /// True for the end-to-end deadline, false for the stage's own budget.
     pub end_to_end: bool,
-    /// How long it took, ns; `None`: the fin command never came (the plant held the last one).
+    /// How long it took, ns; `None`: the fin command never came (the plant held the last one),
+    /// or the stage skipped the cycle.
     pub took_ns: Option<u64>,
     pub budget_ns: u64,
+    /// Above 0: the stage answered none of the cycles from `cycle` on, this many (a real-time
+    /// stage that fell behind went on with the newest input; a dead one was being restarted).
+    pub skipped: u64,
 }
 
 impl std::fmt::Display for Miss {
@@ -50,6 +54,17 @@ impl std::fmt::Display for Miss {
         } else {
             "budget"
         };
+        if self.skipped > 0 {
+            return write!(
+                f,
+                "cycle {}: {} skipped {} cycle(s) ({} to {}): no output, so no deadline met",
+                self.cycle,
+                self.process.name(),
+                self.skipped,
+                self.cycle,
+                self.cycle + self.skipped - 1
+            );
+        }
         match self.took_ns {
             Some(took) => write!(
                 f,
@@ -113,7 +128,11 @@ pub struct StageSummary {
     /// Newest input published to input received: the hop into this process.
     pub transport: Distribution,
     pub budget_us: f64,
+    /// Cycles that missed the budget: computed too slowly, or skipped.
     pub misses: u64,
+    /// Of those, the cycles the process went past without computing them (as its timing
+    /// samples say).
+    pub skipped: u64,
     /// Mean execution time as a share of the control period.
     pub period_share: f64,
 }
@@ -136,6 +155,7 @@ struct StageSeries {
     input_to_output: LatencyHistogram,
     transport: LatencyHistogram,
     misses: u64,
+    skipped: u64,
 }
 
 /// Collects a run's timing.
@@ -189,6 +209,21 @@ impl TimingReport {
             .copied()
             .unwrap_or(u64::MAX);
         let series = self.stages.entry(process.name()).or_default();
+        // The cycles the process says it went past, just before this one (what it reports,
+        // not a gap in what arrived: an observer that lost samples is no stage that skipped).
+        let skipped = u64::from(t.skipped);
+        if skipped > 0 {
+            series.skipped += skipped;
+            series.misses += skipped;
+            misses.push(Miss {
+                cycle: t.header.cycle.saturating_sub(skipped),
+                process,
+                end_to_end: false,
+                took_ns: None,
+                budget_ns: budget,
+                skipped,
+            });
+        }
         series.execution.record(t.exec_ns);
         if t.input_published_ns > 0 {
             series
@@ -206,6 +241,7 @@ impl TimingReport {
                 end_to_end: false,
                 took_ns: Some(t.exec_ns),
                 budget_ns: budget,
+                skipped: 0,
             });
         }
         if process == ProcessKind::Plant {
@@ -222,6 +258,7 @@ impl TimingReport {
                 end_to_end: true,
                 took_ns: None,
                 budget_ns: self.budgets.end_to_end_ns,
+                skipped: 0,
             });
         } else if process == ProcessKind::Plant && t.input_received_ns > 0 {
             let cycle = t.header.cycle;
@@ -268,6 +305,7 @@ impl TimingReport {
                 end_to_end: true,
                 took_ns: Some(took),
                 budget_ns: self.budgets.end_to_end_ns,
+                skipped: 0,
             }
         })
     }
@@ -307,6 +345,7 @@ impl TimingReport {
                         .get(p.name())
                         .map_or(f64::INFINITY, |b| *b as f64 / 1e3),
                     misses: s.misses,
+                    skipped: s.skipped,
                 })
             })
             .collect();
@@ -325,13 +364,22 @@ impl std::fmt::Display for TimingSummary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         writeln!(
             f,
-            "  timing (us)     {:>9} {:>9} {:>9} {:>9}   {:>9} {:>9}   {:>9} {:>7} {:>7}",
-            "exec p50", "p99", "p99.9", "max", "in->out", "hop p99", "budget", "misses", "period"
+            "  timing (us)     {:>9} {:>9} {:>9} {:>9}   {:>9} {:>9}   {:>9} {:>7} {:>7} {:>7}",
+            "exec p50",
+            "p99",
+            "p99.9",
+            "max",
+            "in->out",
+            "hop p99",
+            "budget",
+            "misses",
+            "skipped",
+            "period"
         )?;
         for s in &self.stages {
             writeln!(
                 f,
-                "  {:<14} {:>9.1} {:>9.1} {:>9.1} {:>9.1}   {:>9.1} {:>9.1}   {:>9.1} {:>7} {:>6.1}%",
+                "  {:<14} {:>9.1} {:>9.1} {:>9.1} {:>9.1}   {:>9.1} {:>9.1}   {:>9.1} {:>7} {:>7} {:>6.1}%",
                 s.process,
                 s.execution.p50_us,
                 s.execution.p99_us,
@@ -341,6 +389,7 @@ impl std::fmt::Display for TimingSummary {
                 s.transport.p99_us,
                 s.budget_us,
                 s.misses,
+                s.skipped,
                 s.period_share * 100.0
             )?;
         }
@@ -450,9 +499,55 @@ mod tests {
         // Navigation stamps arriving first work the same.
         let mut report = TimingReport::new(budgets());
         assert!(report.observe_nav(7, 1_000).is_empty());
-        let misses = report.observe_stage(&timing(Plant, 7, 0, 7_000, 10));
+        let misses: Vec<Miss> = report
+            .observe_stage(&timing(Plant, 7, 0, 7_000, 10))
+            .into_iter()
+            .filter(|m| m.end_to_end)
+            .collect();
         assert_eq!(misses.len(), 1);
         assert!(misses[0].end_to_end && misses[0].took_ns == Some(6_000));
+    }
+
+    #[test]
+    fn the_cycles_a_stage_says_it_skipped_are_misses() {
+        use ProcessKind::*;
+        // (the planner's timing samples: (cycle, skipped before it); skipped in all; misses as
+        // events: (first skipped cycle, count))
+        for (samples, skipped, events) in [
+            (&[(0u64, 0u32), (1, 0), (2, 0)][..], 0, &[][..]),
+            (&[(0, 0), (1, 0), (3, 1), (4, 0)], 1, &[(2u64, 1u64)][..]),
+            (&[(0, 0), (4, 3), (5, 0), (9, 3)], 6, &[(1, 3), (6, 3)]),
+            // Samples lost on the way (cycles 2 and 3 never arrive) are no skip of the stage.
+            (&[(0, 0), (1, 0), (4, 0)], 0, &[]),
+        ] {
+            let mut report = TimingReport::new(budgets());
+            let mut seen = Vec::new();
+            for (k, skipped) in samples {
+                let t = StageTiming {
+                    skipped: *skipped,
+                    ..timing(Planner, *k, 0, 10, 100)
+                };
+                for m in report.observe_stage(&t) {
+                    assert!(!m.end_to_end && m.took_ns.is_none(), "{samples:?}: {m}");
+                    seen.push((m.cycle, m.skipped));
+                }
+            }
+            assert_eq!(seen, events, "{samples:?}");
+            let summary = report.summary();
+            let planner = summary
+                .stages
+                .iter()
+                .find(|s| s.process == "planner")
+                .expect("planner");
+            assert_eq!(
+                (planner.skipped, planner.misses),
+                (skipped, skipped),
+                "{samples:?}"
+            );
+            if skipped > 0 {
+                assert!(summary.to_string().contains(" skipped"), "{summary}");
+            }
+        }
     }
 
     #[test]
