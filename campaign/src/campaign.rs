@@ -38,7 +38,9 @@ pub struct Campaign {
 impl Campaign {
     /// Reads `path`, its base launch file, and plans the runs.
     pub fn load(path: &Path) -> Result<Campaign, CampaignError> {
-        let text = std::fs::read_to_string(path).map_err(|e| CampaignError::Unreadable {
+        // A campaign file is read as a launch file is: a regular UTF-8 file of at most 1 MiB.
+        let read = auv_supervisor::launch::read_launch_text;
+        let text = read(path).map_err(|e| CampaignError::Unreadable {
             file: path.to_path_buf(),
             reason: e.to_string(),
         })?;
@@ -47,11 +49,10 @@ impl Campaign {
             .parent()
             .unwrap_or(Path::new("."))
             .join(&file.campaign.base);
-        let base_text =
-            std::fs::read_to_string(&base_path).map_err(|e| CampaignError::Unreadable {
-                file: base_path.clone(),
-                reason: e.to_string(),
-            })?;
+        let base_text = read(&base_path).map_err(|e| CampaignError::Unreadable {
+            file: base_path.clone(),
+            reason: e.to_string(),
+        })?;
         let runs = plan(&file, path, &base_path, &base_text)?;
         let id = fnv1a_hex(format!("{text}\0{base_text}").as_bytes());
         Ok(Campaign {

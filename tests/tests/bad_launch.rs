@@ -117,8 +117,24 @@ fn an_unreadable_launch_file_is_refused_with_its_name() {
     let missing = scratch.path.join("no-such-file.toml");
     let not_text = scratch.path.join("not-text.toml");
     std::fs::write(&not_text, [0xff, 0xfe, 0x00, b'[', 0x80]).expect("write");
+    // A device behind a symlink (read forever), a FIFO nobody writes to (blocks the open), and
+    // a valid TOML file of 1 MiB and one byte.
+    let zeros = scratch.path.join("zeros.toml");
+    std::os::unix::fs::symlink("/dev/zero", &zeros).expect("symlink");
+    let fifo = scratch.path.join("fifo.toml");
+    let made = Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .expect("mkfifo runs");
+    assert!(made.success(), "mkfifo");
+    let huge = scratch.path.join("huge.toml");
+    let comment = format!("#{}\n", "x".repeat(1022));
+    let mut text = comment.repeat(1024);
+    text.push('\n');
+    assert_eq!(text.len(), (1 << 20) + 1);
+    std::fs::write(&huge, text).expect("write");
     let mut failures = Vec::new();
-    for path in [missing, not_text, scratch.path.clone()] {
+    for path in [missing, not_text, scratch.path.clone(), zeros, fifo, huge] {
         let prefix = format!("auv: {}: cannot read: ", path.display());
         for wrong in check(&path, &scratch.path, &prefix) {
             failures.push(format!("{}: {wrong}", path.display()));

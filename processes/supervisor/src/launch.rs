@@ -525,10 +525,46 @@ pub enum LaunchError {
     },
 }
 
+/// The largest launch file read, bytes: a launch file is a page or two of settings (with every
+/// term set of the paper spelt out, a few kilobytes), and its text goes into every log.
+pub const MAX_LAUNCH_BYTES: u64 = 1 << 20;
+
+/// The text of the launch file `path`: a regular file (a symlink to one is followed) of at
+/// most [`MAX_LAUNCH_BYTES`], in UTF-8. A device, a FIFO or a folder is refused before it is
+/// opened, so neither `/dev/zero` nor a pipe nobody writes to can hold the reader.
+pub fn read_launch_text(path: &Path) -> std::io::Result<String> {
+    use std::io::{Error, ErrorKind, Read};
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        return Err(Error::new(
+            ErrorKind::InvalidInput,
+            "not a regular file (a launch file is one)",
+        ));
+    }
+    let too_big = || {
+        Error::new(
+            ErrorKind::InvalidData,
+            format!("larger than {MAX_LAUNCH_BYTES} bytes (a launch file is a few kilobytes)"),
+        )
+    };
+    if meta.len() > MAX_LAUNCH_BYTES {
+        return Err(too_big());
+    }
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)?
+        .take(MAX_LAUNCH_BYTES + 1)
+        .read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > MAX_LAUNCH_BYTES {
+        return Err(too_big());
+    }
+    String::from_utf8(bytes)
+        .map_err(|e| Error::new(ErrorKind::InvalidData, format!("not UTF-8 text: {e}")))
+}
+
 impl LaunchFile {
     /// Reads and validates `path`.
     pub fn load(path: &Path) -> Result<LaunchFile, LaunchError> {
-        let text = std::fs::read_to_string(path).map_err(|e| LaunchError::Unreadable {
+        let text = read_launch_text(path).map_err(|e| LaunchError::Unreadable {
             file: path.to_path_buf(),
             reason: e.to_string(),
         })?;

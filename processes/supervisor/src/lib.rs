@@ -84,7 +84,7 @@ fn write_json(path: &std::path::Path, what: &str, value: &impl serde::Serialize)
 /// Loads `path`, runs it and prints the summary; what both `auv run` and `auv-supervisor` do.
 /// Returns the process exit code.
 pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
-    let text = match std::fs::read_to_string(path) {
+    let text = match crate::launch::read_launch_text(path) {
         Ok(t) => t,
         Err(e) => {
             eprintln!("auv: {}: cannot read: {e}", path.display());
