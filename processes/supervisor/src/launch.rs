@@ -508,6 +508,10 @@ impl Default for LogSettings {
 
 /// Longest mission a launch file may ask for, s of simulation time (a day).
 const MAX_TIME_LIMIT_S: f64 = 86_400.0;
+/// The longest mission name: it begins every file name of the run
+/// (`<mission>-<run id>-<n>.summary.json`, about 40 characters more), which stays far below
+/// the 255 bytes a file name may have.
+const MAX_MISSION_NAME_LEN: usize = 64;
 /// Highest control rate, Hz.
 const MAX_CONTROL_RATE_HZ: f64 = 10_000.0;
 
@@ -637,6 +641,7 @@ impl LaunchFile {
         )?;
         positive_at_most("mission.time_limit_s", m.time_limit_s, MAX_TIME_LIMIT_S)?;
         if m.name.is_empty()
+            || m.name.len() > MAX_MISSION_NAME_LEN
             || !m
                 .name
                 .chars()
@@ -644,7 +649,9 @@ impl LaunchFile {
         {
             return Err((
                 "mission.name".into(),
-                "must be letters, digits, '-' or '_' (it names the log file)".into(),
+                format!(
+                    "must be 1 to {MAX_MISSION_NAME_LEN} letters, digits, '-' or '_' (it names the log and the files beside it)"
+                ),
             ));
         }
         for (i, v) in self.vehicle.position_m.iter().enumerate() {
