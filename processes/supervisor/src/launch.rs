@@ -508,6 +508,15 @@ impl Default for LogSettings {
 
 /// Longest mission a launch file may ask for, s of simulation time (a day).
 const MAX_TIME_LIMIT_S: f64 = 86_400.0;
+/// The farthest a launch file may place anything from the origin (the vehicle, a waypoint, an
+/// obstacle), and the largest obstacle radius, m. With [`MAX_OBSTACLE_SPEED_MPS`] and a day's
+/// time limit an obstacle ends within 1e6 + 50 * 86,400 = 5.3e6 m, inside what a sample may
+/// hold ([`ipc_types::MAX_COORDINATE_M`], 1e7 m): nothing the launch file accepts is
+/// refused at run time.
+const MAX_LAUNCH_COORDINATE_M: f64 = 1.0e6;
+/// The fastest obstacle, m/s: a torpedo goes about 25 m/s; 50 m/s leaves room and stays far
+/// below the samples' bound.
+const MAX_OBSTACLE_SPEED_MPS: f64 = 50.0;
 /// The longest mission name: it begins every file name of the run
 /// (`<mission>-<run id>-<n>.summary.json`, about 40 characters more), which stays far below
 /// the 255 bytes a file name may have.
@@ -655,7 +664,12 @@ impl LaunchFile {
             ));
         }
         for (i, v) in self.vehicle.position_m.iter().enumerate() {
-            finite(&format!("vehicle.position_m[{i}]"), *v)?;
+            coordinate(&format!("vehicle.position_m[{i}]"), *v)?;
+        }
+        for (i, w) in self.planner.waypoints_m.iter().enumerate() {
+            for v in w {
+                coordinate(&format!("planner.waypoints_m[{i}]"), *v)?;
+            }
         }
         finite("vehicle.heading_deg", self.vehicle.heading_deg)?;
         finite("vehicle.pitch_deg", self.vehicle.pitch_deg)?;
@@ -723,12 +737,26 @@ impl LaunchFile {
         }
         for (i, o) in self.obstacles.iter().enumerate() {
             for (j, v) in o.position_m.iter().enumerate() {
-                finite(&format!("obstacles[{i}].position_m[{j}]"), *v)?;
+                coordinate(&format!("obstacles[{i}].position_m[{j}]"), *v)?;
             }
             for (j, v) in o.velocity_mps.iter().enumerate() {
                 finite(&format!("obstacles[{i}].velocity_mps[{j}]"), *v)?;
             }
-            positive(&format!("obstacles[{i}].radius_m"), o.radius_m)?;
+            let speed = o.velocity_mps.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if speed > MAX_OBSTACLE_SPEED_MPS {
+                return Err((
+                    format!("obstacles[{i}].velocity_mps"),
+                    format!(
+                        "{speed} m/s; at most {MAX_OBSTACLE_SPEED_MPS} m/s (nothing under water \
+                         goes faster)"
+                    ),
+                ));
+            }
+            positive_at_most(
+                &format!("obstacles[{i}].radius_m"),
+                o.radius_m,
+                MAX_LAUNCH_COORDINATE_M,
+            )?;
             if self.obstacles[..i].iter().any(|p| p.id == o.id) {
                 return Err((
                     format!("obstacles[{i}].id"),
@@ -832,20 +860,24 @@ fn finite(key: &str, value: f64) -> Result<(), (String, String)> {
     }
 }
 
-fn positive(key: &str, value: f64) -> Result<(), (String, String)> {
-    finite(key, value)?;
-    if value <= 0.0 {
-        return Err((key.to_string(), format!("must be positive, not {value}")));
-    }
-    Ok(())
-}
-
 fn non_negative_at_most(key: &str, value: f64, max: f64) -> Result<(), (String, String)> {
     finite(key, value)?;
     if !(0.0..=max).contains(&value) {
         return Err((
             key.to_string(),
             format!("must be in [0, {max}], not {value}"),
+        ));
+    }
+    Ok(())
+}
+
+/// A coordinate: finite and within [`MAX_LAUNCH_COORDINATE_M`] of the origin.
+fn coordinate(key: &str, value: f64) -> Result<(), (String, String)> {
+    finite(key, value)?;
+    if value.abs() > MAX_LAUNCH_COORDINATE_M {
+        return Err((
+            key.to_string(),
+            format!("must be within {MAX_LAUNCH_COORDINATE_M} m of the origin, not {value}"),
         ));
     }
     Ok(())

@@ -122,7 +122,12 @@ fn errors_name_line_and_key() {
     );
     check(
         &[("radius_m = 60.0", "radius_m = 0.0")],
-        Err((21, "obstacles[0].radius_m", "must be positive")),
+        Err((21, "obstacles[0].radius_m", "must be in (0, 1000000]")),
+    );
+    // Beyond what the samples of a day's run could hold: refused here, not at run time.
+    check(
+        &[("radius_m = 60.0", "radius_m = 2.0e6")],
+        Err((21, "obstacles[0].radius_m", "must be in (0, 1000000]")),
     );
     check(
         &[(
