@@ -523,6 +523,9 @@ const MAX_OBSTACLE_SPEED_MPS: f64 = 50.0;
 const MAX_MISSION_NAME_LEN: usize = 64;
 /// Highest control rate, Hz.
 const MAX_CONTROL_RATE_HZ: f64 = 10_000.0;
+/// Lowest control rate, Hz: below it a cycle of the 3 m/s vehicle is metres of travel, and the
+/// periods, budgets and hang limits derived from it stop meaning anything.
+const MIN_CONTROL_RATE_HZ: f64 = 1.0;
 
 /// Why a launch file was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -643,11 +646,16 @@ impl LaunchFile {
     /// Checks what the types alone cannot; the error is the key path and the reason.
     fn validate(&self) -> Result<(), (String, String)> {
         let m = &self.mission;
-        positive_at_most(
-            "mission.control_rate_hz",
-            m.control_rate_hz,
-            MAX_CONTROL_RATE_HZ,
-        )?;
+        finite("mission.control_rate_hz", m.control_rate_hz)?;
+        if !(MIN_CONTROL_RATE_HZ..=MAX_CONTROL_RATE_HZ).contains(&m.control_rate_hz) {
+            return Err((
+                "mission.control_rate_hz".into(),
+                format!(
+                    "must be in [{MIN_CONTROL_RATE_HZ}, {MAX_CONTROL_RATE_HZ}] Hz, not {}",
+                    m.control_rate_hz
+                ),
+            ));
+        }
         positive_at_most("mission.time_limit_s", m.time_limit_s, MAX_TIME_LIMIT_S)?;
         if m.name.is_empty()
             || m.name.len() > MAX_MISSION_NAME_LEN
