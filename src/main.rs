@@ -345,8 +345,7 @@ fn hint_recover(files: &[PathBuf]) {
 fn recover(file: &Path, output: Option<&Path>, replace: bool) -> ExitCode {
     let options = auv_logger::SinkOptions::default();
     let beside = || {
-        let stem = file.file_stem().unwrap_or(file.as_os_str()).to_owned();
-        let mut name = stem;
+        let mut name = file.file_stem().unwrap_or(file.as_os_str()).to_owned();
         name.push(".recovered.mcap");
         file.with_file_name(name)
     };

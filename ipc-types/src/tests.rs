@@ -140,6 +140,17 @@ fn arrays_serialise_their_valid_entries_only() {
     let json = serde_json::to_value(truth).expect("serialises");
     assert_eq!(json["obstacles"].as_array().map(Vec::len), Some(2));
     assert_eq!(json["obstacles"][1]["id"], 7);
+    // Their schemas say so: at most MAX_OBSTACLES entries (the attribute takes a literal).
+    for (schema, field) in [
+        (schemars::schema_for!(ObstacleTruth), "obstacles"),
+        (schemars::schema_for!(ObstacleTracks), "tracks"),
+    ] {
+        let schema = serde_json::to_value(schema).expect("schema");
+        assert_eq!(
+            schema["properties"][field]["maxItems"], MAX_OBSTACLES,
+            "{field}"
+        );
+    }
 }
 
 #[test]

@@ -60,9 +60,10 @@ struct TopicTap<T: Topic + SceneSample> {
     channel: ChannelId,
     sequence: u32,
     time: TimeBase,
-    /// For a topic with one sample per cycle, the newest cycle written: a process restarted
+    cycles: Cycles,
+    /// The newest cycle written: on a topic with one sample per cycle, a process restarted
     /// where the run stood publishes that cycle again, and the log keeps it once.
-    newest_cycle: Option<Option<u64>>,
+    newest_cycle: Option<u64>,
 }
 
 /// Whether a topic has one sample per cycle (the run control and the events do not).
@@ -92,7 +93,8 @@ impl<T: Topic + SceneSample> TopicTap<T> {
             channel,
             sequence: 0,
             time,
-            newest_cycle: (cycles == Cycles::OnePerCycle).then_some(None),
+            cycles,
+            newest_cycle: None,
         }))
     }
 }
@@ -106,18 +108,17 @@ impl<T: Topic + SceneSample> Tap for TopicTap<T> {
     ) -> anyhow::Result<usize> {
         let mut result = Ok(());
         let (channel, sequence, base) = (self.channel, &mut self.sequence, self.time);
-        let newest_cycle = &mut self.newest_cycle;
+        let (one_per_cycle, newest_cycle) =
+            (self.cycles == Cycles::OnePerCycle, &mut self.newest_cycle);
         let count = self.input.receive_each(|sample| {
             if result.is_err() {
                 return;
             }
             let header = sample.header();
-            if let Some(newest) = newest_cycle.as_mut() {
-                if newest.is_some_and(|n| header.cycle <= n) {
-                    return;
-                }
-                *newest = Some(header.cycle);
+            if one_per_cycle && newest_cycle.is_some_and(|n| header.cycle <= n) {
+                return;
             }
+            *newest_cycle = Some(header.cycle);
             let time = base.log_time_ns(header);
             result = sink.write_json(channel, *sequence, time, time, sample);
             *sequence = sequence.wrapping_add(1);

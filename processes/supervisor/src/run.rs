@@ -1225,8 +1225,9 @@ impl<'a> Supervisor<'a> {
         // A lockstep run waits for the new process: held at the cycle it stands at, it loses
         // nothing to the restart (a restarted logger writes on from there).
         let hold = self.lockstep() && self.order.aborted == 0;
+        // Nothing is read while the new process starts, so this is where the run stands after.
+        let at = self.last_nav.map_or(0, |n| n.header.cycle);
         if hold {
-            let at = self.last_nav.map_or(0, |n| n.header.cycle);
             self.order.run_until_cycle = self.order.run_until_cycle.min(at);
             self.publish_order()?;
         }
@@ -1237,7 +1238,6 @@ impl<'a> Supervisor<'a> {
             // The logger connects to a new publisher (or, restarted itself, to every one) when
             // it next reads: the run goes one cycle on and waits until the logger has written
             // it. A restarted logger's count starts again.
-            let at = self.last_nav.map_or(0, |n| n.header.cycle);
             if kind == ProcessKind::Logger {
                 self.answered.remove(ProcessKind::Logger.name());
             }

@@ -42,8 +42,9 @@ pub struct Miss {
     /// or the stage skipped the cycle.
     pub took_ns: Option<u64>,
     pub budget_ns: u64,
-    /// Above 0: the stage answered none of the cycles from `cycle` on, this many (a real-time
-    /// stage that fell behind went on with the newest input; a dead one was being restarted).
+    /// Above 0: the process went past this many cycles from `cycle` on without computing them,
+    /// as its timing sample says (a real-time stage that fell behind went on with the newest
+    /// input).
     pub skipped: u64,
 }
 
