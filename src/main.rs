@@ -155,20 +155,20 @@ fn bench(exe: PathBuf, scenario: Option<PathBuf>, json: &Path, quick: bool) -> E
     } else {
         auv_bench::SuiteOptions::full(exe, scenario, scratch.clone())
     };
-    let result = auv_bench::run_suite(&options, |what| eprintln!("auv bench: {what}"));
+    let result = auv_bench::run_suite(&options, |what| auv_supervisor::errln!("auv bench: {what}"));
     let _ = std::fs::remove_dir_all(&scratch);
     match result {
         Ok(report) => {
-            print!("{report}");
+            auv_supervisor::out!("{report}");
             if let Err(e) = auv_bench::write_json(&report, json) {
-                eprintln!("auv: {}: {e}", json.display());
+                auv_supervisor::errln!("auv: {}: {e}", json.display());
                 return ExitCode::from(EXIT_FAILED);
             }
-            println!("results: {}", json.display());
+            auv_supervisor::outln!("results: {}", json.display());
             ExitCode::SUCCESS
         }
         Err(e) => {
-            eprintln!("auv bench: {e}");
+            auv_supervisor::errln!("auv bench: {e}");
             ExitCode::from(EXIT_FAILED)
         }
     }
@@ -185,7 +185,7 @@ fn replay(
         .into_iter()
         .find(|p| p.name() == process)
     else {
-        eprintln!("auv: unknown process `{process}`");
+        auv_supervisor::errln!("auv: unknown process `{process}`");
         return ExitCode::from(EXIT_USAGE);
     };
     let mut options = auv_replay::ReplayOptions::new(file.clone(), kind, Programs::MultiCall(exe));
@@ -193,7 +193,7 @@ fn replay(
     options.set = set;
     match auv_replay::replay(&options) {
         Ok(report) => {
-            println!(
+            auv_supervisor::outln!(
                 "auv: replay of {} (run {}): {report}",
                 file.display(),
                 report.run_id
@@ -201,7 +201,7 @@ fn replay(
             ExitCode::from(if report.matched() { 0 } else { EXIT_FAILED })
         }
         Err(e) => {
-            eprintln!("auv: replay of {}: {e}", file.display());
+            auv_supervisor::errln!("auv: replay of {}: {e}", file.display());
             hint_recover(std::slice::from_ref(&file));
             ExitCode::from(EXIT_USAGE)
         }
@@ -225,7 +225,7 @@ fn campaign(file: &Path, out: Option<PathBuf>, how: &CampaignRuns, exe: PathBuf)
     let campaign = match Campaign::load(file) {
         Ok(c) => c,
         Err(e) => {
-            eprintln!("auv: {e}");
+            auv_supervisor::errln!("auv: {e}");
             return ExitCode::from(EXIT_USAGE);
         }
     };
@@ -242,11 +242,11 @@ fn campaign(file: &Path, out: Option<PathBuf>, how: &CampaignRuns, exe: PathBuf)
         .unwrap_or_else(|| auv_runtime::allowed_cpus().len())
         .max(1);
     if let Err(e) = auv_runtime::install_stop_handlers() {
-        eprintln!("auv: cannot handle SIGINT and SIGTERM: {e}");
+        auv_supervisor::errln!("auv: cannot handle SIGINT and SIGTERM: {e}");
         return ExitCode::from(EXIT_FAILED);
     }
     let done = runner::existing_results(&out, &campaign.runs);
-    println!(
+    auv_supervisor::outln!(
         "auv: campaign {} ({}): {} runs, {} done already, {jobs} at a time{}, into {}",
         campaign.file.campaign.name,
         campaign.path.display(),
@@ -286,28 +286,29 @@ fn campaign(file: &Path, out: Option<PathBuf>, how: &CampaignRuns, exe: PathBuf)
     let (results, ended) = match result {
         Ok(r) => r,
         Err(e) => {
-            eprintln!("auv: campaign {}: {e}", campaign.file.campaign.name);
+            auv_supervisor::errln!("auv: campaign {}: {e}", campaign.file.campaign.name);
             return ExitCode::from(EXIT_FAILED);
         }
     };
     let report = CampaignReport::new(&campaign, results);
-    print!("{report}");
+    auv_supervisor::out!("{report}");
     let mut code = ExitCode::SUCCESS;
     match auv_campaign::plots::write_report(&report, &out) {
         Ok(files) => {
             for f in files {
-                println!("  wrote {}", f.display());
+                auv_supervisor::outln!("  wrote {}", f.display());
             }
         }
         Err(e) => {
-            eprintln!("auv: campaign report: {e}");
+            auv_supervisor::errln!("auv: campaign report: {e}");
             code = ExitCode::from(EXIT_FAILED);
         }
     }
     if ended == runner::Ended::Stopped {
-        println!(
+        auv_supervisor::outln!(
             "auv: campaign stopped with {} of {} runs done; the same command resumes it",
-            report.done, report.runs
+            report.done,
+            report.runs
         );
         // Stopped by SIGINT or SIGTERM: the same command resumes it.
         return ExitCode::from(auv_supervisor::stop_exit_code(auv_runtime::stop_signal()));
@@ -318,11 +319,11 @@ fn campaign(file: &Path, out: Option<PathBuf>, how: &CampaignRuns, exe: PathBuf)
 fn report(options: &auv_report::ReportOptions) -> ExitCode {
     match auv_report::report(options) {
         Ok(report) => {
-            print!("{}", report.text);
+            auv_supervisor::out!("{}", report.text);
             ExitCode::SUCCESS
         }
         Err(e) => {
-            eprintln!("auv: {e}");
+            auv_supervisor::errln!("auv: {e}");
             let mut files = options.files.clone();
             files.extend(options.compare.clone());
             hint_recover(&files);
@@ -334,7 +335,7 @@ fn report(options: &auv_report::ReportOptions) -> ExitCode {
 /// Points at `auv recover` for every file of `files` that is an unfinished MCAP log.
 fn hint_recover(files: &[PathBuf]) {
     for f in files.iter().filter(|f| auv_logger::is_unfinished(f)) {
-        eprintln!(
+        auv_supervisor::errln!(
             "auv: {} was never finished (its run was stopped or killed): `auv recover {}` saves what it holds",
             f.display(),
             f.display()
@@ -365,7 +366,7 @@ fn recover(file: &Path, output: Option<&Path>, replace: bool) -> ExitCode {
             } else {
                 "unfinished"
             };
-            println!(
+            auv_supervisor::outln!(
                 "auv: {} ({state}): {} messages on {} channels spanning {:.3} s, {} metadata records -> {}",
                 file.display(),
                 r.messages,
@@ -377,7 +378,7 @@ fn recover(file: &Path, output: Option<&Path>, replace: bool) -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(e) => {
-            eprintln!("auv: {}: {e}", file.display());
+            auv_supervisor::errln!("auv: {}: {e}", file.display());
             // Refused before anything was written: not an MCAP file, not a readable file, or
             // an output that exists.
             let refused = match &e {
@@ -410,7 +411,7 @@ fn child(name: &str) -> ExitCode {
         Some(ProcessKind::Autopilot) => autopilot::main(),
         Some(ProcessKind::Logger) => logger::main(),
         _ => {
-            eprintln!("auv: unknown process `{name}`");
+            auv_supervisor::errln!("auv: unknown process `{name}`");
             ExitCode::from(EXIT_USAGE)
         }
     }
@@ -427,7 +428,7 @@ fn main() -> ExitCode {
     let exe = match std::env::current_exe() {
         Ok(exe) => exe,
         Err(e) => {
-            eprintln!("auv: cannot find its own executable: {e}");
+            auv_supervisor::errln!("auv: cannot find its own executable: {e}");
             return ExitCode::from(EXIT_FAILED);
         }
     };
@@ -480,7 +481,7 @@ fn main() -> ExitCode {
             return match auv_bench::floor::peer(&transport, &at, &cpu) {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => {
-                    eprintln!("auv bench-peer: {e}");
+                    auv_supervisor::errln!("auv bench-peer: {e}");
                     ExitCode::from(EXIT_FAILED)
                 }
             }

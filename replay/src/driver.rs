@@ -81,7 +81,11 @@ pub fn replay(options: &ReplayOptions) -> Result<ReplayReport, ReplayError> {
         &[NavState::NAME, upstream, output, &producer_timing],
     )?;
     let (launch_path, text) = match &options.launch {
-        Some(path) => (path.clone(), std::fs::read_to_string(path)?),
+        Some(path) => (
+            path.clone(),
+            auv_supervisor::launch::read_launch_text(path)
+                .map_err(|e| ReplayError::Launch(format!("{}: {e}", path.display())))?,
+        ),
         None => (recording.launch_file.clone(), recording.launch_text.clone()),
     };
     let text = apply_settings(&text, &options.set)?;

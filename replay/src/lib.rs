@@ -73,6 +73,8 @@ pub enum ReplayError {
     Interrupted,
     #[error("{0}")]
     Io(#[from] std::io::Error),
+    #[error("the run's iceoryx2 folder: {0}")]
+    Root(#[from] auv_runtime::RootError),
 }
 
 /// Where the replayed process first did something else than the recording.

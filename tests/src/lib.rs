@@ -307,6 +307,11 @@ pub fn without_stamps(samples: &[Value]) -> Vec<Value> {
 
 /// What run `run_id` left behind: files in `/dev/shm` with its prefix and its iceoryx2 folder.
 pub fn leftovers(run_id: &str) -> Vec<PathBuf> {
+    leftovers_of(run_id, effective_uid())
+}
+
+/// What run `run_id` of user `uid` left behind.
+pub fn leftovers_of(run_id: &str, uid: u32) -> Vec<PathBuf> {
     let prefix = format!("auv_{run_id}_");
     let mut found: Vec<PathBuf> = std::fs::read_dir("/dev/shm")
         .map(|d| {
@@ -316,7 +321,7 @@ pub fn leftovers(run_id: &str) -> Vec<PathBuf> {
                 .collect()
         })
         .unwrap_or_default();
-    let root = Path::new("/tmp/iceoryx2/auv").join(run_id);
+    let root = auv_runtime::iceoryx_root_of(uid).join(run_id);
     if root.exists() {
         found.push(root);
     }
@@ -328,7 +333,8 @@ pub fn leftovers(run_id: &str) -> Vec<PathBuf> {
 /// (`<pid>-<nanoseconds>`).
 pub fn all_run_files() -> Vec<(u32, PathBuf)> {
     let mut found = Vec::new();
-    for (dir, strip) in [("/dev/shm", "auv_"), ("/tmp/iceoryx2/auv", "")] {
+    let root = auv_runtime::iceoryx_root();
+    for (dir, strip) in [(Path::new("/dev/shm"), "auv_"), (root.as_path(), "")] {
         let Ok(entries) = std::fs::read_dir(dir) else {
             continue;
         };

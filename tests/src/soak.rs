@@ -1159,9 +1159,11 @@ fn misses_of(
             } else {
                 matches!((loop_cpu_stall_ms, slack_ms), (Some(stall), Some(slack)) if stall >= slack)
             };
-            // "cycle K: P skipped N cycle(s) ...": one event for N missed cycles.
+            // "cycle K: P skipped N cycle(s) ..." and "cycles K to L: P missed N more
+            // deadline(s) ...": one event for N missed cycles.
             let cycles = text
                 .split_once(" skipped ")
+                .or_else(|| text.split_once(" missed "))
                 .and_then(|(_, rest)| rest.split_whitespace().next())
                 .and_then(|n| n.parse().ok())
                 .unwrap_or(1);

@@ -193,3 +193,47 @@ fn a_real_time_run_is_paced_by_the_wall_clock_and_reports_its_timing() {
         Vec::<std::path::PathBuf>::new()
     );
 }
+
+/// Fig. 17 in lockstep at the slowest rates a launch file may ask for: each runs to its end,
+/// the mission complete, with no process called hung or restarted (the hang limits are wall
+/// time, not periods, in lockstep), and at 10 Hz clear of both obstacles. (Control at 1 Hz
+/// is not the point; 50 Hz, 1 kHz and 10 kHz are measured in the closing figures, too long for
+/// a test.)
+#[test]
+fn fig17_at_1_hz_and_10_hz_runs_to_its_end_without_a_stall() {
+    let scratch = Scratch::new("slow-rates");
+    let fig17 =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("launch/fig17.toml"))
+            .expect("fig17");
+    for rate in [1, 10] {
+        let text = fig17
+            .lines()
+            .map(|l| {
+                if l.starts_with("control_rate_hz") {
+                    format!("control_rate_hz = {rate}.0")
+                } else {
+                    l.to_string()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n");
+        let launch = scratch.write(&format!("fig17_{rate}hz.toml"), &text);
+        let done = run_auv(Path::new(AUV), &launch, &scratch.path);
+        let all = format!("{}\n{}", done.stdout, done.stderr);
+        assert_eq!(done.code, Some(0), "{rate} Hz:\n{all}");
+        assert!(all.contains("auv: mission complete"), "{rate} Hz:\n{all}");
+        for bad in ["answered nothing", "restarted", "died"] {
+            assert!(!all.contains(bad), "{rate} Hz: `{bad}` in\n{all}");
+        }
+        if rate == 10 {
+            let clear = all
+                .lines()
+                .filter(|l| {
+                    l.trim_start().starts_with("obstacle ")
+                        && l.contains("beyond the vehicle circle")
+                })
+                .count();
+            assert_eq!(clear, 2, "{rate} Hz: both obstacles cleared:\n{all}");
+        }
+    }
+}

@@ -100,3 +100,81 @@ fn a_child_that_exits_early_ends_the_run_with_its_cause() {
         },
     );
 }
+
+/// A tmpfs of `size` mounted at `dir` for as long as it lives.
+struct SmallDisk(PathBuf);
+
+impl SmallDisk {
+    fn mount(dir: &Path, size: &str) -> Option<SmallDisk> {
+        std::fs::create_dir_all(dir).expect("mount point");
+        let ok = std::process::Command::new("mount")
+            .args([
+                "-t",
+                "tmpfs",
+                "-o",
+                &format!("size={size},mode=0755"),
+                "tmpfs",
+            ])
+            .arg(dir)
+            .status()
+            .is_ok_and(|s| s.success());
+        ok.then(|| SmallDisk(dir.to_path_buf()))
+    }
+}
+
+impl Drop for SmallDisk {
+    fn drop(&mut self) {
+        let _ = std::process::Command::new("umount").arg(&self.0).status();
+    }
+}
+
+/// A full disk under the log: the logger's failure to write is a logger fault like a kill.
+/// It is restarted (each new logger fails again, before or as it starts its file), and past
+/// its restarts the run goes on without a log, by default. The mission ends as it would (the
+/// logger is off the control path: the fins are never left without a command), the exit code
+/// is 7 and says why, and nothing is left but what the logger managed to write: no empty log,
+/// no `.recovering` file, no empty summary, no iceoryx2 file.
+#[test]
+fn a_full_disk_under_the_log_ends_the_run_with_7_and_leaves_no_debris() {
+    let scratch = Scratch::new("disk-full");
+    let logs = scratch.path.join("logs");
+    // 1 MiB: the default mission's log is about 6 MB.
+    let Some(disk) = SmallDisk::mount(&logs, "1m") else {
+        assert_ne!(
+            auv_tests::effective_uid(),
+            0,
+            "root could not mount a tmpfs at {}",
+            logs.display()
+        );
+        println!("not root: no small disk to fill, nothing tried");
+        return;
+    };
+    let (_, path, _) = launch(&scratch);
+    let done = auv_tests::run_auv(Path::new(AUV), &path, &scratch.path);
+    let files: Vec<(String, u64)> = std::fs::read_dir(&logs)
+        .expect("logs")
+        .flatten()
+        .map(|e| {
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                e.metadata().map(|m| m.len()).unwrap_or(0),
+            )
+        })
+        .collect();
+    drop(disk);
+    let all = format!("{}\n{}", done.stdout, done.stderr);
+    assert_eq!(done.code, Some(7), "{all}");
+    for expected in [
+        "No space left on device",
+        "logger used up its 3 restarts: the run goes on without it",
+        "the log is incomplete",
+        "auv: mission complete",
+    ] {
+        assert!(all.contains(expected), "no `{expected}` in:\n{all}");
+    }
+    // The first log, cut short where the disk filled, and nothing else.
+    assert_eq!(files.len(), 1, "{files:?}");
+    assert!(files[0].0.ends_with(".mcap") && files[0].1 > 0, "{files:?}");
+    let run_id = done.run_id.expect("run id");
+    assert_eq!(leftovers(&run_id), Vec::<PathBuf>::new());
+}

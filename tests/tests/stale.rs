@@ -24,9 +24,10 @@ fn children_follow_a_killed_supervisor_and_the_next_run_cleans_up() {
         drop(bound);
         let device = Path::new(auv_runtime::CPU_WAKE_LATENCY_DEVICE);
         let files = open_files(auv.id());
+        let root = auv_runtime::iceoryx_root();
         let others: Vec<_> = files
             .iter()
-            .filter(|f| !f.starts_with("/dev/shm") && !f.starts_with("/tmp/iceoryx2"))
+            .filter(|f| !f.starts_with("/dev/shm") && !f.starts_with(&root))
             .collect();
         assert!(
             files.iter().any(|f| f == device),
@@ -56,4 +57,35 @@ fn children_follow_a_killed_supervisor_and_the_next_run_cleans_up() {
     let next = run_auv(Path::new(AUV), &short, &scratch.path);
     assert_eq!(next.code, Some(0), "{}\n{}", next.stdout, next.stderr);
     assert_eq!(leftovers(&run_id), Vec::<std::path::PathBuf>::new());
+}
+
+/// A process of the stack started by hand for a run that does not exist (none of this user's
+/// supervisors claimed it, or its supervisor is gone) exits 2 at once, reads no configuration
+/// and leaves no iceoryx2 file.
+#[test]
+fn a_child_started_by_hand_for_no_run_exits_2_and_leaves_nothing() {
+    for (process, run_id) in [
+        ("planner", format!("no-such-run-{}", std::process::id())),
+        ("logger", format!("no-such-run-{}-b", std::process::id())),
+    ] {
+        // Standard input stays open and empty of a configuration: the child must not wait on it.
+        let mut child = std::process::Command::new(AUV)
+            .args(["child", process, "--run-id", &run_id])
+            .stdin(std::process::Stdio::piped())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("child starts");
+        let stdin = child.stdin.take();
+        let out = child.wait_with_output().expect("child ends");
+        drop(stdin);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{process}: {stderr}");
+        assert!(stderr.contains(&run_id), "{process}: {stderr}");
+        assert_eq!(
+            leftovers(&run_id),
+            Vec::<std::path::PathBuf>::new(),
+            "{process}"
+        );
+    }
 }

@@ -359,6 +359,16 @@ fn interval_ns(key: &str, value_s: f64) -> anyhow::Result<u64> {
 }
 
 fn run(node: &Node, config: LoggerProcessConfig) -> anyhow::Result<()> {
+    let path = config.path.clone();
+    let result = log(node, config);
+    // A log that failed before a byte of it was written (a full disk) is not left behind.
+    if result.is_err() && std::fs::metadata(&path).is_ok_and(|m| m.is_file() && m.len() == 0) {
+        let _ = std::fs::remove_file(&path);
+    }
+    result
+}
+
+fn log(node: &Node, config: LoggerProcessConfig) -> anyhow::Result<()> {
     let flush_ns = interval_ns("flush_interval_s", config.flush_interval_s)?;
     let flush_sim_ns = interval_ns("flush_interval_sim_s", config.flush_interval_sim_s)?;
     let mut sink = McapSink::create(&config.path, SinkOptions::default())

@@ -116,9 +116,16 @@ pub fn recover_in_place(path: &Path, options: &SinkOptions) -> Result<Recovered,
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(LogError::Io(e)),
         _ => {}
     }
-    let report = recover(path, &tmp, options)?;
-    std::fs::rename(&tmp, path).map_err(LogError::Io)?;
-    Ok(report)
+    // On any failure (a full disk) the temporary file goes: the original stays as it was.
+    let done = recover(path, &tmp, options).and_then(|report| {
+        std::fs::rename(&tmp, path)
+            .map_err(LogError::Io)
+            .map(|()| report)
+    });
+    if done.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    done
 }
 
 #[cfg(test)]

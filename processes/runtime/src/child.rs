@@ -143,6 +143,18 @@ pub fn child_main<C: DeserializeOwned>(
             )
         }
     };
+    // A child joins a run its supervisor set up; started by hand for no run, it would create
+    // the run's iceoryx2 files and leave them.
+    if !crate::run::run_is_alive(&args.run_id) {
+        return fail(
+            EXIT_CONFIG,
+            format!(
+                "no run `{}` of this user is alive on this machine (a process joins a run \
+                 its supervisor, `auv run` or `auv replay`, has started)",
+                args.run_id
+            ),
+        );
+    }
     if let Some(parent) = args.parent_pid {
         if let Err(e) = follow_parent(parent) {
             return fail(EXIT_FAILURE, e);

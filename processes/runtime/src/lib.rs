@@ -41,8 +41,8 @@ pub use os::{
 };
 pub use pingpong::{FloorEnd, FloorRole, FloorWait, PING_SERVICE, PONG_SERVICE};
 pub use run::{
-    claim_run, cleanup_run, iceoryx_config, restrict_to_owner, sweep_stale_runs, CleanupReport,
-    RunId, RunIdError,
+    claim_run, cleanup_run, ensure_iceoryx_root, iceoryx_config, iceoryx_root, iceoryx_root_of,
+    restrict_to_owner, run_is_alive, sweep_stale_runs, CleanupReport, RootError, RunId, RunIdError,
 };
 pub use settings::{Delivery, FaultEffect, InjectedFault, ProcessSettings};
 pub use signals::{install_stop_handlers, request_stop, stop_requested, stop_signal};

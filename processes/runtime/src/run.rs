@@ -2,9 +2,10 @@
 
 use std::path::{Path, PathBuf};
 
-/// Where the iceoryx2 resources of every run live, one folder per run below it. Shared memory
-/// goes to `/dev/shm` (the platform's place for it) with the run's prefix.
-pub const ICEORYX_ROOT: &str = "/tmp/iceoryx2/auv";
+/// The folders holding every user's runs: `/tmp/auv-iceoryx2-<uid>`, one per user, created
+/// owner-only. Shared memory goes to `/dev/shm` (the platform's place for it) with the run's
+/// prefix.
+pub const ICEORYX_ROOT_PREFIX: &str = "/tmp/auv-iceoryx2-";
 const SHM_DIR: &str = "/dev/shm";
 const MAX_RUN_ID_LEN: usize = 48;
 
@@ -56,8 +57,70 @@ impl RunId {
 
     /// The iceoryx2 root folder of this run.
     pub fn root(&self) -> PathBuf {
-        Path::new(ICEORYX_ROOT).join(&self.0)
+        iceoryx_root().join(&self.0)
     }
+}
+
+/// The folder holding this user's runs, one folder per run below it: `/tmp/auv-iceoryx2-<uid>`
+/// for the effective user, so that users never share (or fight over) a folder.
+pub fn iceoryx_root() -> PathBuf {
+    // SAFETY: geteuid has no preconditions and cannot fail.
+    iceoryx_root_of(unsafe { libc::geteuid() })
+}
+
+/// The folder holding the runs of user `uid`.
+pub fn iceoryx_root_of(uid: u32) -> PathBuf {
+    PathBuf::from(format!("{ICEORYX_ROOT_PREFIX}{uid}"))
+}
+
+/// Why this user's root folder cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum RootError {
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{path} is not a directory (a symbolic link or a file stands in its place)")]
+    NotADirectory { path: PathBuf },
+    #[error("{path} belongs to user {owner}, not to this user ({me}): refusing to use it")]
+    OtherOwner { path: PathBuf, owner: u32, me: u32 },
+}
+
+/// Creates this user's root folder owner-only (mode 700) when it is missing, and checks it
+/// when it is there: a directory (not a link), owned by this user, closed to others (group
+/// and others' access is taken away if it was given). Another user's folder in its place,
+/// made to catch this user's runs, is refused.
+pub fn ensure_iceoryx_root() -> Result<PathBuf, RootError> {
+    use std::os::unix::fs::{DirBuilderExt, MetadataExt, PermissionsExt};
+    const OWNER_ONLY: u32 = 0o700;
+    let path = iceoryx_root();
+    let io = |source| RootError::Io {
+        path: path.clone(),
+        source,
+    };
+    match std::fs::DirBuilder::new().mode(OWNER_ONLY).create(&path) {
+        Ok(()) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+        Err(e) => return Err(io(e)),
+    }
+    let meta = std::fs::symlink_metadata(&path).map_err(io)?;
+    if !meta.file_type().is_dir() {
+        return Err(RootError::NotADirectory { path });
+    }
+    // SAFETY: geteuid has no preconditions and cannot fail.
+    let me = unsafe { libc::geteuid() };
+    if meta.uid() != me {
+        return Err(RootError::OtherOwner {
+            owner: meta.uid(),
+            path,
+            me,
+        });
+    }
+    if meta.mode() & 0o077 != 0 {
+        std::fs::set_permissions(&path, std::fs::Permissions::from_mode(OWNER_ONLY)).map_err(io)?;
+    }
+    Ok(path)
 }
 
 impl std::fmt::Display for RunId {
@@ -97,14 +160,35 @@ const OWNER_FILE: &str = "owner";
 
 /// Marks `run` as owned by this process, so a later sweep can tell a live run from one whose
 /// supervisor was killed.
-pub fn claim_run(run: &RunId) -> std::io::Result<()> {
+pub fn claim_run(run: &RunId) -> Result<(), RootError> {
+    ensure_iceoryx_root()?;
     let root = run.root();
-    std::fs::create_dir_all(&root)?;
+    let io = |source| RootError::Io {
+        path: root.clone(),
+        source,
+    };
+    std::fs::create_dir_all(&root).map_err(io)?;
     let me = std::process::id();
     std::fs::write(
         root.join(OWNER_FILE),
         format!("{me} {}\n", process_start_ticks(me).unwrap_or(0)),
     )
+    .map_err(io)
+}
+
+/// True when `run` has been claimed by a supervisor that is still alive: the run exists.
+pub fn run_is_alive(run: &RunId) -> bool {
+    std::fs::read_to_string(run.root().join(OWNER_FILE))
+        .ok()
+        .is_some_and(|owner| owner_alive(&owner))
+}
+
+/// True when the owner line `owner` (`PID START_TICKS`) names a live process.
+fn owner_alive(owner: &str) -> bool {
+    let mut parts = owner.split_whitespace();
+    let pid = parts.next().and_then(|p| p.parse::<u32>().ok());
+    let ticks = parts.next().and_then(|t| t.parse::<u64>().ok());
+    pid.is_some_and(|pid| process_start_ticks(pid).is_some() && process_start_ticks(pid) == ticks)
 }
 
 /// Removes the files of every run whose owner is gone (a supervisor killed with SIGKILL leaves
@@ -114,7 +198,7 @@ pub fn claim_run(run: &RunId) -> std::io::Result<()> {
 pub fn sweep_stale_runs() -> Vec<RunId> {
     /// A run folder without an owner file older than this is left over from a crash.
     const UNCLAIMED_GRACE: std::time::Duration = std::time::Duration::from_secs(60);
-    let Ok(entries) = std::fs::read_dir(ICEORYX_ROOT) else {
+    let Ok(entries) = std::fs::read_dir(iceoryx_root()) else {
         return Vec::new();
     };
     let mut cleaned = Vec::new();
@@ -123,14 +207,8 @@ pub fn sweep_stale_runs() -> Vec<RunId> {
             continue;
         };
         let owner = std::fs::read_to_string(entry.path().join(OWNER_FILE)).ok();
-        let alive = match owner.as_deref().map(str::split_whitespace) {
-            Some(mut parts) => {
-                let pid = parts.next().and_then(|p| p.parse::<u32>().ok());
-                let ticks = parts.next().and_then(|t| t.parse::<u64>().ok());
-                pid.is_some_and(|pid| {
-                    process_start_ticks(pid).is_some() && process_start_ticks(pid) == ticks
-                })
-            }
+        let alive = match owner.as_deref() {
+            Some(owner) => owner_alive(owner),
             None => entry
                 .metadata()
                 .and_then(|m| m.modified())

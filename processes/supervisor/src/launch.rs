@@ -94,6 +94,21 @@ pub struct Response {
     pub max_restarts: u32,
     /// Wait between the death and the restart, s.
     pub backoff_s: f64,
+    /// What `restart` does once the restarts are used up: `abort` (the mission ends in the
+    /// safe state) or `degrade` (the run goes on without the process). Left out: `degrade`
+    /// for the logger (the vehicle needs no log to fly: the run goes on without one, and its
+    /// exit code says the log is incomplete), `abort` for the others.
+    pub after_restarts: Option<Action>,
+}
+
+impl Response {
+    /// What follows the last restart of `process`.
+    pub fn after_restarts_of(&self, process: ipc_types::ProcessKind) -> Action {
+        self.after_restarts.unwrap_or(match process {
+            ipc_types::ProcessKind::Logger => Action::Degrade,
+            _ => Action::Abort,
+        })
+    }
 }
 
 /// Default restarts per process and run.
@@ -108,6 +123,7 @@ impl Default for Response {
             action: Action::Restart,
             max_restarts: DEFAULT_MAX_RESTARTS,
             backoff_s: DEFAULT_BACKOFF_S,
+            after_restarts: None,
         }
     }
 }
@@ -350,8 +366,12 @@ pub struct DeadlineSettings {
     /// Execution budget of the logger per batch, s. Default: the whole period.
     pub logger_s: Option<f64>,
     /// A process that reports no timing sample for this many control periods while the run
-    /// waits for it is hung.
+    /// waits for it is hung (in real time; at least `min_hang_s`).
     pub hang_periods: u32,
+    /// The shortest real-time hang limit, s of wall time, whatever the rate: at 10 kHz ten
+    /// periods are a millisecond, less than the machine may take a CPU away (a shared host
+    /// takes one for up to 70 ms). Default 0.25 s.
+    pub min_hang_s: f64,
     /// In lockstep, where a cycle takes microseconds but a starved machine can pause a process
     /// for long, a process is hung when it answers nothing for this long, s of wall time.
     pub lockstep_hang_s: f64,
@@ -365,6 +385,7 @@ const DEFAULT_PLANT_SHARE: f64 = 0.25;
 const DEFAULT_STAGE_SHARE: f64 = 0.1;
 const DEFAULT_LOGGER_SHARE: f64 = 1.0;
 const DEFAULT_HANG_PERIODS: u32 = 10;
+const DEFAULT_MIN_HANG_S: f64 = 0.25;
 const DEFAULT_LOCKSTEP_HANG_S: f64 = 5.0;
 /// How long the plant holds the last good fin command before it centres the fins, s: long
 /// enough to ride out a restart of the autopilot, short enough that a stale turn ends soon.
@@ -380,6 +401,7 @@ impl Default for DeadlineSettings {
             autopilot_s: None,
             logger_s: None,
             hang_periods: DEFAULT_HANG_PERIODS,
+            min_hang_s: DEFAULT_MIN_HANG_S,
             lockstep_hang_s: DEFAULT_LOCKSTEP_HANG_S,
             fin_hold_timeout_s: DEFAULT_FIN_HOLD_TIMEOUT_S,
         }
@@ -421,6 +443,7 @@ impl DeadlineSettings {
             self.fin_hold_timeout_s,
             MAX_DEADLINE_S,
         )?;
+        non_negative_at_most("deadlines.min_hang_s", self.min_hang_s, MAX_DEADLINE_S)?;
         positive_at_most(
             "deadlines.lockstep_hang_s",
             self.lockstep_hang_s,
@@ -695,6 +718,19 @@ impl LaunchFile {
                 r.backoff_s,
                 MAX_DEADLINE_S,
             )?;
+            let key = format!("responses.{}.after_restarts", process.name());
+            match r.after_restarts {
+                Some(Action::Restart) => {
+                    return Err((key, "must be \"degrade\" or \"abort\"".into()));
+                }
+                Some(Action::Degrade) if process == ipc_types::ProcessKind::Plant => {
+                    return Err((
+                        key,
+                        "must be \"abort\": the run cannot go on without the plant".into(),
+                    ));
+                }
+                _ => {}
+            }
         }
         for (i, f) in self.faults.iter().enumerate() {
             non_negative_at_most(

@@ -9,6 +9,34 @@
 //! no iceoryx2 file behind. [`progress::Progress`] is the progress bar a lockstep run (and a
 //! report) shows on a terminal.
 
+/// `println!` that goes on when standard output is closed (`auv run ... | head -1`, a reader
+/// that went away): a run is never cut short, or made to panic, by where its lines go.
+#[macro_export]
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
+/// `print!` that goes on when standard output is closed, as [`outln!`].
+#[macro_export]
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = write!(std::io::stdout(), $($arg)*);
+    }};
+}
+
+/// `eprintln!` that goes on when standard error is closed, as [`outln!`].
+#[macro_export]
+macro_rules! errln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
 mod children;
 pub mod config;
 pub mod cpu_claim;
@@ -41,6 +69,10 @@ pub const EXIT_ABORTED: u8 = 4;
 pub const EXIT_COLLISION: u8 = 5;
 /// Exit code of a run whose planner gave up on a waypoint it kept missing.
 pub const EXIT_WAYPOINT_MISSED: u8 = 6;
+/// Exit code of a run that ended, but one of its outputs (the log, the summary or the timing
+/// report) could not be written or is incomplete; it takes precedence over every other code
+/// but a collision's (5).
+pub const EXIT_OUTPUT_INCOMPLETE: u8 = 7;
 /// Exit code of a run stopped by SIGINT (Ctrl-C), or by the stop of its caller (128 + SIGINT,
 /// as shells report it), its log, summary and timing finished.
 pub const EXIT_INTERRUPTED: u8 = 130;
@@ -70,14 +102,35 @@ pub fn exit_code(end: RunEnd, summary: &Summary) -> u8 {
     }
 }
 
-/// Writes `value` as JSON beside the log and says where.
-fn write_json(path: &std::path::Path, what: &str, value: &impl serde::Serialize) {
+/// Writes `value` as JSON beside the log and says where; false (said on standard error) when
+/// it could not be written.
+fn write_json(path: &std::path::Path, what: &str, value: &impl serde::Serialize) -> bool {
     match serde_json::to_string_pretty(value) {
         Ok(json) => match std::fs::write(path, json) {
-            Ok(()) => println!("  {what:<20} {}", path.display()),
-            Err(e) => eprintln!("auv: writing {}: {e}", path.display()),
+            Ok(()) => {
+                crate::outln!("  {what:<20} {}", path.display());
+                true
+            }
+            Err(e) => {
+                crate::errln!("auv: the {what} was not written: {}: {e}", path.display());
+                // Not left behind empty or cut short (a full disk).
+                let _ = std::fs::remove_file(path);
+                false
+            }
         },
-        Err(e) => eprintln!("auv: {what}: {e}"),
+        Err(e) => {
+            crate::errln!("auv: the {what} was not written: {e}");
+            false
+        }
+    }
+}
+
+/// The exit code of a run that ended with `code` when `lost` of its outputs were not written.
+pub fn with_lost_outputs(code: u8, lost: usize) -> u8 {
+    if lost == 0 || code == EXIT_COLLISION {
+        code
+    } else {
+        EXIT_OUTPUT_INCOMPLETE
     }
 }
 
@@ -87,18 +140,18 @@ pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
     let text = match crate::launch::read_launch_text(path) {
         Ok(t) => t,
         Err(e) => {
-            eprintln!("auv: {}: cannot read: {e}", path.display());
+            crate::errln!("auv: {}: cannot read: {e}", path.display());
             return EXIT_USAGE;
         }
     };
     let launch = match LaunchFile::parse(path, &text) {
         Ok(l) => l,
         Err(e) => {
-            eprintln!("auv: {e}");
+            crate::errln!("auv: {e}");
             return EXIT_USAGE;
         }
     };
-    println!(
+    crate::outln!(
         "auv: running {} ({}): {} Hz, {}, time limit {} s",
         launch.mission.name,
         path.display(),
@@ -115,7 +168,7 @@ pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
             .iter()
             .map(|(p, pid)| format!("{} {pid}", p.name()))
             .collect();
-        println!("auv: run {run} started: {}", list.join(", "));
+        crate::outln!("auv: run {run} started: {}", list.join(", "));
     });
     match run(&launch, path, &text, &options) {
         Ok(outcome) => {
@@ -128,7 +181,7 @@ pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
             };
             let code = exit_code(outcome.end, &outcome.summary);
             let speed = outcome.summary.sim_time_s / outcome.wall_time.as_secs_f64().max(1e-9);
-            println!(
+            crate::outln!(
                 "auv: {verdict}: run {} in {:.2} s wall time ({speed:.0}x real time)",
                 outcome.run_id,
                 outcome.wall_time.as_secs_f64()
@@ -139,41 +192,51 @@ pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
                 .iter()
                 .filter(|c| c.min_clearance_m < 0.0)
             {
-                println!(
+                crate::outln!(
                     "auv: COLLISION: the vehicle entered the sphere of obstacle {} ({:.1} m inside it at {:.1} s)",
                     c.obstacle_id, -c.min_clearance_m, c.at_time_s
                 );
             }
-            print!("{}", outcome.summary);
-            print!("{}", outcome.timing);
+            crate::out!("{}", outcome.summary);
+            crate::out!("{}", outcome.timing);
             for incident in outcome
                 .incidents
                 .iter()
                 .filter(|i| i.kind != ipc_types::event_kind::RUN_STARTED)
             {
-                println!(
+                crate::outln!(
                     "  event                cycle {}: {}",
-                    incident.cycle, incident.text
+                    incident.cycle,
+                    incident.text
                 );
             }
-            for log in &outcome.log_paths {
-                println!("  log                  {}", log.display());
+            // A restarted logger that could not create its file wrote none.
+            for log in outcome.log_paths.iter().filter(|l| l.exists()) {
+                crate::outln!("  log                  {}", log.display());
             }
             let first = &outcome.log_paths[0];
-            write_json(
-                &first.with_extension("timing.json"),
-                "timing report",
-                &outcome.timing,
-            );
-            write_json(
-                &first.with_extension("summary.json"),
-                "summary",
-                &outcome.summary,
-            );
-            code
+            let written = [
+                write_json(
+                    &first.with_extension("timing.json"),
+                    "timing report",
+                    &outcome.timing,
+                ),
+                write_json(
+                    &first.with_extension("summary.json"),
+                    "summary",
+                    &outcome.summary,
+                ),
+            ];
+            if !outcome.log_complete {
+                crate::errln!(
+                    "auv: the log is incomplete: the logger did not see the run to its end (see the events)"
+                );
+            }
+            let lost = written.iter().filter(|w| !**w).count() + usize::from(!outcome.log_complete);
+            with_lost_outputs(code, lost)
         }
         Err(e) => {
-            eprintln!("auv: {}: {e}", path.display());
+            crate::errln!("auv: {}: {e}", path.display());
             EXIT_FAILED
         }
     }

@@ -5,7 +5,7 @@ use crate::children::{ChildProcess, Programs};
 use crate::config::{child_config, Restart, RunContext};
 use crate::launch::{Action, ClockMode, FaultKind, LaunchFile};
 use crate::metrics::{Metrics, MetricsSetup, Summary};
-use crate::timing::{TimingReport, TimingSummary};
+use crate::timing::{MissEvent, MissEvents, TimingReport, TimingSummary};
 use auv_plant::ResumePoint;
 use auv_runtime::{
     cleanup_run, observer_behind, stop_requested, wait_any, wait_any_through_stop, Input, Node,
@@ -104,6 +104,10 @@ pub struct RunOutcome {
     pub timing: TimingSummary,
     /// Deaths, hangs, restarts, injected faults and aborts (deadline misses are in `timing`).
     pub incidents: Vec<Incident>,
+    /// False when the run ended without a logger to finish the log (it died, and its
+    /// response let the run go on without it), or the logger could not finish it: the log
+    /// stops where the logger did.
+    pub log_complete: bool,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -128,8 +132,6 @@ pub enum RunError {
     Stall(Duration, u64),
     #[error("interrupted")]
     Interrupted,
-    #[error("the logger did not finish the log ({0})")]
-    LoggerFailed(String),
     #[error(transparent)]
     Runtime(#[from] RuntimeError),
     #[error("{0}")]
@@ -214,6 +216,8 @@ struct Supervisor<'a> {
     children: Vec<ChildProcess>,
     metrics: Metrics,
     timing: TimingReport,
+    /// The deadline-miss events, at most [`MISS_EVENTS_PER_S`] a second per process.
+    miss_events: MissEvents,
     /// The samples of the cycles not yet handed to the metrics, boxed: a cycle's samples are
     /// kilobytes, and a map node moves its values on every insert and removal.
     pending: BTreeMap<u64, Box<CycleSamples>>,
@@ -422,6 +426,7 @@ impl<'a> Supervisor<'a> {
             children: Vec::new(),
             metrics: Metrics::new(MetricsSetup::from_launch(launch)),
             timing: TimingReport::new(launch.deadlines.budgets(period_s)),
+            miss_events: MissEvents::new(MISS_EVENTS_PER_S),
             pending: BTreeMap::new(),
             next_cycle: 0,
             last_header: Header::default(),
@@ -460,7 +465,8 @@ impl<'a> Supervisor<'a> {
         if self.lockstep() {
             Duration::from_secs_f64(self.launch.deadlines.lockstep_hang_s)
         } else {
-            self.period() * self.launch.deadlines.hang_periods
+            (self.period() * self.launch.deadlines.hang_periods)
+                .max(Duration::from_secs_f64(self.launch.deadlines.min_hang_s))
         }
     }
 
@@ -558,13 +564,19 @@ impl<'a> Supervisor<'a> {
             ),
             RunEnd::Interrupted { .. } => (event_kind::RUN_INTERRUPTED, "stopped by a signal"),
         };
+        let held = self.miss_events.flush();
+        self.publish_misses(held)?;
         self.incident(kind, ProcessKind::Supervisor, 0.0, text.to_string())?;
         // The logger first: every sample is published by now, and it drains its queues on
         // SIGTERM.
         let logger = self.stop_logger(self.options.logger_grace)?;
         self.stop_all();
-        if let Some(Err(why)) = logger {
-            return Err(RunError::LoggerFailed(why));
+        // A logger that could not finish its file (a full disk at the end) leaves the run's
+        // outcome as it was: the summary still goes out, and the exit code says the log is
+        // incomplete.
+        if let Some(Err(why)) = &logger {
+            let text = format!("the logger did not finish the log ({why})");
+            self.incident(event_kind::PROCESS_EXITED, ProcessKind::Logger, 0.0, text)?;
         }
         Ok(RunOutcome {
             run_id: self.run_id.clone(),
@@ -575,6 +587,7 @@ impl<'a> Supervisor<'a> {
             cycles_per_process: self.answered.clone(),
             timing: self.timing.summary(),
             incidents: self.incidents.clone(),
+            log_complete: matches!(logger, Some(Ok(()))),
         })
     }
 
@@ -733,6 +746,35 @@ impl<'a> Supervisor<'a> {
         }
     }
 
+    /// Publishes deadline-miss events.
+    fn publish_misses(&mut self, events: Vec<MissEvent>) -> Result<(), RunError> {
+        for event in events {
+            let (cycle, process, seconds, text) = match event {
+                // The time taken, s; for a command that never came, the deadline it missed.
+                MissEvent::One(miss) => (
+                    miss.cycle,
+                    miss.process,
+                    miss.took_ns.unwrap_or(miss.budget_ns) as f64 / 1e9,
+                    miss.to_string(),
+                ),
+                MissEvent::Many(batch) => (
+                    batch.first_cycle,
+                    batch.process,
+                    batch.worst_ns.unwrap_or(0) as f64 / 1e9,
+                    batch.to_string(),
+                ),
+            };
+            self.events.publish(&SupervisorEvent::new(
+                Header::new(cycle, cycle as f64 * self.launch.control_period_s()),
+                event_kind::DEADLINE_MISS,
+                process,
+                seconds,
+                &text,
+            ))?;
+        }
+        Ok(())
+    }
+
     /// Reads everything queued.
     fn drain(&mut self) -> Result<Drained, RunError> {
         let (pending, timing) = (&mut self.pending, &mut self.timing);
@@ -780,21 +822,14 @@ impl<'a> Supervisor<'a> {
                 }
             })? > 0;
         }
+        let now_ns = auv_runtime::monotonic_ns();
+        let mut events = self.miss_events.due(now_ns);
         for miss in misses {
-            self.events.publish(&SupervisorEvent::new(
-                Header::new(
-                    miss.cycle,
-                    miss.cycle as f64 * self.launch.control_period_s(),
-                ),
-                event_kind::DEADLINE_MISS,
-                miss.process,
-                // The time taken, s; for a command that never came, the deadline it missed.
-                miss.took_ns.unwrap_or(miss.budget_ns) as f64 / 1e9,
-                &miss.to_string(),
-            ))?;
+            events.extend(self.miss_events.admit(miss, now_ns));
         }
         self.hung
             .retain(|(p, at)| last_report.get(p.name()).is_none_or(|t| t <= at));
+        self.publish_misses(events)?;
         self.report_faults(&drops)?;
         // Arrival times older than every process's next cycle are no longer needed.
         let oldest = ProcessKind::CHILDREN
@@ -1037,6 +1072,10 @@ impl<'a> Supervisor<'a> {
         let limit = self.hang_limit();
         let now = Instant::now();
         let overdue = |p: &ProcessKind| {
+            // A process the run goes on without (its restarts used up) is not running to hang.
+            if !self.children.iter().any(|c| c.kind == *p) {
+                return false;
+            }
             let next = self.answered.get(p.name()).copied().unwrap_or(0);
             let Some(arrived) = self.nav_arrival.get(&next) else {
                 return false;
@@ -1140,15 +1179,30 @@ impl<'a> Supervisor<'a> {
                 Action::Restart if used < response.max_restarts => {
                     self.restart(kind, Duration::from_secs_f64(response.backoff_s))?;
                 }
-                Action::Restart => {
-                    let text = format!(
-                        "{} used up its {} restarts",
-                        kind.name(),
-                        response.max_restarts
-                    );
-                    self.incident(event_kind::RUN_ABORTED, kind, 0.0, text)?;
-                    self.abort(kind)?;
-                }
+                Action::Restart => match response.after_restarts_of(kind) {
+                    Action::Degrade => {
+                        let text = format!(
+                            "{} used up its {} restarts: the run goes on without it{}",
+                            kind.name(),
+                            response.max_restarts,
+                            if kind == ProcessKind::Logger {
+                                " (the log ends here)"
+                            } else {
+                                ""
+                            }
+                        );
+                        self.incident(event_kind::PROCESS_EXITED, kind, 0.0, text)?;
+                    }
+                    _ => {
+                        let text = format!(
+                            "{} used up its {} restarts",
+                            kind.name(),
+                            response.max_restarts
+                        );
+                        self.incident(event_kind::RUN_ABORTED, kind, 0.0, text)?;
+                        self.abort(kind)?;
+                    }
+                },
                 Action::Degrade if kind != ProcessKind::Plant => {}
                 Action::Degrade | Action::Abort => self.abort(kind)?,
             }
@@ -1195,19 +1249,22 @@ impl<'a> Supervisor<'a> {
             ProcessKind::Logger => {
                 // What the dead logger wrote becomes a finished file first.
                 let dead = self.log_paths[self.log_paths.len() - 1].clone();
-                let text = match auv_logger::recover_in_place(
-                    &dead,
-                    &auv_logger::SinkOptions::default(),
-                ) {
-                    Ok(r) => format!(
-                        "recovered {}: {} messages spanning {:.2} s",
-                        dead.display(),
-                        r.messages,
-                        r.span_s()
-                    ),
-                    Err(e) => format!("could not recover {}: {e}", dead.display()),
-                };
-                self.incident(event_kind::LOG_RECOVERED, kind, 0.0, text)?;
+                // A logger that could not start its file (a full disk) left none.
+                if dead.exists() {
+                    let text = match auv_logger::recover_in_place(
+                        &dead,
+                        &auv_logger::SinkOptions::default(),
+                    ) {
+                        Ok(r) => format!(
+                            "recovered {}: {} messages spanning {:.2} s",
+                            dead.display(),
+                            r.messages,
+                            r.span_s()
+                        ),
+                        Err(e) => format!("could not recover {}: {e}", dead.display()),
+                    };
+                    self.incident(event_kind::LOG_RECOVERED, kind, 0.0, text)?;
+                }
                 let first = &self.log_paths[0];
                 let stem = first
                     .file_stem()
@@ -1232,7 +1289,19 @@ impl<'a> Supervisor<'a> {
             self.publish_order()?;
         }
         self.spawn(kind, &restart)?;
-        self.wait_for_join(self.options.startup_timeout)?;
+        match self.wait_for_join(self.options.startup_timeout) {
+            Ok(()) => {}
+            // A process that ends while the new one joins (the new one itself, when it cannot
+            // start: a logger on a full disk) is one more death, for its response.
+            Err(RunError::ChildExited { .. }) => {
+                if hold {
+                    self.order.run_until_cycle = self.held_until();
+                    self.publish_order()?;
+                }
+                return Ok(());
+            }
+            Err(e) => return Err(e),
+        }
         self.order.reconnect_epoch += 1;
         if hold {
             // The logger connects to a new publisher (or, restarted itself, to every one) when
@@ -1287,6 +1356,10 @@ impl<'a> Supervisor<'a> {
         }
     }
 }
+
+/// Deadline misses published one by one per process and second; the rest of the second's go
+/// out in one event. Above 50 Hz a stage can miss more deadlines than this.
+const MISS_EVENTS_PER_S: u32 = 50;
 
 /// The shortest time the logger may answer nothing before it counts as hung.
 const LOGGER_HANG_MIN: Duration = Duration::from_secs(2);

@@ -415,6 +415,143 @@ impl std::fmt::Display for TimingSummary {
     }
 }
 
+/// What the supervisor publishes for the deadline misses it sees: each one, up to a rate
+/// per process, and past it the rest in one event per process and second, so that a run
+/// missing every deadline at 10 kHz writes a few events a second, not tens of thousands
+/// (every miss is counted in the timing report all the same).
+#[derive(Debug, Clone, PartialEq)]
+pub enum MissEvent {
+    One(Miss),
+    Many(MissBatch),
+}
+
+/// Misses of one process past the rate, in one event.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MissBatch {
+    pub process: ProcessKind,
+    pub first_cycle: u64,
+    pub last_cycle: u64,
+    /// Cycles missed (a run of skipped cycles counts each).
+    pub cycles: u64,
+    /// The longest time taken among them, ns (`None`: none of them had one).
+    pub worst_ns: Option<u64>,
+    /// The rate of single events, per second.
+    pub per_second: u32,
+}
+
+impl std::fmt::Display for MissBatch {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "cycles {} to {}: {} missed {} more deadline(s), beyond the {} a second reported one by one",
+            self.first_cycle,
+            self.last_cycle,
+            self.process.name(),
+            self.cycles,
+            self.per_second
+        )?;
+        match self.worst_ns {
+            Some(ns) => write!(f, " (worst {:.1} us)", ns as f64 / 1e3),
+            None => Ok(()),
+        }
+    }
+}
+
+/// One process's window of [`MissEvents`].
+#[derive(Debug, Clone)]
+struct MissWindow {
+    process: ProcessKind,
+    started_ns: u64,
+    sent: u32,
+    held: Option<MissBatch>,
+}
+
+/// The rate limiter of deadline-miss events (see [`MissEvent`]): a window of a second per
+/// process, opened by its first miss.
+#[derive(Debug, Clone)]
+pub struct MissEvents {
+    per_second: u32,
+    windows: Vec<MissWindow>,
+}
+
+const SECOND_NS: u64 = 1_000_000_000;
+
+impl MissEvents {
+    /// At most `per_second` single events per process and second.
+    pub fn new(per_second: u32) -> MissEvents {
+        MissEvents {
+            per_second,
+            windows: Vec::new(),
+        }
+    }
+
+    /// `miss`, seen at `now_ns` (any monotonic clock): the events to publish now.
+    pub fn admit(&mut self, miss: Miss, now_ns: u64) -> Vec<MissEvent> {
+        let mut out = self.due(now_ns);
+        let per_second = self.per_second;
+        let index = match self.windows.iter().position(|w| w.process == miss.process) {
+            Some(i) => i,
+            None => {
+                self.windows.push(MissWindow {
+                    process: miss.process,
+                    started_ns: now_ns,
+                    sent: 0,
+                    held: None,
+                });
+                self.windows.len() - 1
+            }
+        };
+        let window = &mut self.windows[index];
+        if window.sent < per_second {
+            window.sent += 1;
+            out.push(MissEvent::One(miss));
+            return out;
+        }
+        let cycles = miss.skipped.max(1);
+        let last = miss.cycle + cycles - 1;
+        match &mut window.held {
+            Some(batch) => {
+                batch.first_cycle = batch.first_cycle.min(miss.cycle);
+                batch.last_cycle = batch.last_cycle.max(last);
+                batch.cycles += cycles;
+                batch.worst_ns = batch.worst_ns.max(miss.took_ns);
+            }
+            None => {
+                window.held = Some(MissBatch {
+                    process: miss.process,
+                    first_cycle: miss.cycle,
+                    last_cycle: last,
+                    cycles,
+                    worst_ns: miss.took_ns,
+                    per_second,
+                })
+            }
+        }
+        out
+    }
+
+    /// The batches of the windows that have ended by `now_ns`; those windows close.
+    pub fn due(&mut self, now_ns: u64) -> Vec<MissEvent> {
+        let mut out = Vec::new();
+        self.windows.retain_mut(|w| {
+            if now_ns.saturating_sub(w.started_ns) < SECOND_NS {
+                return true;
+            }
+            out.extend(w.held.take().map(MissEvent::Many));
+            false
+        });
+        out
+    }
+
+    /// Every batch still held (the run ends).
+    pub fn flush(&mut self) -> Vec<MissEvent> {
+        self.windows
+            .drain(..)
+            .filter_map(|w| w.held.map(MissEvent::Many))
+            .collect()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -591,5 +728,77 @@ mod tests {
             (500.0, 990.0, 999.0, 1000.0)
         );
         assert_eq!(Distribution::of(&mut []).samples, 0);
+    }
+
+    /// Feeds misses `(process, cycle, skipped, at_ms)` to a limiter of `per_second` and
+    /// compares what it publishes, in order: `(process, first cycle, cycles)`, one cycle for a
+    /// single event.
+    fn check_events(
+        per_second: u32,
+        misses: &[(ProcessKind, u64, u64, u64)],
+        expected: &[(ProcessKind, u64, u64)],
+    ) {
+        let mut limiter = MissEvents::new(per_second);
+        let mut got = Vec::new();
+        let mut seen = |events: Vec<MissEvent>| {
+            for e in events {
+                got.push(match e {
+                    MissEvent::One(m) => (m.process, m.cycle, 1),
+                    MissEvent::Many(b) => (b.process, b.first_cycle, b.cycles),
+                });
+            }
+        };
+        for &(process, cycle, skipped, at_ms) in misses {
+            let miss = Miss {
+                cycle,
+                process,
+                end_to_end: false,
+                took_ns: Some(1_000),
+                budget_ns: 500,
+                skipped,
+            };
+            seen(limiter.admit(miss, at_ms * 1_000_000));
+        }
+        seen(limiter.flush());
+        assert_eq!(got, expected, "{misses:?}");
+    }
+
+    #[test]
+    fn miss_events_past_the_rate_go_out_as_one_per_second() {
+        use ProcessKind::{Planner, Sonar};
+        // Under the rate: each one.
+        check_events(
+            2,
+            &[(Planner, 1, 0, 0), (Planner, 2, 0, 10)],
+            &[(Planner, 1, 1), (Planner, 2, 1)],
+        );
+        // Past it: the rest of the second in one event, skipped cycles counted each; the
+        // next second opens a new window with single events again.
+        check_events(
+            2,
+            &[
+                (Planner, 1, 0, 0),
+                (Planner, 2, 0, 1),
+                (Planner, 3, 0, 2),
+                (Planner, 4, 5, 3),
+                (Planner, 10, 0, 1_000),
+                (Planner, 11, 0, 1_001),
+                (Planner, 12, 0, 1_002),
+            ],
+            &[
+                (Planner, 1, 1),
+                (Planner, 2, 1),
+                (Planner, 3, 6),
+                (Planner, 10, 1),
+                (Planner, 11, 1),
+                (Planner, 12, 1),
+            ],
+        );
+        // Each process has its own window.
+        check_events(
+            1,
+            &[(Planner, 1, 0, 0), (Sonar, 1, 0, 0), (Planner, 2, 0, 1)],
+            &[(Planner, 1, 1), (Sonar, 1, 1), (Planner, 2, 1)],
+        );
     }
 }
