@@ -432,3 +432,35 @@ fn extension_settings_are_read_and_checked() {
         );
     }
 }
+
+#[test]
+fn the_guard_does_not_flip_between_manoeuvres_close_in() {
+    // A crossing obstacle from port, 140 m off: the guard turns to port to pass astern of it.
+    // A cycle later the obstacle is seen a little closer and slower (a young track's estimate
+    // moves): passing ahead of it, to starboard, is now the cheaper direction by a little.
+    // Without the switch cost the command flips 135 deg to starboard; with it, the guard holds
+    // to port, within 45 deg of its previous command.
+    let first = obstacle(1, [220.0, -100.0, 100.0], [0.0, 3.5, 0.0], 60.0);
+    let then = obstacle(1, [200.0, -110.0, 100.0], [0.0, 2.5, 0.0], 60.0);
+    for (switch_cost_deg, holds) in [(GuardConfig::default().switch_cost_deg, true), (0.0, false)] {
+        let mut p = extended(&NORTH, |e| e.guard.switch_cost_deg = switch_cost_deg);
+        let g1 = p.step(&north_at([100.0, 0.0, 100.0]), &[first]);
+        let g2 = p.step(&north_at([100.3, 0.0, 100.0]), &[then]);
+        assert!(
+            g1.layers & g2.layers & layer_bits::GUARD != 0,
+            "cost {switch_cost_deg}: the guard acts"
+        );
+        assert!(
+            g1.heading_cmd_rad < -0.5,
+            "cost {switch_cost_deg}: to port first"
+        );
+        let turn = (g2.heading_cmd_rad - g1.heading_cmd_rad).abs().to_degrees();
+        assert_eq!(
+            turn <= 45.0,
+            holds,
+            "cost {switch_cost_deg}: {} then {} deg",
+            g1.heading_cmd_rad.to_degrees(),
+            g2.heading_cmd_rad.to_degrees()
+        );
+    }
+}

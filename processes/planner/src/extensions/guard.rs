@@ -27,6 +27,9 @@
 //! from, above a dive, raised by the ratio of the return rates `sin(45 deg) / sin(limit -
 //! |leg pitch|)`: about 4 on the paper's 35 deg dive), plus `continuity_weight` times the
 //! change from the guard's own previous command (it holds its manoeuvre), plus
+//! `switch_cost_deg` for a candidate more than `switch_angle_deg` from that command while an
+//! obstacle is within `side_change_range_m` (close in, a switch between two different
+//! manoeuvres of about the same cost is made once, not every cycle), plus
 //! `reverse_weight` per degree beyond 90 deg from the leg's course (turning back is where
 //! loops begin), plus `side_change_cost_deg` for passing an obstacle on the other side than
 //! the one committed for it (`side_change_near_cost_deg` once it is within
@@ -154,6 +157,18 @@ pub struct GuardConfig {
     pub margin_growth_mps: f64,
     /// The most `margin_growth_mps` adds, m. Default 10 m.
     pub margin_growth_max_m: f64,
+    /// Cost of a candidate more than `switch_angle_deg` from the guard's previous command while
+    /// an obstacle is within `side_change_range_m`, deg. Default 40: close in, two quite
+    /// different manoeuvres (ahead of a crossing obstacle or astern of it, a turn or a dive)
+    /// can cost about the same, and the cheapest of the moment then flips between them from
+    /// cycle to cycle while the vehicle, flying neither, closes in (on the tuning campaign:
+    /// 33 near misses in 1500 without it, 20 with it). Farther out the choice stays free:
+    /// with the cost at any range, from 10 deg up, Fig. 17's vehicle holds the side it chose a
+    /// minute before the encounter and goes round both obstacles 150 m off the track.
+    pub switch_cost_deg: f64,
+    /// Angle between the previous command and a candidate beyond which `switch_cost_deg`
+    /// applies, deg. Default 45.
+    pub switch_angle_deg: f64,
 }
 
 impl Default for GuardConfig {
@@ -181,6 +196,8 @@ impl Default for GuardConfig {
             unresolved_cost_deg: 100.0,
             margin_growth_mps: 0.1,
             margin_growth_max_m: 10.0,
+            switch_cost_deg: 40.0,
+            switch_angle_deg: 45.0,
         }
     }
 }
@@ -220,6 +237,8 @@ impl GuardConfig {
             ("guard.unresolved_cost_deg", self.unresolved_cost_deg, false),
             ("guard.margin_growth_mps", self.margin_growth_mps, false),
             ("guard.margin_growth_max_m", self.margin_growth_max_m, false),
+            ("guard.switch_cost_deg", self.switch_cost_deg, false),
+            ("guard.switch_angle_deg", self.switch_angle_deg, false),
         ] {
             check(
                 key,
@@ -239,6 +258,13 @@ impl GuardConfig {
                     });
                 }
             }
+        }
+        if self.switch_angle_deg > 180.0 {
+            return Err(PlannerConfigError::InvalidSetting {
+                key: "extensions.guard.switch_angle_deg".into(),
+                value: self.switch_angle_deg,
+                requirement: "at most 180",
+            });
         }
         for (key, value) in [
             ("guard.heading_step_deg", self.heading_step_deg),
@@ -635,10 +661,11 @@ impl Guard {
                 }
             })
         };
+        let any_near = threats.iter().flatten().any(|t| t.near);
         let full_cost = |base: f64, e: &Evaluation, heading: f64, pitch: f64| {
             base + self.side_cost(threats, e)
                 + self.config.unresolved_cost_deg * f64::from(e.unresolved)
-                + self.manoeuvre_cost(heading, pitch, leg_course_rad)
+                + self.manoeuvre_cost(heading, pitch, leg_course_rad, any_near)
                 + climb_penalty(pitch - proposed_pitch_rad)
                 + self.view_cost(threats, &proposed, needed, (heading, pitch))
         };
@@ -759,13 +786,26 @@ impl Guard {
     }
 
     /// The cost of leaving the guard's previous command and of turning back.
-    fn manoeuvre_cost(&self, heading_rad: f64, pitch_rad: f64, leg_course_rad: f64) -> f64 {
+    fn manoeuvre_cost(
+        &self,
+        heading_rad: f64,
+        pitch_rad: f64,
+        leg_course_rad: f64,
+        any_near: bool,
+    ) -> f64 {
         let c = &self.config;
         let mut cost = 0.0;
         if let Some((h, p)) = self.last_command {
             cost += c.continuity_weight
                 * (wrap_once(heading_rad - h).abs().to_degrees()
                     + c.pitch_weight * (pitch_rad - p).abs().to_degrees());
+            if any_near && c.switch_cost_deg > 0.0 {
+                let before = Direction::new(h, p).unit;
+                let after = Direction::new(heading_rad, pitch_rad).unit;
+                if before.dot(&after) < c.switch_angle_deg.to_radians().cos() {
+                    cost += c.switch_cost_deg;
+                }
+            }
         }
         let off_course = wrap_once(heading_rad - leg_course_rad).abs().to_degrees();
         cost + c.reverse_weight * (off_course - 90.0).max(0.0)
