@@ -169,10 +169,14 @@ pub fn claim_run(run: &RunId) -> Result<(), RootError> {
     };
     std::fs::create_dir_all(&root).map_err(io)?;
     let me = std::process::id();
+    // Written beside and renamed into place: another supervisor's sweep, or a child checking
+    // the run, never reads it half written (an empty owner file names no live process).
+    let partial = root.join(format!("{OWNER_FILE}.{me}"));
     std::fs::write(
-        root.join(OWNER_FILE),
+        &partial,
         format!("{me} {}\n", process_start_ticks(me).unwrap_or(0)),
     )
+    .and_then(|()| std::fs::rename(&partial, root.join(OWNER_FILE)))
     .map_err(io)
 }
 
@@ -185,10 +189,18 @@ pub fn run_is_alive(run: &RunId) -> bool {
 
 /// True when the owner line `owner` (`PID START_TICKS`) names a live process.
 fn owner_alive(owner: &str) -> bool {
+    parse_owner(owner).is_some_and(|(pid, ticks)| {
+        let started = process_start_ticks(pid);
+        started.is_some() && started == Some(ticks)
+    })
+}
+
+/// The pid and start ticks of an owner line `PID START_TICKS`.
+fn parse_owner(owner: &str) -> Option<(u32, u64)> {
     let mut parts = owner.split_whitespace();
-    let pid = parts.next().and_then(|p| p.parse::<u32>().ok());
-    let ticks = parts.next().and_then(|t| t.parse::<u64>().ok());
-    pid.is_some_and(|pid| process_start_ticks(pid).is_some() && process_start_ticks(pid) == ticks)
+    let pid = parts.next()?.parse().ok()?;
+    let ticks = parts.next()?.parse().ok()?;
+    Some((pid, ticks))
 }
 
 /// Removes the files of every run whose owner is gone (a supervisor killed with SIGKILL leaves
@@ -207,7 +219,8 @@ pub fn sweep_stale_runs() -> Vec<RunId> {
             continue;
         };
         let owner = std::fs::read_to_string(entry.path().join(OWNER_FILE)).ok();
-        let alive = match owner.as_deref() {
+        // An owner line that does not parse is taken as no owner file yet.
+        let alive = match owner.as_deref().filter(|o| parse_owner(o).is_some()) {
             Some(owner) => owner_alive(owner),
             None => entry
                 .metadata()
@@ -337,9 +350,16 @@ mod tests {
         std::fs::write(dead.root().join(OWNER_FILE), "4294967295 1\n").expect("owner");
         let shm = std::path::Path::new(SHM_DIR).join(format!("{}leftover", dead.prefix()));
         std::fs::write(&shm, b"x").expect("shm file");
+        // A claim caught half written (an empty owner file) is a run being set up.
+        let half = RunId::new(&format!("sweep-half-{}", std::process::id())).expect("id");
+        std::fs::create_dir_all(half.root()).expect("dir");
+        std::fs::write(half.root().join(OWNER_FILE), "").expect("owner");
         let cleaned = sweep_stale_runs();
         assert!(cleaned.contains(&dead), "{cleaned:?}");
         assert!(!cleaned.contains(&live));
+        assert!(!cleaned.contains(&half) && half.root().exists());
+        assert!(run_is_alive(&live) && !run_is_alive(&dead) && !run_is_alive(&half));
+        cleanup_run(&half).expect("cleanup");
         assert!(!dead.root().exists() && !shm.exists());
         assert!(live.root().exists());
         cleanup_run(&live).expect("cleanup");
