@@ -339,6 +339,24 @@ fn a_killed_logger_loses_at_most_a_second_of_the_run_and_its_successor_goes_on()
 
 /// `auv run` on `launch` in `scratch`, stopped by `signal` once every child has joined: its exit
 /// code and everything it printed.
+/// True when the log being written in `logs` already holds a navigation state: what a copy
+/// of it, recovered into `probe`, reads back.
+fn holds_a_cycle(logs: &Path, probe: &Path) -> bool {
+    let Some(log) = std::fs::read_dir(logs).ok().and_then(|d| {
+        d.flatten()
+            .map(|e| e.path())
+            .find(|p| p.extension().is_some_and(|e| e == "mcap"))
+    }) else {
+        return false;
+    };
+    let _ = std::fs::remove_file(probe);
+    let held = auv_logger::recover(&log, probe, &auv_logger::SinkOptions::default()).is_ok()
+        && auv_logger::read_messages(probe)
+            .is_ok_and(|m| m.iter().any(|m| m.topic == "auv/nav_state"));
+    let _ = std::fs::remove_file(probe);
+    held
+}
+
 fn stopped_run(scratch: &Scratch, launch: &Path, signal: fn(u32)) -> (Option<i32>, String) {
     use std::io::{BufRead, BufReader};
     use std::process::{Command, Stdio};
@@ -366,6 +384,17 @@ fn stopped_run(scratch: &Scratch, launch: &Path, signal: fn(u32)) -> (Option<i32
         }
     }
     assert!(text.contains(" started: "), "no start line: {text}");
+    // Stopped once the run has flown and logged a cycle: the start line comes before the
+    // plant's first one, and on a busy machine a signal then stops a run with nothing in it.
+    let logs = scratch.path.join("logs");
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
+    while !holds_a_cycle(&logs, &scratch.path.join("probe.mcap")) {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "no cycle logged within 120 s: {text}"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
     signal(child.id());
     let output = child.wait_with_output().expect("auv run ends");
     reader.join().expect("reader");
