@@ -155,10 +155,7 @@ impl McapSink<BufWriter<File>> {
             path: path.to_path_buf(),
             source,
         })?;
-        // A file whose start could not be written (a full disk) is not left behind empty.
-        Self::new(BufWriter::new(file), options).inspect_err(|_| {
-            let _ = fs::remove_file(path);
-        })
+        Self::new(BufWriter::new(file), options)
     }
 }
 

@@ -94,7 +94,9 @@ pub enum RootError {
 pub fn ensure_iceoryx_root() -> Result<PathBuf, RootError> {
     use std::os::unix::fs::{DirBuilderExt, MetadataExt, PermissionsExt};
     const OWNER_ONLY: u32 = 0o700;
-    let path = iceoryx_root();
+    // SAFETY: geteuid has no preconditions and cannot fail.
+    let me = unsafe { libc::geteuid() };
+    let path = iceoryx_root_of(me);
     let io = |source| RootError::Io {
         path: path.clone(),
         source,
@@ -108,8 +110,6 @@ pub fn ensure_iceoryx_root() -> Result<PathBuf, RootError> {
     if !meta.file_type().is_dir() {
         return Err(RootError::NotADirectory { path });
     }
-    // SAFETY: geteuid has no preconditions and cannot fail.
-    let me = unsafe { libc::geteuid() };
     if meta.uid() != me {
         return Err(RootError::OtherOwner {
             owner: meta.uid(),
@@ -184,15 +184,13 @@ pub fn claim_run(run: &RunId) -> Result<(), RootError> {
 pub fn run_is_alive(run: &RunId) -> bool {
     std::fs::read_to_string(run.root().join(OWNER_FILE))
         .ok()
-        .is_some_and(|owner| owner_alive(&owner))
+        .and_then(|owner| parse_owner(&owner))
+        .is_some_and(owner_alive)
 }
 
-/// True when the owner line `owner` (`PID START_TICKS`) names a live process.
-fn owner_alive(owner: &str) -> bool {
-    parse_owner(owner).is_some_and(|(pid, ticks)| {
-        let started = process_start_ticks(pid);
-        started.is_some() && started == Some(ticks)
-    })
+/// True when the process `(pid, start ticks)` of an owner line is alive.
+fn owner_alive((pid, ticks): (u32, u64)) -> bool {
+    process_start_ticks(pid) == Some(ticks)
 }
 
 /// The pid and start ticks of an owner line `PID START_TICKS`.
@@ -220,7 +218,7 @@ pub fn sweep_stale_runs() -> Vec<RunId> {
         };
         let owner = std::fs::read_to_string(entry.path().join(OWNER_FILE)).ok();
         // An owner line that does not parse is taken as no owner file yet.
-        let alive = match owner.as_deref().filter(|o| parse_owner(o).is_some()) {
+        let alive = match owner.as_deref().and_then(parse_owner) {
             Some(owner) => owner_alive(owner),
             None => entry
                 .metadata()

@@ -485,9 +485,9 @@ impl MissEvents {
         }
     }
 
-    /// `miss`, seen at `now_ns` (any monotonic clock): the events to publish now.
-    pub fn admit(&mut self, miss: Miss, now_ns: u64) -> Vec<MissEvent> {
-        let mut out = self.due(now_ns);
+    /// `miss`, seen at `now_ns` (any monotonic clock), once [`Self::due`] has closed the
+    /// windows ended by then: the event to publish now, if it is one of the rate's.
+    pub fn admit(&mut self, miss: Miss, now_ns: u64) -> Option<MissEvent> {
         let per_second = self.per_second;
         let index = match self.windows.iter().position(|w| w.process == miss.process) {
             Some(i) => i,
@@ -504,8 +504,7 @@ impl MissEvents {
         let window = &mut self.windows[index];
         if window.sent < per_second {
             window.sent += 1;
-            out.push(MissEvent::One(miss));
-            return out;
+            return Some(MissEvent::One(miss));
         }
         let cycles = miss.skipped.max(1);
         let last = miss.cycle + cycles - 1;
@@ -527,7 +526,7 @@ impl MissEvents {
                 })
             }
         }
-        out
+        None
     }
 
     /// The batches of the windows that have ended by `now_ns`; those windows close.
@@ -757,7 +756,9 @@ mod tests {
                 budget_ns: 500,
                 skipped,
             };
-            seen(limiter.admit(miss, at_ms * 1_000_000));
+            let now_ns = at_ms * 1_000_000;
+            seen(limiter.due(now_ns));
+            seen(limiter.admit(miss, now_ns).into_iter().collect());
         }
         seen(limiter.flush());
         assert_eq!(got, expected, "{misses:?}");
