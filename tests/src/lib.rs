@@ -140,6 +140,8 @@ pub struct StartedRun {
     pub run_id: String,
     /// The children's pids, in the order of the start line.
     pub pids: Vec<u32>,
+    /// Its output (read it to say why a run ended as it did).
+    pub output: RunOutput,
 }
 
 /// Starts `command`, a run (`auv run LAUNCH`, `auv-supervisor LAUNCH`), with its standard
@@ -147,18 +149,35 @@ pub struct StartedRun {
 /// joined.
 pub fn start_run(mut command: Command) -> StartedRun {
     use std::io::{BufRead, BufReader};
+    static RUNS: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+    let n = RUNS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = std::env::temp_dir().join("auv-tests");
+    std::fs::create_dir_all(&dir).expect("the tests' folder");
+    let output = RunOutput(dir.join(format!("output-{}-{n}.txt", std::process::id())));
+    let file = std::fs::File::create(&output.0).expect("a file for the run's output");
+    let rest = file.try_clone().expect("the output file, again");
     let mut supervisor = command
         .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::null())
+        .stderr(file)
         .spawn()
         .expect("the run starts");
     let stdout = supervisor.stdout.take().expect("stdout");
     // `auv: run RUN_ID started: logger PID, plant PID, ...`
-    let started = BufReader::new(stdout)
-        .lines()
+    let mut lines = BufReader::new(stdout).lines();
+    let started = lines
+        .by_ref()
         .map_while(Result::ok)
         .find(|l| l.contains(" started: "))
         .expect("a start line");
+    // The rest of standard output (events, the summary) goes on into the file beside standard
+    // error, so the run never writes into a closed pipe and a failing test can say what it saw.
+    std::thread::spawn(move || {
+        use std::io::Write;
+        let mut rest = rest;
+        for line in lines.map_while(Result::ok) {
+            let _ = writeln!(rest, "{line}");
+        }
+    });
     let run_id = started
         .split_whitespace()
         .nth(2)
@@ -180,6 +199,24 @@ pub fn start_run(mut command: Command) -> StartedRun {
         supervisor,
         run_id,
         pids,
+        output,
+    }
+}
+
+/// The file that holds a [`StartedRun`]'s standard error and what it wrote on standard output
+/// after its start line, removed when dropped.
+pub struct RunOutput(PathBuf);
+
+impl RunOutput {
+    /// What the run wrote so far.
+    pub fn text(&self) -> String {
+        std::fs::read_to_string(&self.0).unwrap_or_default()
+    }
+}
+
+impl Drop for RunOutput {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
     }
 }
 

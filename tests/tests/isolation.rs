@@ -225,7 +225,12 @@ fn two_users_runs_at_once_both_complete_and_neither_reads_the_others() {
     for (run, (name, uid, _)) in long_runs.iter_mut().zip(OTHER_USERS) {
         terminate(run.supervisor.id());
         let status = run.supervisor.wait().expect("ends");
-        assert_eq!(status.code(), Some(143), "{name}'s long run");
+        assert_eq!(
+            status.code(),
+            Some(143),
+            "{name}'s long run: {}",
+            run.output.text()
+        );
         assert_eq!(
             auv_tests::leftovers_of(&run.run_id, uid),
             Vec::<PathBuf>::new(),

@@ -17,6 +17,7 @@ fn children_follow_a_killed_supervisor_and_the_next_run_cleans_up() {
         supervisor: mut auv,
         run_id,
         pids,
+        ..
     } = start_long_run(Path::new(AUV), &scratch);
     assert_eq!(pids.len(), 5, "{pids:?}");
     // Where this user may ask for it, the supervisor holds the idle-poll request for the run.

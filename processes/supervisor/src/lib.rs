@@ -235,6 +235,15 @@ pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
             let lost = written.iter().filter(|w| !**w).count() + usize::from(!outcome.log_complete);
             with_lost_outputs(code, lost)
         }
+        // Stopped before every child had joined: no cycle ran, but the stop is still a stop,
+        // with its own exit code.
+        Err(RunError::Interrupted) => {
+            crate::errln!(
+                "auv: {}: stopped by a signal before the run started",
+                path.display()
+            );
+            stop_exit_code(auv_runtime::stop_signal())
+        }
         Err(e) => {
             crate::errln!("auv: {}: {e}", path.display());
             EXIT_FAILED

@@ -1292,8 +1292,10 @@ impl<'a> Supervisor<'a> {
         match self.wait_for_join(self.options.startup_timeout) {
             Ok(()) => {}
             // A process that ends while the new one joins (the new one itself, when it cannot
-            // start: a logger on a full disk) is one more death, for its response.
-            Err(RunError::ChildExited { .. }) => {
+            // start: a logger on a full disk) is one more death, for its response; a stop
+            // (SIGTERM, SIGINT) while it joins ends the run as a stop at any other moment does:
+            // the loop sees it next, and the newcomer is stopped with the others.
+            Err(RunError::ChildExited { .. } | RunError::Interrupted) => {
                 if hold {
                     self.order.run_until_cycle = self.held_until();
                     self.publish_order()?;
