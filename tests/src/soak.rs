@@ -281,14 +281,12 @@ impl ProcessReport {
 
     /// Time waiting for a CPU between the samples around `at_s`, ms.
     fn run_queue_ms_at(&self, at_s: f64) -> Option<f64> {
-        let after = self.samples.iter().position(|s| s.at_s >= at_s)?;
-        let before = self.samples.get(after.checked_sub(1)?)?;
-        Some(
-            self.samples[after]
-                .run_queue_ns
-                .saturating_sub(before.run_queue_ns) as f64
-                / 1e6,
-        )
+        // The sampled interval that holds `at_s`; before the first sample (a miss in the run's
+        // first moments), the first interval: the nearest second measured.
+        let after = self.samples.iter().position(|s| s.at_s >= at_s)?.max(1);
+        let before = self.samples.get(after - 1)?;
+        let after = self.samples.get(after)?;
+        Some(after.run_queue_ns.saturating_sub(before.run_queue_ns) as f64 / 1e6)
     }
 }
 
@@ -1578,6 +1576,11 @@ mod tests {
         // 500 ms of waiting over two periods at the end: 250 ms per period.
         assert_eq!(p.worst_run_queue_ms, 250.0);
         assert_eq!(p.run_queue_ms_at(11.0), Some(20.0));
+        // Before the first sample, the first interval; after the last, nothing measured.
+        let mut early = ProcessReport::new("logger".into(), 3, 0.0);
+        early.samples = vec![sample(1.0, 100, 4), sample(2.0, 100, 9)];
+        assert_eq!(early.run_queue_ms_at(0.5), Some(5.0));
+        assert_eq!(early.run_queue_ms_at(2.5), None);
         // A process started again is warmed up from when it was first seen.
         let mut again = ProcessReport::new("logger".into(), 2, 5.0);
         again.samples = p.samples.clone();
