@@ -5,14 +5,17 @@
 //!
 //! [`RunLog`] reads a first file and its continuations (`<name>-<n>.mcap`, written by a
 //! restarted logger) as one run, each sample once; [`analyse`] yields its [`Analysis`]
-//! (summary, timing, per-cycle [`Series`], each obstacle's [`ClosestApproach`]); [`plot`]
-//! draws every [`Figure`]; [`report`] does all of it for [`ReportOptions`] and returns the
-//! [`Report`]: its text and the files written. Every failure is a [`ReportError`].
+//! (summary, timing, per-cycle [`Series`], each obstacle's [`ClosestApproach`]);
+//! [`RunLog::missing`] says which cycles each per-cycle topic lacks and why ([`TopicGap`]);
+//! [`plot`] draws every [`Figure`]; [`report`] does all of it for [`ReportOptions`] and returns
+//! the [`Report`]: its text and the files written. Every failure is a [`ReportError`].
 
+pub mod missing;
 pub mod plot;
 pub mod read;
 pub mod series;
 
+pub use missing::{CycleTopic, Evidence, GapReason, Lifecycle, MissingRange, TopicGap};
 pub use plot::{Figure, Trace};
 pub use read::{Cycle, RunLog};
 pub use series::{analyse, Analysis, ClosestApproach, Series};
@@ -71,6 +74,9 @@ pub struct Report {
     pub plots: Vec<PathBuf>,
     /// The run's recomputed summary.
     pub summary: Summary,
+    /// The cycles each per-cycle topic of the run lacks, with their reasons
+    /// ([`RunLog::missing`]); the run compared with is left out.
+    pub missing: Vec<TopicGap>,
 }
 
 /// One run read and analysed, with the name it is shown under.
@@ -78,6 +84,7 @@ struct Loaded {
     log: RunLog,
     analysis: Analysis,
     label: String,
+    missing: Vec<TopicGap>,
 }
 
 fn load(files: &[PathBuf], progress: &mut Progress) -> Result<Loaded, ReportError> {
@@ -88,6 +95,7 @@ fn load(files: &[PathBuf], progress: &mut Progress) -> Result<Loaded, ReportErro
         return Err(ReportError::Empty(files[0].clone()));
     }
     let analysis = analyse(&log);
+    let missing = log.missing();
     let label = match log.run_id() {
         Some(id) => format!("{} {id}", log.mission()),
         None => log.mission().to_string(),
@@ -96,6 +104,7 @@ fn load(files: &[PathBuf], progress: &mut Progress) -> Result<Loaded, ReportErro
         log,
         analysis,
         label,
+        missing,
     })
 }
 
@@ -165,10 +174,12 @@ pub fn report(options: &ReportOptions) -> Result<Report, ReportError> {
         text,
         plots,
         summary: main.analysis.summary,
+        missing: main.missing,
     })
 }
 
-/// Which files a run was read from, and which cycles it lacks.
+/// Which files a run was read from, which navigation cycles it lacks, and, per topic, which
+/// cycles it lacks and why.
 fn describe(text: &mut String, run: &Loaded) {
     let _ = writeln!(text, "auv: report of {}", run.label);
     for f in &run.log.files {
@@ -197,6 +208,14 @@ fn describe(text: &mut String, run: &Loaded) {
         let _ = write!(text, "; missing {missing}: {}", list.join(", "));
     }
     text.push('\n');
+    for gap in &run.missing {
+        let _ = writeln!(
+            text,
+            "  missing cycles       {:>10}  on {}: {gap}",
+            gap.cycles(),
+            gap.topic.name(),
+        );
+    }
     for (topic, n) in &run.log.refused {
         let _ = writeln!(text, "  refused samples      {n:>10}  on {topic}");
     }
@@ -298,6 +317,61 @@ max_pitch_cmd_deg = 30.0
 algorithm = { kind = "vff", attract_magnitude = 1.0, track_magnitude = 0.5, repulse_magnitude = 2.0 }
 "#;
 
+    #[test]
+    fn the_description_says_what_each_topic_lacks_and_why() {
+        use ipc_types::{event_kind, Header, ProcessKind, StageTiming, SupervisorEvent};
+        let full = || Cycle {
+            nav: Some(Default::default()),
+            truth: Some(Default::default()),
+            tracks: Some(Default::default()),
+            guidance: Some(Default::default()),
+            fin: Some(Default::default()),
+        };
+        let mut cycles: Vec<Cycle> = (0..=20).map(|_| full()).collect();
+        for k in [5, 12, 13] {
+            cycles[k].guidance = None;
+        }
+        let mut log = run_of(cycles);
+        log.timings.push(StageTiming {
+            header: Header::new(6, 3.0),
+            process: ProcessKind::Planner as u32,
+            skipped: 1,
+            ..StageTiming::default()
+        });
+        log.events.push(SupervisorEvent::new(
+            Header::new(5, 2.5),
+            event_kind::DEADLINE_MISS,
+            ProcessKind::Planner,
+            0.0,
+            &auv_supervisor::timing::Miss {
+                cycle: 5,
+                process: ProcessKind::Planner,
+                end_to_end: false,
+                took_ns: None,
+                budget_ns: 1_000_000,
+                skipped: 1,
+            }
+            .to_string(),
+        ));
+        let run = Loaded {
+            analysis: analyse(&log),
+            missing: log.missing(),
+            label: "unit".to_string(),
+            log,
+        };
+        let mut text = String::new();
+        describe(&mut text, &run);
+        let lines: Vec<&str> = text.lines().filter(|l| l.contains("missing")).collect();
+        assert_eq!(
+            lines,
+            [
+                "  missing cycles                3  on auv/guidance: 5 (planner skipped it; \
+                 its timing, deadline events), 12-13 (unexplained)"
+            ],
+            "{text}"
+        );
+    }
+
     /// A run of `cycles` (numbered from 0) under [`LAUNCH`].
     pub fn run_of(cycles: Vec<Cycle>) -> RunLog {
         let launch =
@@ -315,6 +389,7 @@ algorithm = { kind = "vff", attract_magnitude = 1.0, track_magnitude = 0.5, repu
             events: Vec::new(),
             duplicates: 0,
             refused: BTreeMap::new(),
+            refused_cycles: BTreeMap::new(),
         }
     }
 }

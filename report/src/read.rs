@@ -47,6 +47,8 @@ pub struct RunLog {
     /// Samples that did not decode or failed [`Validate`], per topic, left out as the
     /// supervisor leaves them out.
     pub refused: BTreeMap<String, u64>,
+    /// The cycles of the refused per-cycle samples whose header still reads, per topic.
+    pub refused_cycles: BTreeMap<String, BTreeSet<u64>>,
 }
 
 /// The files a restarted logger wrote after `first`: `<stem>-1.mcap`, `<stem>-2.mcap`, ... as
@@ -153,6 +155,7 @@ impl RunLog {
             events: run.events,
             duplicates: run.duplicates,
             refused: run.refused,
+            refused_cycles: run.refused_cycles,
         })
     }
 
@@ -197,6 +200,7 @@ struct Builder {
     seen: BTreeSet<(Kind, u64)>,
     duplicates: u64,
     refused: BTreeMap<String, u64>,
+    refused_cycles: BTreeMap<String, BTreeSet<u64>>,
 }
 
 impl Builder {
@@ -253,6 +257,13 @@ impl Builder {
         put: impl FnOnce(&mut Cycle, T),
     ) {
         let Some(sample) = self.decode::<T>(topic, data) else {
+            // A corrupted sample keeps its header readable: the cycle it was of is known.
+            if let Some(cycle) = header_cycle(data) {
+                self.refused_cycles
+                    .entry(topic.to_string())
+                    .or_default()
+                    .insert(cycle);
+            }
             return;
         };
         let cycle = sample.header().cycle;
@@ -280,6 +291,15 @@ impl Builder {
     }
 }
 
+/// `header.cycle` of a JSON sample, if it reads.
+fn header_cycle(data: &[u8]) -> Option<u64> {
+    serde_json::from_slice::<serde_json::Value>(data)
+        .ok()?
+        .get("header")?
+        .get("cycle")?
+        .as_u64()
+}
+
 /// The process a stage timing sample is of, if it names one.
 pub fn process_of(t: &StageTiming) -> Option<ProcessKind> {
     ProcessKind::from_u32(t.process)
@@ -291,9 +311,16 @@ mod tests {
     use auv_logger::{json_schema_of, McapSink, SinkOptions};
     use ipc_types::Header;
 
-    /// Writes one log per entry of `files` (nav cycles, each a sample), the first with the
-    /// `run` record, reads them as one run and checks the nav cycles, gaps and duplicates.
-    fn check(files: &[&[u64]], expect_cycles: &[u64], expect_gaps: &[(u64, u64)], dups: u64) {
+    /// Writes one log per entry of `files` (nav cycles, each a sample; those of `corrupt` with
+    /// a NaN position), the first with the `run` record, reads them as one run and checks the
+    /// nav cycles, gaps, duplicates and the refused cycles (`corrupt`).
+    fn check(
+        files: &[&[u64]],
+        corrupt: &[u64],
+        expect_cycles: &[u64],
+        expect_gaps: &[(u64, u64)],
+        dups: u64,
+    ) {
         let dir = std::env::temp_dir().join(format!("auv-report-read-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).expect("dir");
@@ -317,10 +344,13 @@ mod tests {
                 )
                 .expect("topic");
             for (seq, k) in cycles.iter().enumerate() {
-                let sample = NavState {
+                let mut sample = NavState {
                     header: Header::new(*k, *k as f64 * 0.1),
                     ..NavState::default()
                 };
+                if corrupt.contains(k) {
+                    sample.position_m[0] = f64::NAN;
+                }
                 sink.write_json(nav, seq as u32, *k, *k, &sample)
                     .expect("write");
             }
@@ -332,16 +362,34 @@ mod tests {
         assert_eq!(cycles, expect_cycles);
         assert_eq!(run.gaps(), expect_gaps);
         assert_eq!(run.duplicates, dups);
+        let refused: Vec<u64> = run
+            .refused_cycles
+            .get(NavState::NAME)
+            .map(|ks| ks.iter().copied().collect())
+            .unwrap_or_default();
+        assert_eq!(refused, corrupt);
+        assert_eq!(
+            run.refused.get(NavState::NAME).copied().unwrap_or(0),
+            corrupt.len() as u64
+        );
         let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]
     fn continuations_are_read_as_one_run_each_cycle_once() {
-        check(&[&[0, 1, 2]], &[0, 1, 2], &[], 0);
+        check(&[&[0, 1, 2]], &[], &[0, 1, 2], &[], 0);
         // A restarted logger's file repeats the newest sample it was handed and leaves a gap.
-        check(&[&[0, 1, 2], &[2, 5, 6]], &[0, 1, 2, 5, 6], &[(3, 4)], 1);
-        check(&[&[0, 1], &[1, 2], &[2, 3]], &[0, 1, 2, 3], &[], 2);
+        check(
+            &[&[0, 1, 2], &[2, 5, 6]],
+            &[],
+            &[0, 1, 2, 5, 6],
+            &[(3, 4)],
+            1,
+        );
+        check(&[&[0, 1], &[1, 2], &[2, 3]], &[], &[0, 1, 2, 3], &[], 2);
         // A logger killed before its first flush leaves a first file without samples.
-        check(&[&[], &[4, 5]], &[4, 5], &[(0, 3)], 0);
+        check(&[&[], &[4, 5]], &[], &[4, 5], &[(0, 3)], 0);
+        // A refused sample leaves its cycle out, and says which cycle it was of.
+        check(&[&[0, 1, 2, 3]], &[1, 2], &[0, 3], &[(1, 2)], 0);
     }
 }

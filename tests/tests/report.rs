@@ -221,6 +221,30 @@ fn a_restarted_loggers_files_are_read_as_one_run() {
             "{line}: {gap:?}"
         );
     }
+    // Each topic's missing cycles come with their reason: the logger's death, as the
+    // supervisor's events say; never unexplained.
+    let missing: Vec<&str> = reported
+        .stdout
+        .lines()
+        .filter(|l| l.trim_start().starts_with("missing cycles"))
+        .collect();
+    for l in &missing {
+        assert!(
+            l.contains("(logger exited") && !l.contains("unexplained"),
+            "{l}"
+        );
+    }
+    let nav_missing = missing
+        .iter()
+        .find(|l| l.contains(" on auv/nav_state: "))
+        .and_then(|l| l.split_whitespace().nth(2))
+        .and_then(|n| n.parse::<usize>().ok());
+    assert_eq!(
+        nav_missing,
+        (!gap.is_empty()).then_some(gap.len()),
+        "{}",
+        reported.stdout
+    );
     // The run's cycle count and the report's agree: the report reads up to the run's end.
     let run_cycles = result
         .stdout

@@ -1,0 +1,1361 @@
+//! What a run's log lacks: for every per-cycle topic ([`CycleTopic`]), the cycles without a
+//! sample ([`TopicGap`]), as ranges, each with the reason the log itself gives ([`GapReason`]),
+//! read from the stage timings, the refused samples and the supervisor's events.
+//!
+//! The cycles looked at run from the run's first cycle (0, where every run starts) to the last
+//! cycle any per-cycle topic was logged for, so a lost beginning, and a publisher that stopped
+//! before the others, both show.
+//!
+//! Evidence of a single cycle comes first: a logged sample refused by validation, a dropped
+//! output (the publisher's timing flag [`timing_flags::OUTPUT_DROPPED`], or the
+//! [`event_kind::OUTPUT_DROPPED`] event), cycles the publisher went past (its timing samples'
+//! `skipped` counts, or its [`event_kind::DEADLINE_MISS`] events), navigation cycles the logger
+//! never received (the logger's own `skipped` counts). What is left is matched, as a whole run of
+//! cycles, against the supervisor's events that carry only the cycle it stood at: invalid
+//! samples of the topic (never written: a reader drops what fails validation), a process that
+//! exited, hung, was restarted or had its log recovered, and the end of the run. Whatever none
+//! of these explains is [`GapReason::Unexplained`].
+
+use crate::read::{Cycle, RunLog};
+use ipc_types::{
+    event_kind, timing_flags, FinCommand, Guidance, NavState, ObstacleTracks, ObstacleTruth,
+    ProcessKind, Publisher, SupervisorEvent, Topic,
+};
+use std::collections::{BTreeMap, BTreeSet};
+
+/// How far, s of simulation time, the cycle a supervisor event is stamped with may lie from the
+/// samples it concerns, either way: the supervisor stamps an event with the newest navigation
+/// cycle it has read, which trails the loop, and a killed logger loses up to about a second of
+/// what it had written before its death was seen.
+pub const EVENT_REACH_S: f64 = 1.0;
+
+/// How long, s of simulation time, the supervisor may gather invalid samples of a topic before
+/// it reports them in one [`event_kind::INVALID_OUTPUT`] event (the first at once, later ones at
+/// most once a second).
+pub const INVALID_REPORT_S: f64 = 1.0;
+
+/// A per-cycle topic, one field of [`Cycle`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum CycleTopic {
+    Nav,
+    Truth,
+    Tracks,
+    Guidance,
+    Fin,
+}
+
+/// The one publisher of a per-cycle topic; evaluated at compile time, so a per-cycle topic
+/// that every child publishes would not build.
+const fn sole(publisher: Publisher) -> ProcessKind {
+    match publisher {
+        Publisher::One(p) => p,
+        Publisher::EachChild => panic!("a per-cycle topic has a single publisher"),
+    }
+}
+
+impl CycleTopic {
+    /// Every per-cycle topic, in pipeline order.
+    pub const ALL: [CycleTopic; 5] = [
+        CycleTopic::Nav,
+        CycleTopic::Truth,
+        CycleTopic::Tracks,
+        CycleTopic::Guidance,
+        CycleTopic::Fin,
+    ];
+
+    /// The topic's name, as in the log.
+    pub const fn name(self) -> &'static str {
+        match self {
+            CycleTopic::Nav => NavState::NAME,
+            CycleTopic::Truth => ObstacleTruth::NAME,
+            CycleTopic::Tracks => ObstacleTracks::NAME,
+            CycleTopic::Guidance => Guidance::NAME,
+            CycleTopic::Fin => FinCommand::NAME,
+        }
+    }
+
+    /// The process that publishes it.
+    pub const fn publisher(self) -> ProcessKind {
+        const NAV: ProcessKind = sole(NavState::PUBLISHER);
+        const TRUTH: ProcessKind = sole(ObstacleTruth::PUBLISHER);
+        const TRACKS: ProcessKind = sole(ObstacleTracks::PUBLISHER);
+        const GUIDANCE: ProcessKind = sole(Guidance::PUBLISHER);
+        const FIN: ProcessKind = sole(FinCommand::PUBLISHER);
+        match self {
+            CycleTopic::Nav => NAV,
+            CycleTopic::Truth => TRUTH,
+            CycleTopic::Tracks => TRACKS,
+            CycleTopic::Guidance => GUIDANCE,
+            CycleTopic::Fin => FIN,
+        }
+    }
+
+    /// Whether `cycle` holds this topic's sample.
+    pub fn in_cycle(self, cycle: &Cycle) -> bool {
+        match self {
+            CycleTopic::Nav => cycle.nav.is_some(),
+            CycleTopic::Truth => cycle.truth.is_some(),
+            CycleTopic::Tracks => cycle.tracks.is_some(),
+            CycleTopic::Guidance => cycle.guidance.is_some(),
+            CycleTopic::Fin => cycle.fin.is_some(),
+        }
+    }
+
+    /// Whether a dropped output of its publisher is this topic: a fault that drops the plant's
+    /// output drops the obstacle truth, never the navigation state (the cycle's clock).
+    const fn droppable(self) -> bool {
+        !matches!(self, CycleTopic::Nav)
+    }
+}
+
+/// Which records of the log say why cycles are missing.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Evidence {
+    /// The process's own timing samples (their `skipped` counts or flags).
+    pub timing: bool,
+    /// The supervisor's events.
+    pub events: bool,
+}
+
+impl Evidence {
+    const TIMING: Evidence = Evidence {
+        timing: true,
+        events: false,
+    };
+    const EVENTS: Evidence = Evidence {
+        timing: false,
+        events: true,
+    };
+
+    fn or(self, other: Evidence) -> Evidence {
+        Evidence {
+            timing: self.timing || other.timing,
+            events: self.events || other.events,
+        }
+    }
+
+    /// Names the records, `timing` and `events` naming each kind.
+    fn words(self, timing: &str, events: &str) -> String {
+        let mut words = Vec::new();
+        if self.timing {
+            words.push(timing);
+        }
+        if self.events {
+            words.push(events);
+        }
+        words.join(", ")
+    }
+}
+
+/// What the supervisor's events say happened to a process.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Lifecycle {
+    /// It answered nothing for its hang limit ([`event_kind::PROCESS_HUNG`]).
+    Hung,
+    /// It died, or the run went on without it ([`event_kind::PROCESS_EXITED`]).
+    Exited,
+    /// The file of the killed logger was recovered ([`event_kind::LOG_RECOVERED`]).
+    LogRecovered,
+    /// It was started again ([`event_kind::PROCESS_RESTARTED`]).
+    Restarted,
+}
+
+impl Lifecycle {
+    fn of(kind: u32) -> Option<Lifecycle> {
+        Some(match kind {
+            event_kind::PROCESS_HUNG => Lifecycle::Hung,
+            event_kind::PROCESS_EXITED => Lifecycle::Exited,
+            event_kind::LOG_RECOVERED => Lifecycle::LogRecovered,
+            event_kind::PROCESS_RESTARTED => Lifecycle::Restarted,
+            _ => return None,
+        })
+    }
+
+    fn word(self) -> &'static str {
+        match self {
+            Lifecycle::Hung => "hung",
+            Lifecycle::Exited => "exited",
+            Lifecycle::LogRecovered => "log recovered",
+            Lifecycle::Restarted => "restarted",
+        }
+    }
+}
+
+/// Why the log lacks a range of cycles of a topic.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum GapReason {
+    /// The log holds the cycles' samples, but they failed validation and were left out.
+    Refused,
+    /// The publisher computed the cycles and did not publish its output (an injected fault).
+    Dropped {
+        process: ProcessKind,
+        evidence: Evidence,
+    },
+    /// The publisher went past the cycles without computing them (a late real-time stage goes
+    /// on with the newest input). From its timing samples' `skipped` counts, or its
+    /// deadline-miss events: one that says it skipped them, or, for a stage, the event that
+    /// sums its misses beyond the rate of single events over a span holding them.
+    Skipped {
+        process: ProcessKind,
+        evidence: Evidence,
+    },
+    /// The logger never received the cycles' navigation states (its timing samples' `skipped`
+    /// counts, or its deadline-miss events that say it skipped them).
+    NotReceived { evidence: Evidence },
+    /// The publisher published samples of the topic that failed validation next to the cycles
+    /// (within [`EVENT_REACH_S`] after its [`event_kind::INVALID_OUTPUT`] event, or that and
+    /// [`INVALID_REPORT_S`] before it); readers drop such samples, so the logger never wrote them.
+    Invalid { process: ProcessKind },
+    /// A process the topic depends on (its publisher, the plant that clocks every cycle, or the
+    /// logger that writes it) hung, exited, had its log recovered or was restarted next to the
+    /// cycles (within [`EVENT_REACH_S`], or the hang limit before a hang), as the supervisor's
+    /// events say; `events` in [`Lifecycle`] order.
+    Down {
+        process: ProcessKind,
+        events: Vec<Lifecycle>,
+    },
+    /// The cycles reach the last one of the run, and begin at most [`EVENT_REACH_S`] before the
+    /// supervisor's event of the run's end: the run ended before they were logged.
+    RunEnded,
+    /// Nothing in the log explains them.
+    Unexplained,
+}
+
+/// Inclusive range of cycles a topic lacks, with its reason.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct MissingRange {
+    pub first: u64,
+    pub last: u64,
+    pub reason: GapReason,
+}
+
+impl MissingRange {
+    /// How many cycles the range holds.
+    pub fn cycles(&self) -> u64 {
+        self.last - self.first + 1
+    }
+}
+
+impl std::fmt::Display for MissingRange {
+    /// `952 (planner skipped it; its timing, deadline events)`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} ({})",
+            self.span(),
+            self.reason.describe(self.cycles() > 1)
+        )
+    }
+}
+
+impl MissingRange {
+    /// `952`, or `1200-1201`.
+    fn span(&self) -> String {
+        if self.first == self.last {
+            self.first.to_string()
+        } else {
+            format!("{}-{}", self.first, self.last)
+        }
+    }
+}
+
+impl GapReason {
+    /// The reason in words, of one cycle or of `several`.
+    pub fn describe(&self, several: bool) -> String {
+        let it = if several { "them" } else { "it" };
+        match self {
+            GapReason::Refused => "logged but refused by validation".to_string(),
+            GapReason::Dropped { process, evidence } => format!(
+                "{} dropped {it}; {}",
+                process.name(),
+                evidence.words("its timing", "drop event")
+            ),
+            GapReason::Skipped { process, evidence } => format!(
+                "{} skipped {it}; {}",
+                process.name(),
+                evidence.words("its timing", "deadline events")
+            ),
+            GapReason::NotReceived { evidence } => format!(
+                "the logger never received {it}; {}",
+                evidence.words("its timing", "deadline events")
+            ),
+            GapReason::Invalid { process } => {
+                format!(
+                    "{} published {it} invalid; supervisor events",
+                    process.name()
+                )
+            }
+            GapReason::Down { process, events } => {
+                let words: Vec<&str> = events.iter().map(|e| e.word()).collect();
+                format!("{} {}; supervisor events", process.name(), words.join(", "))
+            }
+            GapReason::RunEnded => "the run ended first; its end event".to_string(),
+            GapReason::Unexplained => "unexplained".to_string(),
+        }
+    }
+}
+
+/// The cycles one topic lacks.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TopicGap {
+    pub topic: CycleTopic,
+    /// In cycle order; neighbours differ in reason.
+    pub ranges: Vec<MissingRange>,
+}
+
+impl TopicGap {
+    /// How many cycles the topic lacks.
+    pub fn cycles(&self) -> u64 {
+        self.ranges.iter().map(MissingRange::cycles).sum()
+    }
+}
+
+impl std::fmt::Display for TopicGap {
+    /// The ranges, neighbours of one reason under one statement of it: `41, 43-44 (planner
+    /// skipped them; its timing), 120-122 (planner exited, restarted; supervisor events)`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut groups: Vec<&[MissingRange]> = Vec::new();
+        let mut rest = self.ranges.as_slice();
+        while let Some(head) = rest.first() {
+            let n = rest
+                .iter()
+                .position(|r| r.reason != head.reason)
+                .unwrap_or(rest.len());
+            let (group, tail) = rest.split_at(n);
+            groups.push(group);
+            rest = tail;
+        }
+        for (i, group) in groups.iter().enumerate() {
+            if i > 0 {
+                f.write_str(", ")?;
+            }
+            let spans: Vec<String> = group.iter().map(MissingRange::span).collect();
+            let several = group.len() > 1 || group.iter().any(|r| r.cycles() > 1);
+            if let Some(head) = group.first() {
+                write!(
+                    f,
+                    "{} ({})",
+                    spans.join(", "),
+                    head.reason.describe(several)
+                )?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl RunLog {
+    /// For every per-cycle topic that lacks a cycle from 0 to the last cycle any of them was
+    /// logged for, its missing cycles with their reasons; topics that lack nothing are left
+    /// out, so a complete log gives none.
+    pub fn missing(&self) -> Vec<TopicGap> {
+        let Some(&last) = self.cycles.keys().next_back() else {
+            return Vec::new();
+        };
+        let clues = Clues::of(self);
+        CycleTopic::ALL
+            .iter()
+            .filter_map(|&topic| {
+                let ranges: Vec<MissingRange> = holes(self, topic, last)
+                    .into_iter()
+                    .flat_map(|(a, b)| clues.explain(topic, a, b, last))
+                    .collect();
+                (!ranges.is_empty()).then_some(TopicGap { topic, ranges })
+            })
+            .collect()
+    }
+}
+
+/// The inclusive ranges of cycles from 0 to `last` without a sample of `topic`.
+fn holes(run: &RunLog, topic: CycleTopic, last: u64) -> Vec<(u64, u64)> {
+    let mut holes = Vec::new();
+    let mut next = 0;
+    for (&k, _) in run.cycles.iter().filter(|(_, c)| topic.in_cycle(c)) {
+        if k > next {
+            holes.push((next, k - 1));
+        }
+        next = k + 1;
+    }
+    if next <= last {
+        holes.push((next, last));
+    }
+    holes
+}
+
+/// Inclusive cycle ranges, possibly overlapping, to ask whether they hold a cycle.
+#[derive(Debug, Default)]
+struct Spans(Vec<(u64, u64)>);
+
+impl Spans {
+    fn add(&mut self, first: u64, last: u64) {
+        if first <= last {
+            self.0.push((first, last));
+        }
+    }
+
+    /// Sorts and merges them (before [`Spans::holds`]).
+    fn merged(mut self) -> Spans {
+        self.0.sort_unstable();
+        let mut out: Vec<(u64, u64)> = Vec::with_capacity(self.0.len());
+        for (a, b) in self.0 {
+            match out.last_mut() {
+                Some(prev) if a <= prev.1.saturating_add(1) => prev.1 = prev.1.max(b),
+                _ => out.push((a, b)),
+            }
+        }
+        Spans(out)
+    }
+
+    fn holds(&self, cycle: u64) -> bool {
+        let i = self.0.partition_point(|(a, _)| *a <= cycle);
+        i > 0 && self.0[i - 1].1 >= cycle
+    }
+}
+
+/// Spans of one kind of evidence, per process, from timing samples and from events.
+#[derive(Debug, Default)]
+struct PerProcess {
+    timing: BTreeMap<ProcessKind, Spans>,
+    events: BTreeMap<ProcessKind, Spans>,
+}
+
+impl PerProcess {
+    fn merged(self) -> PerProcess {
+        let merge = |m: BTreeMap<ProcessKind, Spans>| {
+            m.into_iter()
+                .map(|(p, s)| (p, s.merged()))
+                .collect::<BTreeMap<_, _>>()
+        };
+        PerProcess {
+            timing: merge(self.timing),
+            events: merge(self.events),
+        }
+    }
+
+    /// What says `process` did this to `cycle`, if anything.
+    fn at(&self, process: ProcessKind, cycle: u64) -> Option<Evidence> {
+        let mut found = Evidence::default();
+        if self.timing.get(&process).is_some_and(|s| s.holds(cycle)) {
+            found = found.or(Evidence::TIMING);
+        }
+        if self.events.get(&process).is_some_and(|s| s.holds(cycle)) {
+            found = found.or(Evidence::EVENTS);
+        }
+        (found != Evidence::default()).then_some(found)
+    }
+}
+
+/// A reason found for a single cycle, before cycles are joined into ranges.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Found {
+    Refused,
+    Dropped(ProcessKind),
+    Skipped(ProcessKind),
+    NotReceived,
+}
+
+/// What single-cycle evidence says of a cycle, and which records say it.
+type Finding = Option<(Found, Evidence)>;
+
+/// A lifecycle event's reach: the cycles it may concern.
+#[derive(Debug)]
+struct Window {
+    process: ProcessKind,
+    what: Lifecycle,
+    first: u64,
+    last: u64,
+}
+
+/// Everything in the log that may explain a missing cycle.
+#[derive(Debug)]
+struct Clues {
+    refused: BTreeMap<CycleTopic, BTreeSet<u64>>,
+    dropped: PerProcess,
+    skipped: PerProcess,
+    windows: Vec<Window>,
+    /// Per topic, the cycles its publisher's invalid samples may be of, as inclusive ranges.
+    invalid: Vec<(CycleTopic, u64, u64)>,
+    /// The cycles of the supervisor's events of the run's end.
+    ends: Vec<u64>,
+    /// [`EVENT_REACH_S`] in cycles.
+    reach: u64,
+}
+
+/// The stages that go past cycles when late; the plant never does, and the logger's misses
+/// beyond the rate of single events may be slow writes.
+const SKIPPING_STAGES: [ProcessKind; 3] = [
+    ProcessKind::Sonar,
+    ProcessKind::Planner,
+    ProcessKind::Autopilot,
+];
+
+/// The kinds of the supervisor's events of a run's end.
+const END_KINDS: [u32; 5] = [
+    event_kind::MISSION_COMPLETE,
+    event_kind::TIME_LIMIT,
+    event_kind::RUN_ABORTED,
+    event_kind::WAYPOINT_MISSED,
+    event_kind::RUN_INTERRUPTED,
+];
+
+impl Clues {
+    fn of(run: &RunLog) -> Clues {
+        let period_s = run.launch.control_period_s();
+        // Whole cycles covering `s` seconds (a non-finite or negative span covers none).
+        let cycles_in = |s: f64| (s / period_s).ceil() as u64;
+        let reach = cycles_in(EVENT_REACH_S).max(1);
+        let refused = CycleTopic::ALL
+            .iter()
+            .filter_map(|t| Some((*t, run.refused_cycles.get(t.name())?.clone())))
+            .collect();
+        let mut dropped = PerProcess::default();
+        let mut skipped = PerProcess::default();
+        for t in &run.timings {
+            let Some(process) = ProcessKind::from_u32(t.process) else {
+                continue;
+            };
+            let cycle = t.header.cycle;
+            if t.flags & timing_flags::OUTPUT_DROPPED != 0 {
+                dropped.timing.entry(process).or_default().add(cycle, cycle);
+            }
+            // The cycles it went past come just before the one it reports.
+            let n = u64::from(t.skipped);
+            if n > 0 && cycle > 0 {
+                skipped
+                    .timing
+                    .entry(process)
+                    .or_default()
+                    .add(cycle.saturating_sub(n), cycle - 1);
+            }
+        }
+        let mut windows = Vec::new();
+        let mut invalid = Vec::new();
+        let mut ends = Vec::new();
+        for e in &run.events {
+            let Some(process) = ProcessKind::from_u32(e.process) else {
+                continue;
+            };
+            let cycle = e.header.cycle;
+            match e.kind {
+                event_kind::OUTPUT_DROPPED => {
+                    // `value` is the cycle from which the process dropped its output; its
+                    // timing samples say how long it went on.
+                    let from = e.value as u64;
+                    dropped.events.entry(process).or_default().add(from, from);
+                }
+                event_kind::DEADLINE_MISS => {
+                    if let Some(last) = skip_last(e, SKIPPING_STAGES.contains(&process)) {
+                        skipped.events.entry(process).or_default().add(cycle, last);
+                    }
+                }
+                event_kind::INVALID_OUTPUT => {
+                    // The topic is named by the text alone ("<process> published N invalid
+                    // sample(s) on <topic>"): the plant publishes more than one per-cycle topic.
+                    let text = e.text();
+                    let before = reach.saturating_add(cycles_in(INVALID_REPORT_S));
+                    for topic in CycleTopic::ALL {
+                        if topic.publisher() == process
+                            && text.contains(&format!(" on {}", topic.name()))
+                        {
+                            invalid.push((
+                                topic,
+                                cycle.saturating_sub(before),
+                                cycle.saturating_add(reach),
+                            ));
+                        }
+                    }
+                }
+                kind if END_KINDS.contains(&kind) => ends.push(cycle),
+                kind => {
+                    let Some(what) = Lifecycle::of(kind) else {
+                        continue;
+                    };
+                    if process == ProcessKind::Supervisor {
+                        // Dead iceoryx2 nodes of someone else's: no publisher of the run.
+                        continue;
+                    }
+                    // A hang is noticed its hang limit (`value`, s) after the process last
+                    // answered.
+                    let hang = if what == Lifecycle::Hung {
+                        cycles_in(e.value)
+                    } else {
+                        0
+                    };
+                    windows.push(Window {
+                        process,
+                        what,
+                        first: cycle.saturating_sub(reach.saturating_add(hang)),
+                        last: cycle.saturating_add(reach),
+                    });
+                }
+            }
+        }
+        Clues {
+            refused,
+            dropped: dropped.merged(),
+            skipped: skipped.merged(),
+            windows,
+            invalid,
+            ends,
+            reach,
+        }
+    }
+
+    /// What explains the missing cycle `k` of `topic` on its own, with the records that say
+    /// so.
+    fn at(&self, topic: CycleTopic, k: u64) -> Finding {
+        let publisher = topic.publisher();
+        if self.refused.get(&topic).is_some_and(|s| s.contains(&k)) {
+            return Some((Found::Refused, Evidence::default()));
+        }
+        if topic.droppable() {
+            if let Some(ev) = self.dropped.at(publisher, k) {
+                return Some((Found::Dropped(publisher), ev));
+            }
+        }
+        if let Some(ev) = self.skipped.at(publisher, k) {
+            return Some((Found::Skipped(publisher), ev));
+        }
+        if topic == CycleTopic::Nav {
+            if let Some(ev) = self.skipped.at(ProcessKind::Logger, k) {
+                return Some((Found::NotReceived, ev));
+            }
+        }
+        None
+    }
+
+    /// The missing cycles `a` to `b` of `topic` as ranges with their reasons; `last` is the
+    /// run's last logged cycle.
+    fn explain(&self, topic: CycleTopic, a: u64, b: u64, last: u64) -> Vec<MissingRange> {
+        // Cycle by cycle first, neighbours with the same finding joined.
+        let mut pieces: Vec<(u64, u64, Finding)> = Vec::new();
+        for k in a..=b {
+            let found = self.at(topic, k);
+            match pieces.last_mut() {
+                Some((_, end, prev)) if prev.map(|p| p.0) == found.map(|f| f.0) => {
+                    *end = k;
+                    if let (Some(p), Some(f)) = (prev.as_mut(), found) {
+                        p.1 = p.1.or(f.1);
+                    }
+                }
+                _ => pieces.push((k, k, found)),
+            }
+        }
+        pieces
+            .into_iter()
+            .map(|(first, end, found)| MissingRange {
+                first,
+                last: end,
+                reason: match found {
+                    Some((Found::Refused, _)) => GapReason::Refused,
+                    Some((Found::Dropped(process), evidence)) => {
+                        GapReason::Dropped { process, evidence }
+                    }
+                    Some((Found::Skipped(process), evidence)) => {
+                        GapReason::Skipped { process, evidence }
+                    }
+                    Some((Found::NotReceived, evidence)) => GapReason::NotReceived { evidence },
+                    None => self.of_run(topic, first, end, last),
+                },
+            })
+            .collect()
+    }
+
+    /// The reason for a run of cycles `a` to `b` of `topic` that no single-cycle evidence
+    /// explains.
+    fn of_run(&self, topic: CycleTopic, a: u64, b: u64, last: u64) -> GapReason {
+        if self
+            .invalid
+            .iter()
+            .any(|(t, first, end)| *t == topic && *first <= b && *end >= a)
+        {
+            return GapReason::Invalid {
+                process: topic.publisher(),
+            };
+        }
+        let mut suspects = vec![topic.publisher()];
+        for p in [ProcessKind::Plant, ProcessKind::Logger] {
+            if !suspects.contains(&p) {
+                suspects.push(p);
+            }
+        }
+        for process in suspects {
+            let mut events: Vec<Lifecycle> = self
+                .windows
+                .iter()
+                .filter(|w| w.process == process && w.first <= b && w.last >= a)
+                .map(|w| w.what)
+                .collect();
+            if !events.is_empty() {
+                events.sort_unstable();
+                events.dedup();
+                return GapReason::Down { process, events };
+            }
+        }
+        if b == last && self.ends.iter().any(|&c| a.saturating_add(self.reach) >= c) {
+            return GapReason::RunEnded;
+        }
+        GapReason::Unexplained
+    }
+}
+
+/// The last cycle a deadline-miss event says `e.process` went past, from the event's cycle
+/// (`header.cycle`, the first) on: one miss that skipped cycles says "skipped N cycle(s) (a to
+/// b)"; with `batches`, the event that sums the misses beyond the rate says "cycles a to b: ...
+/// missed N more deadline(s)". The last cycle is carried by the text alone (`value` is a
+/// time), so the text is read for it. `None` for any other deadline miss.
+fn skip_last(e: &SupervisorEvent, batches: bool) -> Option<u64> {
+    let text = e.text();
+    let span = if let Some((_, rest)) = text.split_once(" cycle(s) (") {
+        rest.split_once(')')?.0.to_string()
+    } else if batches && text.contains(" more deadline(s)") {
+        text.strip_prefix("cycles ")?.split_once(':')?.0.to_string()
+    } else {
+        return None;
+    };
+    let (_, last) = span.split_once(" to ")?;
+    let last: u64 = last.trim().parse().ok()?;
+    (last >= e.header.cycle).then_some(last)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tests::run_of;
+    use auv_supervisor::timing::{Miss, MissBatch};
+    use ipc_types::{Header, StageTiming};
+    use CycleTopic::{Fin, Guidance as Guid, Nav, Tracks, Truth};
+    use ProcessKind::{Autopilot, Logger, Planner, Plant, Sonar};
+
+    /// A timing sample of `process` at `cycle` with a `skipped` count and flags.
+    fn timing(process: ProcessKind, cycle: u64, skipped: u32, flags: u32) -> StageTiming {
+        StageTiming {
+            header: Header::new(cycle, 0.0),
+            process: process as u32,
+            flags,
+            skipped,
+            ..StageTiming::default()
+        }
+    }
+
+    /// A supervisor event of `kind` about `process`, stamped with `cycle`.
+    fn event(
+        kind: u32,
+        process: ProcessKind,
+        cycle: u64,
+        value: f64,
+        text: &str,
+    ) -> SupervisorEvent {
+        SupervisorEvent::new(Header::new(cycle, 0.0), kind, process, value, text)
+    }
+
+    /// The deadline-miss event the supervisor publishes for a stage that skipped `n` cycles
+    /// from `cycle` on (its own text).
+    fn skip_event(process: ProcessKind, cycle: u64, n: u64) -> SupervisorEvent {
+        let miss = Miss {
+            cycle,
+            process,
+            end_to_end: false,
+            took_ns: None,
+            budget_ns: 1_000_000,
+            skipped: n,
+        };
+        event(
+            event_kind::DEADLINE_MISS,
+            process,
+            cycle,
+            1e-3,
+            &miss.to_string(),
+        )
+    }
+
+    /// What [`check`] is given: cycles 0 to `last`, less those each topic lacks.
+    struct Case<'a> {
+        last: u64,
+        lacks: &'a [(CycleTopic, &'a [u64])],
+        timings: Vec<StageTiming>,
+        events: Vec<SupervisorEvent>,
+        refused: &'a [(CycleTopic, &'a [u64])],
+    }
+
+    impl Case<'_> {
+        fn new(last: u64) -> Self {
+            Case {
+                last,
+                lacks: &[],
+                timings: Vec::new(),
+                events: Vec::new(),
+                refused: &[],
+            }
+        }
+    }
+
+    /// A missing range: first and last cycle, reason.
+    type Range = (u64, u64, GapReason);
+
+    /// Builds the run of `case` (the unit launch file: 2 Hz, so [`EVENT_REACH_S`] is 2 cycles)
+    /// and checks its missing cycles, topic by topic.
+    fn check(case: Case, expect: &[(CycleTopic, &[Range])]) {
+        let lacks = |t: CycleTopic, k: u64| {
+            case.lacks
+                .iter()
+                .any(|(topic, ks)| *topic == t && ks.contains(&k))
+        };
+        let cycles = (0..=case.last)
+            .map(|k| Cycle {
+                nav: (!lacks(Nav, k)).then(Default::default),
+                truth: (!lacks(Truth, k)).then(Default::default),
+                tracks: (!lacks(Tracks, k)).then(Default::default),
+                guidance: (!lacks(Guid, k)).then(Default::default),
+                fin: (!lacks(Fin, k)).then(Default::default),
+            })
+            .collect();
+        let mut run = run_of(cycles);
+        run.timings = case.timings;
+        run.events = case.events;
+        for (topic, ks) in case.refused {
+            run.refused_cycles
+                .insert(topic.name().to_string(), ks.iter().copied().collect());
+        }
+        let got: Vec<(CycleTopic, Vec<Range>)> = run
+            .missing()
+            .into_iter()
+            .map(|g| {
+                let ranges = g
+                    .ranges
+                    .into_iter()
+                    .map(|r| (r.first, r.last, r.reason))
+                    .collect();
+                (g.topic, ranges)
+            })
+            .collect();
+        let expect: Vec<(CycleTopic, Vec<Range>)> = expect
+            .iter()
+            .map(|(t, ranges)| (*t, ranges.to_vec()))
+            .collect();
+        assert_eq!(got, expect);
+    }
+
+    const TIMING: Evidence = Evidence::TIMING;
+    const EVENTS: Evidence = Evidence::EVENTS;
+    const BOTH: Evidence = Evidence {
+        timing: true,
+        events: true,
+    };
+
+    #[test]
+    fn a_complete_log_lacks_nothing() {
+        check(Case::new(30), &[]);
+        // Evidence without a gap explains nothing.
+        check(
+            Case {
+                timings: vec![timing(Planner, 12, 2, 0)],
+                events: vec![skip_event(Planner, 10, 2)],
+                ..Case::new(30)
+            },
+            &[],
+        );
+    }
+
+    #[test]
+    fn skipped_cycles_are_explained_by_the_stages_timing_and_deadline_events() {
+        // The planner skipped 10 and 11 (it says so at 12) and 20 (its event alone; the
+        // timing sample is lost); the autopilot, with no guidance, skipped 10 too.
+        check(
+            Case {
+                lacks: &[(Guid, &[10, 11, 20]), (Fin, &[10])],
+                timings: vec![timing(Planner, 12, 2, 0), timing(Autopilot, 11, 1, 0)],
+                events: vec![skip_event(Planner, 10, 2), skip_event(Planner, 20, 1)],
+                ..Case::new(30)
+            },
+            &[
+                (
+                    Guid,
+                    &[
+                        (
+                            10,
+                            11,
+                            GapReason::Skipped {
+                                process: Planner,
+                                evidence: BOTH,
+                            },
+                        ),
+                        (
+                            20,
+                            20,
+                            GapReason::Skipped {
+                                process: Planner,
+                                evidence: EVENTS,
+                            },
+                        ),
+                    ],
+                ),
+                (
+                    Fin,
+                    &[(
+                        10,
+                        10,
+                        GapReason::Skipped {
+                            process: Autopilot,
+                            evidence: TIMING,
+                        },
+                    )],
+                ),
+            ],
+        );
+        // Misses beyond the rate come as one event over a span: a stage's counts, the
+        // logger's not (they may be slow writes).
+        let batch = |process| {
+            let batch = MissBatch {
+                process,
+                first_cycle: 5,
+                last_cycle: 9,
+                cycles: 5,
+                worst_ns: None,
+                per_second: 50,
+            };
+            event(
+                event_kind::DEADLINE_MISS,
+                process,
+                5,
+                0.0,
+                &batch.to_string(),
+            )
+        };
+        check(
+            Case {
+                lacks: &[(Tracks, &[7]), (Nav, &[8])],
+                events: vec![batch(Sonar), batch(Logger)],
+                ..Case::new(30)
+            },
+            &[
+                (Nav, &[(8, 8, GapReason::Unexplained)]),
+                (
+                    Tracks,
+                    &[(
+                        7,
+                        7,
+                        GapReason::Skipped {
+                            process: Sonar,
+                            evidence: EVENTS,
+                        },
+                    )],
+                ),
+            ],
+        );
+    }
+
+    #[test]
+    fn a_dropped_output_is_explained_by_its_flag_and_event() {
+        let dropped = |p, k| timing(p, k, 0, timing_flags::OUTPUT_DROPPED);
+        check(
+            Case {
+                lacks: &[(Tracks, &[4, 5, 6]), (Truth, &[9])],
+                timings: vec![dropped(Sonar, 4), dropped(Sonar, 5), dropped(Sonar, 6)],
+                events: vec![
+                    event(
+                        event_kind::OUTPUT_DROPPED,
+                        Sonar,
+                        3,
+                        4.0,
+                        "sonar dropped its output from cycle 4",
+                    ),
+                    event(
+                        event_kind::OUTPUT_DROPPED,
+                        Plant,
+                        9,
+                        9.0,
+                        "plant dropped its output from cycle 9",
+                    ),
+                ],
+                ..Case::new(30)
+            },
+            &[
+                (
+                    Truth,
+                    &[(
+                        9,
+                        9,
+                        GapReason::Dropped {
+                            process: Plant,
+                            evidence: EVENTS,
+                        },
+                    )],
+                ),
+                (
+                    Tracks,
+                    &[(
+                        4,
+                        6,
+                        GapReason::Dropped {
+                            process: Sonar,
+                            evidence: BOTH,
+                        },
+                    )],
+                ),
+            ],
+        );
+        // The plant's drop is of the truth: a missing navigation state of that cycle is not.
+        check(
+            Case {
+                lacks: &[(Nav, &[9]), (Truth, &[9])],
+                timings: vec![dropped(Plant, 9)],
+                ..Case::new(30)
+            },
+            &[
+                (Nav, &[(9, 9, GapReason::Unexplained)]),
+                (
+                    Truth,
+                    &[(
+                        9,
+                        9,
+                        GapReason::Dropped {
+                            process: Plant,
+                            evidence: TIMING,
+                        },
+                    )],
+                ),
+            ],
+        );
+    }
+
+    #[test]
+    fn a_restart_gap_is_explained_by_the_publishers_lifecycle_events() {
+        let sonar_down = || {
+            vec![
+                event(
+                    event_kind::PROCESS_EXITED,
+                    Sonar,
+                    10,
+                    0.0,
+                    "sonar died (killed by signal 9)",
+                ),
+                event(
+                    event_kind::PROCESS_RESTARTED,
+                    Sonar,
+                    10,
+                    1.0,
+                    "sonar restarted (1 of 3; 1 dead node(s) cleaned up)",
+                ),
+            ]
+        };
+        // Real time: the new sonar joins several cycles after the supervisor's stamp.
+        check(
+            Case {
+                lacks: &[(Tracks, &[11, 12, 13, 14, 15, 16])],
+                events: sonar_down(),
+                ..Case::new(30)
+            },
+            &[(
+                Tracks,
+                &[(
+                    11,
+                    16,
+                    GapReason::Down {
+                        process: Sonar,
+                        events: vec![Lifecycle::Exited, Lifecycle::Restarted],
+                    },
+                )],
+            )],
+        );
+        // A gap beyond the events' reach is not theirs.
+        check(
+            Case {
+                lacks: &[(Tracks, &[11]), (Guid, &[25])],
+                events: sonar_down(),
+                ..Case::new(30)
+            },
+            &[
+                (
+                    Tracks,
+                    &[(
+                        11,
+                        11,
+                        GapReason::Down {
+                            process: Sonar,
+                            events: vec![Lifecycle::Exited, Lifecycle::Restarted],
+                        },
+                    )],
+                ),
+                (Guid, &[(25, 25, GapReason::Unexplained)]),
+            ],
+        );
+        // A hang is noticed its limit (3 s: 6 cycles) after the planner last answered; a
+        // killed logger's unflushed cycles precede its exit, and every topic lacks them.
+        check(
+            Case {
+                lacks: &[
+                    (Guid, &[14, 15, 16, 17, 18, 19, 20]),
+                    (Nav, &[0, 1, 2]),
+                    (Truth, &[0, 1, 2]),
+                    (Tracks, &[0, 1, 2]),
+                    (Fin, &[0, 1, 2]),
+                ],
+                events: vec![
+                    event(
+                        event_kind::PROCESS_HUNG,
+                        Planner,
+                        22,
+                        3.0,
+                        "planner answered nothing for 3000 ms",
+                    ),
+                    event(event_kind::PROCESS_EXITED, Logger, 4, 0.0, "logger died"),
+                    event(event_kind::LOG_RECOVERED, Logger, 4, 0.0, "recovered"),
+                ],
+                ..Case::new(30)
+            },
+            &[
+                (
+                    Nav,
+                    &[(
+                        0,
+                        2,
+                        GapReason::Down {
+                            process: Logger,
+                            events: vec![Lifecycle::Exited, Lifecycle::LogRecovered],
+                        },
+                    )],
+                ),
+                (
+                    Truth,
+                    &[(
+                        0,
+                        2,
+                        GapReason::Down {
+                            process: Logger,
+                            events: vec![Lifecycle::Exited, Lifecycle::LogRecovered],
+                        },
+                    )],
+                ),
+                (
+                    Tracks,
+                    &[(
+                        0,
+                        2,
+                        GapReason::Down {
+                            process: Logger,
+                            events: vec![Lifecycle::Exited, Lifecycle::LogRecovered],
+                        },
+                    )],
+                ),
+                (
+                    Guid,
+                    &[(
+                        14,
+                        20,
+                        GapReason::Down {
+                            process: Planner,
+                            events: vec![Lifecycle::Hung],
+                        },
+                    )],
+                ),
+                (
+                    Fin,
+                    &[(
+                        0,
+                        2,
+                        GapReason::Down {
+                            process: Logger,
+                            events: vec![Lifecycle::Exited, Lifecycle::LogRecovered],
+                        },
+                    )],
+                ),
+            ],
+        );
+    }
+
+    #[test]
+    fn an_unexplained_gap_is_reported_and_one_topic_alone_may_lack_cycles() {
+        // Nothing says why: still reported, on that topic alone.
+        check(
+            Case {
+                lacks: &[(Guid, &[3, 4, 7])],
+                ..Case::new(30)
+            },
+            &[(
+                Guid,
+                &[
+                    (3, 4, GapReason::Unexplained),
+                    (7, 7, GapReason::Unexplained),
+                ],
+            )],
+        );
+        // A gap partly explained: the rest of it stays unexplained, and a gap at the end with
+        // no end event too.
+        check(
+            Case {
+                lacks: &[(Guid, &[10, 11, 12]), (Fin, &[29, 30])],
+                timings: vec![timing(Planner, 12, 1, 0)],
+                ..Case::new(30)
+            },
+            &[
+                (
+                    Guid,
+                    &[
+                        (10, 10, GapReason::Unexplained),
+                        (
+                            11,
+                            11,
+                            GapReason::Skipped {
+                                process: Planner,
+                                evidence: TIMING,
+                            },
+                        ),
+                        (12, 12, GapReason::Unexplained),
+                    ],
+                ),
+                (Fin, &[(29, 30, GapReason::Unexplained)]),
+            ],
+        );
+    }
+
+    #[test]
+    fn refused_samples_lost_navigation_and_the_runs_end_are_reasons_too() {
+        check(
+            Case {
+                lacks: &[(Guid, &[6]), (Nav, &[15, 16]), (Fin, &[30])],
+                refused: &[(Guid, &[6])],
+                timings: vec![timing(Logger, 17, 2, 0)],
+                events: vec![event(
+                    event_kind::RUN_INTERRUPTED,
+                    ProcessKind::Supervisor,
+                    30,
+                    0.0,
+                    "stopped by a signal",
+                )],
+                ..Case::new(30)
+            },
+            &[
+                (
+                    Nav,
+                    &[(15, 16, GapReason::NotReceived { evidence: TIMING })],
+                ),
+                (Guid, &[(6, 6, GapReason::Refused)]),
+                (Fin, &[(30, 30, GapReason::RunEnded)]),
+            ],
+        );
+    }
+
+    #[test]
+    fn invalid_samples_are_explained_by_the_publishers_events_on_their_topic() {
+        let invalid = |p: ProcessKind, cycle, n: u32, topic: CycleTopic| {
+            let text = format!(
+                "{} published {n} invalid sample(s) on {}",
+                p.name(),
+                topic.name()
+            );
+            event(event_kind::INVALID_OUTPUT, p, cycle, f64::from(n), &text)
+        };
+        check(
+            Case {
+                lacks: &[(Fin, &[10, 11, 12, 13]), (Nav, &[20]), (Truth, &[20])],
+                events: vec![
+                    // The first at once, the rest gathered for a second (2 cycles).
+                    invalid(Autopilot, 10, 1, Fin),
+                    invalid(Autopilot, 16, 3, Fin),
+                    invalid(Plant, 20, 1, Truth),
+                ],
+                ..Case::new(30)
+            },
+            &[
+                (Nav, &[(20, 20, GapReason::Unexplained)]),
+                (Truth, &[(20, 20, GapReason::Invalid { process: Plant })]),
+                (Fin, &[(10, 13, GapReason::Invalid { process: Autopilot })]),
+            ],
+        );
+    }
+
+    #[test]
+    fn ranges_are_written_with_their_reasons() {
+        let line = |first, last, reason| {
+            MissingRange {
+                first,
+                last,
+                reason,
+            }
+            .to_string()
+        };
+        assert_eq!(
+            line(
+                952,
+                952,
+                GapReason::Skipped {
+                    process: Planner,
+                    evidence: BOTH
+                }
+            ),
+            "952 (planner skipped it; its timing, deadline events)"
+        );
+        assert_eq!(
+            line(1200, 1201, GapReason::Unexplained),
+            "1200-1201 (unexplained)"
+        );
+        assert_eq!(
+            line(
+                3,
+                9,
+                GapReason::Down {
+                    process: Sonar,
+                    events: vec![Lifecycle::Exited, Lifecycle::Restarted]
+                }
+            ),
+            "3-9 (sonar exited, restarted; supervisor events)"
+        );
+        // Neighbours of one reason share its statement.
+        let skipped = GapReason::Skipped {
+            process: Planner,
+            evidence: TIMING,
+        };
+        let range = |first, last, reason: &GapReason| MissingRange {
+            first,
+            last,
+            reason: reason.clone(),
+        };
+        let gap = TopicGap {
+            topic: Guid,
+            ranges: vec![
+                range(41, 41, &skipped),
+                range(43, 44, &skipped),
+                range(50, 50, &GapReason::Unexplained),
+                range(60, 60, &skipped),
+            ],
+        };
+        assert_eq!(
+            gap.to_string(),
+            "41, 43-44 (planner skipped them; its timing), 50 (unexplained), \
+             60 (planner skipped it; its timing)"
+        );
+        assert_eq!(gap.cycles(), 5);
+    }
+
+    #[test]
+    fn only_skip_texts_of_deadline_events_give_spans() {
+        let slow = Miss {
+            cycle: 4,
+            process: Planner,
+            end_to_end: false,
+            took_ns: Some(2_000_000),
+            budget_ns: 1_000_000,
+            skipped: 0,
+        };
+        let e = |m: &Miss| {
+            event(
+                event_kind::DEADLINE_MISS,
+                Planner,
+                m.cycle,
+                0.0,
+                &m.to_string(),
+            )
+        };
+        assert_eq!(skip_last(&e(&slow), true), None);
+        assert_eq!(skip_last(&skip_event(Planner, 4, 3), false), Some(6));
+        for garbled in [
+            "cycle 4: planner skipped 1 cycle(s) (4 to x): no output",
+            "cycle 4: planner skipped 1 cycle(s) (4 to 3): no output",
+            "cycles 4 to: planner missed 2 more deadline(s)",
+        ] {
+            let e = event(event_kind::DEADLINE_MISS, Planner, 4, 0.0, garbled);
+            assert_eq!(skip_last(&e, true), None, "{garbled}");
+        }
+    }
+}
