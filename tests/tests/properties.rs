@@ -7,7 +7,7 @@
 //! fin command the plant gets (it must pass `Validate` itself) and the vehicle state.
 
 use auv_autopilot::{Autopilot, AutopilotConfig, AutopilotInput};
-use auv_planner::{Algorithm, ObstacleInput, Planner, PlannerConfig, VehicleInput};
+use auv_planner::{obstacle_input, Algorithm, ObstacleInput, Planner, PlannerConfig, VehicleInput};
 use auv_plant::{FinDemand, InitialCondition, Plant, PlantConfig};
 use auv_sonar::{RealisticConfig, Sonar, SonarConfig, SonarModel, TruthObstacle, VehiclePose};
 use ipc_types::{
@@ -262,12 +262,7 @@ fn the_planner_commands_only_finite_headings_and_pitches_within_its_limit() {
                         .active()
                         .iter()
                         .filter(|t| t.status != ipc_types::track_status::TENTATIVE)
-                        .map(|t| ObstacleInput {
-                            id: t.id,
-                            position_m: Vector3::from(t.position_m),
-                            velocity_mps: Vector3::from(t.velocity_mps),
-                            radius_m: t.radius_m,
-                        })
+                        .map(obstacle_input)
                         .collect();
                     let g = planner.step(&vehicle, &obstacles);
                     prop_assert!(

@@ -65,7 +65,7 @@ pub use geometry::{
 pub use input::{ObstacleInput, VehicleInput};
 pub use mvff::{Mvff, MvffConfig, Plane, PlaneScaling, TermSets};
 pub use planner::{Guidance, MissionStatus, ObstacleTerm, Planner};
-pub use stage::PlannerStage;
+pub use stage::{obstacle_input, PlannerStage};
 
 /// The most obstacles the planner reads per cycle: the capacity of the IPC samples. Entries of
 /// the input slice past this are ignored and counted in [`Guidance::obstacles_over_capacity`].

@@ -3,7 +3,7 @@
 use crate::{Guidance as PlannerGuidance, VehicleInput};
 use crate::{Guide, MissionStatus, ObstacleInput, Planner, PlannerConfig, PlannerConfigError};
 use ipc_types::{
-    algorithm, mission_status, track_status, Guidance, Header, NavState, ObstacleTracks,
+    algorithm, mission_status, track_status, Guidance, Header, NavState, ObstacleTracks, Track,
     MAX_OBSTACLES,
 };
 use nalgebra::Vector3;
@@ -45,12 +45,7 @@ impl PlannerStage {
                 .active()
                 .iter()
                 .filter(|t| t.status != track_status::TENTATIVE)
-                .map(|t| ObstacleInput {
-                    id: t.id,
-                    position_m: Vector3::from(t.position_m),
-                    velocity_mps: Vector3::from(t.velocity_mps),
-                    radius_m: t.radius_m,
-                }),
+                .map(obstacle_input),
         );
         let guidance = self.planner.step(&vehicle, &self.obstacles);
         to_sample(
@@ -58,6 +53,16 @@ impl PlannerStage {
             self.algorithm_code,
             &guidance,
         )
+    }
+}
+
+/// What the planner knows of the obstacle of `track`.
+pub fn obstacle_input(track: &Track) -> ObstacleInput {
+    ObstacleInput {
+        id: track.id,
+        position_m: Vector3::from(track.position_m),
+        velocity_mps: Vector3::from(track.velocity_mps),
+        radius_m: track.radius_m,
     }
 }
 
