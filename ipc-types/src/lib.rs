@@ -187,7 +187,10 @@ pub struct Header {
     /// Simulation time at the start of cycle `k`, s (`k * control_period_s`).
     pub sim_time_s: f64,
     /// When the sample was published, ns of CLOCK_MONOTONIC; stamped by the runtime on send.
-    /// The only field that differs between two lockstep runs of one launch file.
+    /// The only field that differs between two lockstep runs of one launch file. Logged as a
+    /// decimal string (see [`StampText`]).
+    #[serde(with = "stamp_as_text")]
+    #[schemars(with = "StampText")]
     pub publish_ns: u64,
 }
 
@@ -447,14 +450,21 @@ pub struct StageTiming {
     pub process: u32,
     /// One of [`end_reason`]; set by the plant on the last cycle.
     pub end_reason: u32,
-    /// When the last input of the cycle was received, ns of CLOCK_MONOTONIC.
+    /// When the last input of the cycle was received, ns of CLOCK_MONOTONIC (logged as a
+    /// decimal string, as every stamp).
+    #[serde(with = "stamp_as_text")]
+    #[schemars(with = "StampText")]
     pub input_received_ns: u64,
     /// When the output was sent, ns of CLOCK_MONOTONIC.
+    #[serde(with = "stamp_as_text")]
+    #[schemars(with = "StampText")]
     pub output_sent_ns: u64,
     /// Time spent computing (input received to output ready), ns.
     pub exec_ns: u64,
     /// When the first input of the cycle was published, ns of CLOCK_MONOTONIC (for transport
     /// latency: `input_received_ns - input_published_ns`).
+    #[serde(with = "stamp_as_text")]
+    #[schemars(with = "StampText")]
     pub input_published_ns: u64,
     /// Bits of [`timing_flags`].
     pub flags: u32,
@@ -756,6 +766,63 @@ impl Topic for StageTiming {
 }
 
 /// `u64::MAX` (no limit) as JSON `null`, every other value as itself.
+/// How a clock stamp (ns of CLOCK_MONOTONIC) is logged: a decimal string. The stamps pass
+/// 2^53 after 104 days of a machine's uptime, beyond what a JSON reader that holds numbers as
+/// doubles (JavaScript's, Foxglove's among them) keeps exactly, so they are written as the
+/// protobuf JSON mapping writes 64-bit integers. Read back from a string or, as logs written
+/// before hold them, a number.
+pub struct StampText;
+
+impl JsonSchema for StampText {
+    fn schema_name() -> String {
+        "StampText".into()
+    }
+
+    fn is_referenceable() -> bool {
+        false
+    }
+
+    fn json_schema(_: &mut schemars::gen::SchemaGenerator) -> schemars::schema::Schema {
+        use schemars::schema::{InstanceType, SchemaObject, StringValidation};
+        SchemaObject {
+            instance_type: Some(InstanceType::String.into()),
+            string: Some(Box::new(StringValidation {
+                // At most u64::MAX: 20 digits.
+                pattern: Some("^[0-9]{1,20}$".into()),
+                ..StringValidation::default()
+            })),
+            ..SchemaObject::default()
+        }
+        .into()
+    }
+}
+
+mod stamp_as_text {
+    pub fn serialize<S: serde::Serializer>(value: &u64, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_str(value)
+    }
+
+    pub fn deserialize<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<u64, D::Error> {
+        struct Stamp;
+        impl serde::de::Visitor<'_> for Stamp {
+            type Value = u64;
+
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a clock stamp in ns: a decimal string or an unsigned integer")
+            }
+
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<u64, E> {
+                Ok(v)
+            }
+
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<u64, E> {
+                v.parse().map_err(E::custom)
+            }
+        }
+        deserializer.deserialize_any(Stamp)
+    }
+}
+
 mod no_limit_as_null {
     pub fn serialize<S: serde::Serializer>(value: &u64, serializer: S) -> Result<S::Ok, S::Error> {
         serde::Serialize::serialize(&(*value != u64::MAX).then_some(*value), serializer)

@@ -298,3 +298,42 @@ fn a_count_that_disagrees_with_the_entries_is_refused() {
     });
     assert!(serde_json::from_value::<ObstacleTruth>(json).is_err());
 }
+
+#[test]
+fn clock_stamps_are_logged_as_text_every_json_reader_keeps() {
+    // (stamp, JSON of the header's stamp)
+    for stamp in [0, 1, 1 << 53, (1 << 53) + 1, u64::MAX] {
+        let header = Header {
+            cycle: 2,
+            sim_time_s: 0.1,
+            publish_ns: stamp,
+        };
+        let json = serde_json::to_value(header).expect("serialises");
+        assert_eq!(json["publish_ns"], serde_json::json!(stamp.to_string()));
+        let timing = serde_json::to_value(StageTiming {
+            header,
+            input_received_ns: stamp,
+            output_sent_ns: stamp,
+            input_published_ns: stamp,
+            ..Default::default()
+        })
+        .expect("serialises");
+        for key in ["input_received_ns", "output_sent_ns", "input_published_ns"] {
+            assert_eq!(timing[key], serde_json::json!(stamp.to_string()), "{key}");
+        }
+        // Logs written before hold numbers: read too.
+        let old = serde_json::json!({"cycle": 2, "sim_time_s": 0.1, "publish_ns": stamp});
+        assert_eq!(serde_json::from_value::<Header>(old).ok(), Some(header));
+    }
+    for bad in ["-1", "1e3", "18446744073709551616", ""] {
+        let json = serde_json::json!({"cycle": 2, "sim_time_s": 0.1, "publish_ns": bad});
+        assert!(serde_json::from_value::<Header>(json).is_err(), "{bad:?}");
+    }
+    // The schema says so.
+    let schema = serde_json::to_value(schemars::schema_for!(Header)).expect("schema");
+    assert_eq!(schema["properties"]["publish_ns"]["type"], "string");
+    assert_eq!(
+        schema["properties"]["publish_ns"]["pattern"],
+        "^[0-9]{1,20}$"
+    );
+}

@@ -220,6 +220,11 @@ impl Drop for RunOutput {
     }
 }
 
+/// A clock stamp of a logged sample, ns: a decimal string ([`ipc_types::StampText`]).
+pub fn stamp_ns(value: &Value) -> Option<u64> {
+    value.as_str()?.parse().ok()
+}
+
 /// Every message of the log, grouped by topic in file order, as JSON.
 pub fn topic_samples(log: &Path) -> std::collections::BTreeMap<String, Vec<Value>> {
     let mut topics = std::collections::BTreeMap::<String, Vec<Value>>::new();
@@ -291,7 +296,7 @@ pub fn check_log_times(log: &Path, clock: ExpectedClock) {
                 (header["sim_time_s"].as_f64().expect("sim time") * 1e9).round() as i128
             }
             ExpectedClock::Wall { .. } => {
-                i128::from(header["publish_ns"].as_u64().expect("publish stamp")) + offset
+                i128::from(stamp_ns(&header["publish_ns"]).expect("publish stamp")) + offset
             }
         };
         assert_eq!(

@@ -1048,7 +1048,7 @@ fn read_logs(files: &[PathBuf]) -> Result<Logs, SoakError> {
         logs.events
             .extend(file.messages_on(|topic| topic == "auv/supervisor_event")?);
     }
-    let stamp = |e: &auv_logger::LoggedMessage| e.json["header"]["publish_ns"].as_u64();
+    let stamp = |e: &auv_logger::LoggedMessage| crate::stamp_ns(&e.json["header"]["publish_ns"]);
     logs.events.sort_by_key(stamp);
     logs.events.dedup_by_key(|e| stamp(e));
     Ok(logs)
@@ -1121,7 +1121,7 @@ fn misses_of(
     let run_started_ns = events
         .iter()
         .find(|e| field(&e.json, "kind") == u64::from(event_kind::RUN_STARTED))
-        .and_then(|e| e.json["header"]["publish_ns"].as_u64());
+        .and_then(|e| crate::stamp_ns(&e.json["header"]["publish_ns"]));
     events
         .iter()
         .filter(|e| field(&e.json, "kind") == u64::from(event_kind::DEADLINE_MISS))
@@ -1138,7 +1138,7 @@ fn misses_of(
             let text = e.json["text"].as_str().unwrap_or("").to_string();
             let slack_ms = slacks.of_miss(&process, &text).map(|us| us / 1e3);
             // The logger writes a cycle some time after it: until the supervisor saw the miss.
-            let reported = e.json["header"]["publish_ns"].as_u64().unwrap_or(0);
+            let reported = crate::stamp_ns(&e.json["header"]["publish_ns"]).unwrap_or(0);
             let logger_cpu_stall_ms = tick
                 .filter(|_| process == "logger")
                 .and_then(|tick| worst_stall_ms(logger_stalls, tick, reported));
@@ -1425,7 +1425,7 @@ mod tests {
             log_time_ns: 0,
             publish_time_ns: 0,
             json: serde_json::json!({
-                "header": { "cycle": cycle, "publish_ns": publish_ns },
+                "header": { "cycle": cycle, "publish_ns": publish_ns.to_string() },
                 "kind": kind,
                 "process": process,
                 "text": format!("cycle {cycle}"),
