@@ -154,7 +154,12 @@ fn two_users_runs_at_once_both_complete_and_neither_reads_the_others() {
     let default =
         std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("launch/default.toml"))
             .expect("default launch file");
-    let long = std::fs::read_to_string(auv_tests::long_realtime_launch(&scratch)).expect("long");
+    // What is checked here is the users' separation and a clean stop, not how a starved
+    // process is handled (the faults tests do that): these unprivileged real-time runs, beside
+    // two missions and whatever else loads the machine, get no real-time priority, so a process
+    // that waits a minute for a CPU is not taken for hung.
+    let long = std::fs::read_to_string(auv_tests::long_realtime_launch(&scratch)).expect("long")
+        + "\n[deadlines]\nmin_hang_s = 60.0\n";
     let mut homes = Vec::new();
     for (name, uid, gid) in OTHER_USERS {
         let home = scratch.path.join(name);

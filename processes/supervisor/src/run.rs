@@ -1302,6 +1302,24 @@ impl<'a> Supervisor<'a> {
                 }
                 return Ok(());
             }
+            // A newcomer that does not join in time (a machine too busy to start it) is
+            // stopped: its death is one more, for its response, as if it had failed to start.
+            Err(RunError::StartupTimeout(timeout, missing)) => {
+                let text = format!(
+                    "{} did not join within {timeout:?} of its restart (still waiting for {missing}): stopped",
+                    kind.name()
+                );
+                self.incident(event_kind::PROCESS_HUNG, kind, timeout.as_secs_f64(), text)?;
+                if let Some(child) = self.children.iter_mut().find(|c| c.kind == kind) {
+                    child.signal(libc::SIGKILL);
+                    let _ = child.wait_for(Duration::from_secs(1));
+                }
+                if hold {
+                    self.order.run_until_cycle = self.held_until();
+                    self.publish_order()?;
+                }
+                return Ok(());
+            }
             Err(e) => return Err(e),
         }
         self.order.reconnect_epoch += 1;
