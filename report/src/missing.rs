@@ -367,7 +367,7 @@ impl RunLog {
 }
 
 /// The inclusive ranges of cycles from 0 to `last` without a sample of `topic`.
-fn holes(run: &RunLog, topic: CycleTopic, last: u64) -> Vec<(u64, u64)> {
+pub(crate) fn holes(run: &RunLog, topic: CycleTopic, last: u64) -> Vec<(u64, u64)> {
     let mut holes = Vec::new();
     let mut next = 0;
     for (&k, _) in run.cycles.iter().filter(|(_, c)| topic.in_cycle(c)) {

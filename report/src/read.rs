@@ -174,20 +174,11 @@ impl RunLog {
     /// Cycle ranges, inclusive, that have no navigation state, from the run's first cycle (0)
     /// to the last cycle that has one.
     pub fn gaps(&self) -> Vec<(u64, u64)> {
-        let mut gaps = Vec::new();
-        let mut next = 0;
-        for k in self
-            .cycles
-            .iter()
-            .filter(|(_, c)| c.nav.is_some())
-            .map(|(k, _)| *k)
-        {
-            if k > next {
-                gaps.push((next, k - 1));
-            }
-            next = k + 1;
-        }
-        gaps
+        let nav = crate::missing::CycleTopic::Nav;
+        let last = self.cycles.iter().rev().find(|(_, c)| nav.in_cycle(c));
+        last.map_or_else(Vec::new, |(&last, _)| {
+            crate::missing::holes(self, nav, last)
+        })
     }
 }
 
