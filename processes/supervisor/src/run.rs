@@ -1295,24 +1295,23 @@ impl<'a> Supervisor<'a> {
             // start: a logger on a full disk) is one more death, for its response; a stop
             // (SIGTERM, SIGINT) while it joins ends the run as a stop at any other moment does:
             // the loop sees it next, and the newcomer is stopped with the others.
-            Err(RunError::ChildExited { .. } | RunError::Interrupted) => {
-                if hold {
-                    self.order.run_until_cycle = self.held_until();
-                    self.publish_order()?;
-                }
-                return Ok(());
-            }
             // A newcomer that does not join in time (a machine too busy to start it) is
             // stopped: its death is one more, for its response, as if it had failed to start.
-            Err(RunError::StartupTimeout(timeout, missing)) => {
-                let text = format!(
-                    "{} did not join within {timeout:?} of its restart (still waiting for {missing}): stopped",
-                    kind.name()
-                );
-                self.incident(event_kind::PROCESS_HUNG, kind, timeout.as_secs_f64(), text)?;
-                if let Some(child) = self.children.iter_mut().find(|c| c.kind == kind) {
-                    child.signal(libc::SIGKILL);
-                    let _ = child.wait_for(Duration::from_secs(1));
+            Err(
+                e @ (RunError::ChildExited { .. }
+                | RunError::Interrupted
+                | RunError::StartupTimeout(..)),
+            ) => {
+                if let RunError::StartupTimeout(timeout, missing) = e {
+                    let text = format!(
+                        "{} did not join within {timeout:?} of its restart (still waiting for {missing}): stopped",
+                        kind.name()
+                    );
+                    self.incident(event_kind::PROCESS_HUNG, kind, timeout.as_secs_f64(), text)?;
+                    if let Some(child) = self.children.iter_mut().find(|c| c.kind == kind) {
+                        child.signal(libc::SIGKILL);
+                        let _ = child.wait_for(Duration::from_secs(1));
+                    }
                 }
                 if hold {
                     self.order.run_until_cycle = self.held_until();
