@@ -497,10 +497,21 @@ pub fn wait_gone(pid: u32, timeout: std::time::Duration) -> bool {
     ready == 1
 }
 
-/// Waits up to `timeout` until `done()` holds, woken by every file created in or moved into
-/// `dir` (created first when missing) instead of polling; true when it held.
+/// What [`wait_in_dir`] wakes for, to be or-ed together (inotify's masks).
+pub mod dir_events {
+    /// A file created in the folder.
+    pub const CREATED: u32 = libc::IN_CREATE;
+    /// A file moved into it (a rename into place).
+    pub const MOVED_IN: u32 = libc::IN_MOVED_TO;
+    /// A file in it written to.
+    pub const WRITTEN: u32 = libc::IN_MODIFY;
+}
+
+/// Waits up to `timeout` until `done()` holds, woken by every `events` ([`dir_events`]) of
+/// the files in `dir` (created first when missing) instead of polling; true when it held.
 pub fn wait_in_dir(
     dir: &Path,
+    events: u32,
     timeout: std::time::Duration,
     mut done: impl FnMut() -> bool,
 ) -> bool {
@@ -515,8 +526,7 @@ pub fn wait_in_dir(
         std::io::Error::last_os_error()
     );
     // SAFETY: a valid descriptor and a NUL-terminated path.
-    let watch =
-        unsafe { libc::inotify_add_watch(fd, path.as_ptr(), libc::IN_CREATE | libc::IN_MOVED_TO) };
+    let watch = unsafe { libc::inotify_add_watch(fd, path.as_ptr(), events) };
     assert!(
         watch >= 0,
         "inotify_add_watch: {}",

@@ -4,7 +4,7 @@
 //! which leaves no process or shared-memory file behind; flown in-process, the same campaign
 //! gives every run's result.
 
-use auv_tests::{all_run_files, interrupt, run_auv, wait_in_dir, Scratch};
+use auv_tests::{all_run_files, dir_events, interrupt, run_auv, wait_in_dir, Scratch};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -130,9 +130,12 @@ fn a_campaign_stops_resumes_and_reports_what_its_runs_said() {
     let child = start(&scratch, &campaign, &out);
     let pid = child.id();
     assert!(
-        wait_in_dir(&out.join("results"), Duration::from_secs(600), || {
-            results(&out).len() >= 4
-        }),
+        wait_in_dir(
+            &out.join("results"),
+            dir_events::CREATED | dir_events::MOVED_IN,
+            Duration::from_secs(600),
+            || { results(&out).len() >= 4 }
+        ),
         "no results after 10 minutes"
     );
     interrupt(pid);

@@ -337,8 +337,6 @@ fn a_killed_logger_loses_at_most_a_second_of_the_run_and_its_successor_goes_on()
     );
 }
 
-/// `auv run` on `launch` in `scratch`, stopped by `signal` once every child has joined: its exit
-/// code and everything it printed.
 /// True when the log being written in `logs` already holds a navigation state: what a copy
 /// of it, recovered into `probe`, reads back.
 fn holds_a_cycle(logs: &Path, probe: &Path) -> bool {
@@ -357,6 +355,8 @@ fn holds_a_cycle(logs: &Path, probe: &Path) -> bool {
     held
 }
 
+/// `auv run` on `launch` in `scratch`, stopped by `signal` once it has logged a cycle: its exit
+/// code and everything it printed.
 fn stopped_run(scratch: &Scratch, launch: &Path, signal: fn(u32)) -> (Option<i32>, String) {
     use std::io::{BufRead, BufReader};
     use std::process::{Command, Stdio};
@@ -387,14 +387,15 @@ fn stopped_run(scratch: &Scratch, launch: &Path, signal: fn(u32)) -> (Option<i32
     // Stopped once the run has flown and logged a cycle: the start line comes before the
     // plant's first one, and on a busy machine a signal then stops a run with nothing in it.
     let logs = scratch.path.join("logs");
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
-    while !holds_a_cycle(&logs, &scratch.path.join("probe.mcap")) {
-        assert!(
-            std::time::Instant::now() < deadline,
-            "no cycle logged within 120 s: {text}"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
+    assert!(
+        auv_tests::wait_in_dir(
+            &logs,
+            auv_tests::dir_events::CREATED | auv_tests::dir_events::WRITTEN,
+            std::time::Duration::from_secs(120),
+            || holds_a_cycle(&logs, &scratch.path.join("probe.mcap")),
+        ),
+        "no cycle logged within 120 s: {text}"
+    );
     signal(child.id());
     let output = child.wait_with_output().expect("auv run ends");
     reader.join().expect("reader");
