@@ -53,6 +53,7 @@ fn obstacles(vehicle: &VehicleInput, n: usize) -> Vec<ObstacleInput> {
                 position_m: vehicle.position_m + direction * range,
                 velocity_mps: velocity,
                 radius_m: OBSTACLE_RADIUS_M,
+                velocity_std_mps: 0.0,
             }
         })
         .collect()

@@ -220,6 +220,8 @@ pub struct ObstacleGeometry {
     pub id: u32,
     /// The obstacle's sphere radius, m.
     pub radius_m: f64,
+    /// The standard deviation of its velocity, m/s (see [`ObstacleInput::velocity_std_mps`]).
+    pub velocity_std_mps: f64,
     /// Obstacle centre minus vehicle position, NED, m.
     pub relative_position_m: Vector3<f64>,
     /// Obstacle velocity minus vehicle velocity, NED, m/s.
@@ -348,6 +350,7 @@ impl ObstacleGeometry {
         ObstacleGeometry {
             id: obstacle.id,
             radius_m: obstacle.radius_m,
+            velocity_std_mps: obstacle.velocity_std_mps,
             relative_position_m,
             relative_velocity_mps,
             d_rel_m,

@@ -40,16 +40,23 @@ pub struct ObstacleInput {
     /// onset of avoidance is on the centre distance (see
     /// [`PlannerConfig::avoidance_radius_m`](crate::PlannerConfig::avoidance_radius_m)).
     pub radius_m: f64,
+    /// Standard deviation of the velocity along its least certain direction (the square root
+    /// of the largest eigenvalue of the velocity block of the track's covariance), m/s; 0 for
+    /// an exact velocity (the ideal sensor). Large for a young track, whose velocity rests on
+    /// a few detections.
+    pub velocity_std_mps: f64,
 }
 
 impl ObstacleInput {
-    /// True when every number is finite and the radius is not negative: the planner ignores
-    /// (and counts) obstacles for which this is false.
+    /// True when every number is finite and neither the radius nor the velocity deviation is
+    /// negative: the planner ignores (and counts) obstacles for which this is false.
     pub fn is_valid(&self) -> bool {
         vector_is_finite(&self.position_m)
             && vector_is_finite(&self.velocity_mps)
             && self.radius_m.is_finite()
             && self.radius_m >= 0.0
+            && self.velocity_std_mps.is_finite()
+            && self.velocity_std_mps >= 0.0
     }
 }
 

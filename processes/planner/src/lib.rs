@@ -33,7 +33,8 @@
 //! # Safety behaviour
 //!
 //! * A non-finite vehicle input repeats the previous output with a flag.
-//! * A non-finite obstacle (or one with a negative radius) is ignored and counted; entries past
+//! * A non-finite obstacle (or one with a negative radius or velocity deviation) is ignored
+//!   and counted; entries past
 //!   [`MAX_OBSTACLES`] are ignored and counted.
 //! * A zero resultant keeps the previous heading and pitch; one with no horizontal part keeps
 //!   the previous heading.

@@ -63,7 +63,22 @@ pub fn obstacle_input(track: &Track) -> ObstacleInput {
         position_m: Vector3::from(track.position_m),
         velocity_mps: Vector3::from(track.velocity_mps),
         radius_m: track.radius_m,
+        velocity_std_mps: velocity_std_mps(&track.covariance),
     }
+}
+
+/// The square root of the largest eigenvalue of the velocity block of a track's covariance
+/// (its last three rows and columns), m/s: the standard deviation of the velocity along its
+/// least certain direction. A block that is not finite gives NaN (the planner then ignores
+/// the obstacle and counts it).
+fn velocity_std_mps(covariance: &[[f64; 6]; 6]) -> f64 {
+    let block = nalgebra::Matrix3::from_fn(|i, j| covariance[3 + i][3 + j]);
+    if !block.iter().all(|v| v.is_finite()) {
+        return f64::NAN;
+    }
+    let symmetric = (block + block.transpose()) * 0.5;
+    let largest = symmetric.symmetric_eigenvalues().max();
+    largest.max(0.0).sqrt()
 }
 
 fn to_sample(header: Header, algorithm_code: u32, g: &PlannerGuidance) -> Guidance {

@@ -1,8 +1,8 @@
 //! The extension layers around the paper's method (`auv_planner::extensions`), each on its
 //! own: arrival within the acceptance radius and the re-approach, the line-of-sight track
 //! layer, and the velocity-obstacle guard (its choice, its starboard tie-break, its
-//! committed side, its watch beyond the onset, astern of a faster crossing obstacle), plus
-//! their configuration.
+//! committed side, its watch beyond the onset, astern of a faster crossing obstacle, a young
+//! track kept in view), plus their configuration.
 
 mod common;
 
@@ -461,6 +461,40 @@ fn the_guard_does_not_flip_between_manoeuvres_close_in() {
             "cost {switch_cost_deg}: {} then {} deg",
             g1.heading_cmd_rad.to_degrees(),
             g2.heading_cmd_rad.to_degrees()
+        );
+    }
+}
+
+#[test]
+fn the_guard_keeps_a_young_track_in_view() {
+    // Crossing from port at 3.5 m/s, 180 m off at 60 deg to port, the edge of a 60 deg
+    // sonar: the guard can run ahead of it (to starboard, the obstacle then astern and out of
+    // view) or pass astern of it (to port, toward it, in view). With a firm track (0.1 m/s)
+    // it runs ahead; with a young one (1.5 m/s, a few detections) it keeps it in view, unless
+    // the view cost does not weigh the track's velocity.
+    let weight = GuardConfig::default().view_velocity_std_weight;
+    let b = (-60f64).to_radians();
+    for (velocity_std_mps, w, turn) in [(0.1, weight, 1.0), (1.5, weight, -1.0), (1.5, 0.0, 1.0)] {
+        let crossing = ObstacleInput {
+            velocity_std_mps,
+            ..obstacle(
+                1,
+                [100.0 + 180.0 * b.cos(), 180.0 * b.sin(), 100.0],
+                [0.0, 3.5, 0.0],
+                60.0,
+            )
+        };
+        let mut p = extended(&NORTH, |e| {
+            e.guard.view_half_angles_deg = Some([60.0, 20.0]);
+            e.guard.view_velocity_std_weight = w;
+        });
+        let g = p.step(&north_at([100.0, 0.0, 100.0]), &[crossing]);
+        let name = format!("velocity std {velocity_std_mps} m/s, weight {w}");
+        assert!(g.layers & layer_bits::GUARD != 0, "{name}: acts");
+        assert!(
+            g.heading_cmd_rad * turn > 0.05,
+            "{name}: heading {} deg",
+            g.heading_cmd_rad.to_degrees()
         );
     }
 }

@@ -449,6 +449,18 @@ fn non_finite_inputs_are_handled() {
             invalid: 2,
             considered: 0,
         },
+        InputCase {
+            name: "obstacle velocity deviation NaN and negative",
+            vehicle: good,
+            obstacles: vec![
+                bad_obstacle(|o| o.velocity_std_mps = f64::NAN),
+                bad_obstacle(|o| o.velocity_std_mps = -0.1),
+                near(1),
+            ],
+            rejected: false,
+            invalid: 2,
+            considered: 1,
+        },
     ];
     for case in &cases {
         check_inputs(case);

@@ -38,8 +38,11 @@
 //! it), plus
 //! `view_weight` per degree by which an avoided, closing obstacle lies outside the sensor's
 //! field of view less `view_margin_deg` (a forward-looking sonar loses what it turns from),
-//! plus `unresolved_cost_deg` per obstacle the candidate does not leave behind within the
-//! horizon (at its end still closing inside the watch radius, or still within
+//! that weight raised by `view_velocity_std_weight` per m/s of the track's velocity standard
+//! deviation (a young track's velocity, and the side chosen on it, firm up only while the
+//! sonar keeps the obstacle in view), plus `unresolved_cost_deg` per obstacle the candidate
+//! does not leave behind within the horizon (at its end still closing inside the watch
+//! radius, or still within
 //! `side_change_range_m`): safe over the horizon is not the same as done with, and a vehicle
 //! that runs ahead of a faster crossing obstacle, or escorts one, is safe at every cycle
 //! for minutes while the track waits.
@@ -169,6 +172,17 @@ pub struct GuardConfig {
     /// Angle between the previous command and a candidate beyond which `switch_cost_deg`
     /// applies, deg. Default 45.
     pub switch_angle_deg: f64,
+    /// How much more an obstacle's view cost weighs per m/s of its track's velocity standard
+    /// deviation, s/m: the cost is multiplied by `1 + view_velocity_std_weight * std`.
+    /// Default 6: a track the sonar has held for a while (0.07 m/s) weighs 1.4 times, a young
+    /// one (1 to 2 m/s after a few detections) 7 to 13 times. A young track's velocity, and
+    /// the side the guard commits to on it, firm up only while the obstacle stays in view; a
+    /// vehicle that runs ahead of a crossing obstacle it has just seen, and so turns it out of
+    /// the field of view, flies on a forecast that coasts on that first velocity and meets
+    /// the obstacle again too close. On the tuning campaign, through the sonar: 3 avoidable
+    /// collisions in encounters seen before the onset at 0, 1 at 2, none from 4 to 12; near
+    /// misses 91 at 0, 75 at 6; loops 17 at 0, 19 to 23 from 4 to 12.
+    pub view_velocity_std_weight: f64,
 }
 
 impl Default for GuardConfig {
@@ -198,6 +212,7 @@ impl Default for GuardConfig {
             margin_growth_max_m: 10.0,
             switch_cost_deg: 40.0,
             switch_angle_deg: 45.0,
+            view_velocity_std_weight: 6.0,
         }
     }
 }
@@ -239,6 +254,11 @@ impl GuardConfig {
             ("guard.margin_growth_max_m", self.margin_growth_max_m, false),
             ("guard.switch_cost_deg", self.switch_cost_deg, false),
             ("guard.switch_angle_deg", self.switch_angle_deg, false),
+            (
+                "guard.view_velocity_std_weight",
+                self.view_velocity_std_weight,
+                false,
+            ),
         ] {
             check(
                 key,
@@ -383,6 +403,8 @@ struct Threat {
     /// The obstacle's velocity relative to the vehicle's present one, m/s.
     relative_velocity_mps: Vector3<f64>,
     safe_distance_m: f64,
+    /// The track's velocity standard deviation, m/s.
+    velocity_std_mps: f64,
     receding: bool,
     /// True when the centre is within `side_change_range_m`.
     near: bool,
@@ -587,6 +609,7 @@ impl Guard {
                 velocity_mps: o.relative_velocity_mps + velocity_mps,
                 relative_velocity_mps: o.relative_velocity_mps,
                 safe_distance_m: o.radius_m + vehicle_radius_m + self.config.margin_m,
+                velocity_std_mps: o.velocity_std_mps,
                 receding: o.d_rel_rate_mps > 0.0,
                 near: o.relative_position_m.norm() <= self.config.side_change_range_m,
             });
@@ -837,6 +860,7 @@ impl Guard {
                 .abs()
                 .to_degrees();
             cost += c.view_weight
+                * (1.0 + c.view_velocity_std_weight * t.velocity_std_mps)
                 * ((azimuth - (half_h - c.view_margin_deg)).max(0.0)
                     + (elevation - (half_v - c.view_margin_deg)).max(0.0));
         }

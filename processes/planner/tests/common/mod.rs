@@ -31,6 +31,7 @@ pub fn obstacle(id: u32, position: [f64; 3], velocity: [f64; 3], radius_m: f64) 
         position_m: Vector3::from(position),
         velocity_mps: Vector3::from(velocity),
         radius_m,
+        velocity_std_mps: 0.0,
     }
 }
 
