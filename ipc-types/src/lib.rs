@@ -23,9 +23,9 @@ pub use check::{
     MAX_SPEED_MPS,
 };
 
-/// Capacity of every obstacle and track array. A world or a tracker with more entries than this
-/// is refused when the launch file is read.
-pub const MAX_OBSTACLES: usize = 16;
+/// Capacity of every obstacle and track array (stated in `auv-vocabulary`, which the planner's
+/// input shares).
+pub use auv_vocabulary::MAX_OBSTACLES;
 
 /// The processes of a run. The discriminant is what [`StageTiming::process`] and
 /// [`SupervisorEvent::process`] carry.

@@ -46,16 +46,15 @@ impl AutopilotInput {
         euler_rad: [f64; 3],
         rates_body_radps: [f64; 3],
     ) -> AutopilotInput {
-        let [roll, pitch, yaw] = euler_rad;
-        let [_, q, r] = rates_body_radps;
-        let (sin_roll, cos_roll) = roll.sin_cos();
+        let [_, pitch, yaw] = euler_rad;
+        let [_, pitch_rate, yaw_rate] = auv_vocabulary::euler_rates(euler_rad, rates_body_radps);
         AutopilotInput {
             heading_cmd_rad,
             pitch_cmd_rad,
             yaw_rad: yaw,
             pitch_rad: pitch,
-            yaw_rate_radps: (q * sin_roll + r * cos_roll) / pitch.cos(),
-            pitch_rate_radps: q * cos_roll - r * sin_roll,
+            yaw_rate_radps: yaw_rate,
+            pitch_rate_radps: pitch_rate,
         }
     }
 }

@@ -4,9 +4,8 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-/// The largest fin deflection any configuration may command, deg: a fact of the vehicle,
-/// stated once in the plant's vehicle data.
-pub use auv_plant::FIN_HARDWARE_LIMIT_DEG;
+/// The largest fin deflection any configuration may command, deg: a fact of the vehicle.
+pub use auv_vocabulary::FIN_HARDWARE_LIMIT_DEG;
 
 /// One PID loop: gains and the limits of the fin it drives.
 ///

@@ -4,15 +4,7 @@
 use crate::config::LoopConfig;
 
 /// Wraps an angle to (-pi, pi].
-pub fn wrap_angle_rad(angle_rad: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
-    let wrapped = (angle_rad + PI).rem_euclid(TAU) - PI;
-    if wrapped <= -PI {
-        wrapped + TAU
-    } else {
-        wrapped
-    }
-}
+pub use auv_vocabulary::wrap_angle_rad;
 
 /// What one [`Pid::update`] computed, for logs and tests.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]

@@ -34,15 +34,7 @@ const EAST: Vector3<f64> = Vector3::new(0.0, 1.0, 0.0);
 const DOWN: Vector3<f64> = Vector3::new(0.0, 0.0, 1.0);
 
 /// Wraps an angle into (-pi, pi].
-pub fn wrap_angle(angle_rad: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
-    let wrapped = (angle_rad + PI).rem_euclid(TAU) - PI;
-    if wrapped <= -PI {
-        wrapped + TAU
-    } else {
-        wrapped
-    }
-}
+pub use auv_vocabulary::wrap_angle_rad as wrap_angle;
 
 /// One straight leg of the track, from one waypoint to the next, with its path frame.
 #[derive(Debug, Clone, Copy, PartialEq)]

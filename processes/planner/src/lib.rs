@@ -70,4 +70,4 @@ pub use stage::{obstacle_input, PlannerStage};
 
 /// The most obstacles the planner reads per cycle: the capacity of the IPC samples. Entries of
 /// the input slice past this are ignored and counted in [`Guidance::obstacles_over_capacity`].
-pub const MAX_OBSTACLES: usize = 16;
+pub use auv_vocabulary::MAX_OBSTACLES;

@@ -8,10 +8,8 @@ use crate::coefficients::{
     MODEL_PROPELLER_LIMIT_RPM, MSS_ACTUATOR_TIME_CONSTANT_S, PROP_ADVANCE_M_PER_RAD,
 };
 
-/// The largest fin deflection any configuration may ask for, deg: beyond it the fins of a
-/// vehicle of this class stall and hit their mechanical stops (the paper uses 23 deg, the MSS
-/// model 20 deg). A configured `fin_limit_deg` above this is a typo, not a vehicle.
-pub const FIN_HARDWARE_LIMIT_DEG: f64 = 30.0;
+/// The largest fin deflection any configuration may ask for, deg.
+pub use auv_vocabulary::FIN_HARDWARE_LIMIT_DEG;
 
 /// The radius of the vehicle's tightest turn, m: full rudder at [`FIN_HARDWARE_LIMIT_DEG`] at
 /// the paper's 3 m/s: 11.48 m measured by the model's turning-circle test, rounded down (the

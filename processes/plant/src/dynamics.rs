@@ -276,14 +276,10 @@ fn rigid_body_coriolis(nu: &Vector6<f64>, inertia: &Matrix3<f64>) -> Vector6<f64
 
 /// Rates of the zyx Euler angles from the body rates \[F11 eq. 2.29].
 fn euler_rates(euler: &Vector3<f64>, rates: &Vector3<f64>) -> Vector3<f64> {
-    let (sphi, cphi) = euler[0].sin_cos();
-    let (stheta, ctheta) = euler[1].sin_cos();
-    let (p, q, r) = (rates[0], rates[1], rates[2]);
-    Vector3::new(
-        p + (sphi * q + cphi * r) * stheta / ctheta,
-        cphi * q - sphi * r,
-        (sphi * q + cphi * r) / ctheta,
-    )
+    Vector3::from(auv_vocabulary::euler_rates(
+        [euler[0], euler[1], euler[2]],
+        [rates[0], rates[1], rates[2]],
+    ))
 }
 
 /// Commands held over one RK4 substep.

@@ -13,15 +13,7 @@ use crate::dynamics::{idx, rotation, Commands, Model, StateVector};
 const SUBSTEP_COUNT_TOLERANCE: f64 = 1e-9;
 
 /// Wraps an angle to (-pi, pi].
-pub fn wrap_angle_rad(angle_rad: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
-    let wrapped = (angle_rad + PI).rem_euclid(TAU) - PI;
-    if wrapped <= -PI {
-        wrapped + TAU
-    } else {
-        wrapped
-    }
-}
+pub use auv_vocabulary::wrap_angle_rad;
 
 /// The fin angles the autopilot asks for, rad, in the model's sign convention (see the crate
 /// docs). The plant saturates them at the fin limit.

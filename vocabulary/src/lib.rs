@@ -1,0 +1,97 @@
+//! The facts the stack's crates share, each stated once: [`wrap_angle_rad`] (angles into
+//! (-pi, pi]), [`euler_rates`] (zyx Euler angle rates from body rates), [`MAX_OBSTACLES`] (the
+//! capacity of every obstacle and track array) and [`FIN_HARDWARE_LIMIT_DEG`] (the fins' hard
+//! stop). No dependencies, no IO: the pure libraries and the IPC types both use it.
+
+/// Capacity of every obstacle and track array: the IPC samples', the planner's input. A world
+/// or a tracker with more entries than this is refused when the launch file is read.
+pub const MAX_OBSTACLES: usize = 16;
+
+/// The largest fin deflection any configuration may ask for, deg: beyond it the fins of a
+/// vehicle of this class stall and hit their mechanical stops (the paper uses 23 deg, the MSS
+/// model 20 deg). A configured `fin_limit_deg` above this is a typo, not a vehicle.
+pub const FIN_HARDWARE_LIMIT_DEG: f64 = 30.0;
+
+/// Wraps an angle into (-pi, pi].
+pub fn wrap_angle_rad(angle_rad: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let wrapped = (angle_rad + PI).rem_euclid(TAU) - PI;
+    if wrapped <= -PI {
+        wrapped + TAU
+    } else {
+        wrapped
+    }
+}
+
+/// Rates of the zyx Euler angles `[roll, pitch, yaw]` (rad) from the body rates `[p, q, r]`
+/// (rad/s), rad/s, in the same order (Fossen's kinematics; singular at a pitch of +-90 deg).
+pub fn euler_rates(euler_rad: [f64; 3], body_rates_radps: [f64; 3]) -> [f64; 3] {
+    let (sphi, cphi) = euler_rad[0].sin_cos();
+    let (stheta, ctheta) = euler_rad[1].sin_cos();
+    let [p, q, r] = body_rates_radps;
+    [
+        p + (sphi * q + cphi * r) * stheta / ctheta,
+        cphi * q - sphi * r,
+        (sphi * q + cphi * r) / ctheta,
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    fn check_wrap(angle: f64, want: f64) {
+        let got = wrap_angle_rad(angle);
+        assert!(
+            (got - want).abs() < 1e-12,
+            "wrap({angle}) = {got}, want {want}"
+        );
+        assert!(
+            got > -PI && got <= PI,
+            "wrap({angle}) = {got} outside (-pi, pi]"
+        );
+    }
+
+    #[test]
+    fn angles_wrap_into_the_half_open_interval() {
+        for (angle, want) in [
+            (0.0, 0.0),
+            (PI, PI),
+            (-PI, PI),
+            (3.0 * PI, PI),
+            (-3.0 * PI, PI),
+            (0.5, 0.5),
+            (2.0 * PI + 0.5, 0.5),
+            (-2.0 * PI - 0.5, -0.5),
+            (-0.5, -0.5),
+        ] {
+            check_wrap(angle, want);
+        }
+    }
+
+    #[test]
+    fn euler_rates_follow_the_body_rates() {
+        let deg = f64::to_radians;
+        // (Euler angles deg, body rates, expected Euler rates)
+        for (euler, rates, want) in [
+            ([0.0, 0.0, 1.0], [0.01, 0.02, 0.1], [0.01, 0.02, 0.1]),
+            // Pitched 60 deg, no roll: psi_dot = r / cos(theta) = 2 r; phi_dot = p + r tan(theta).
+            (
+                [0.0, 60.0, 0.0],
+                [0.0, 0.0, 0.1],
+                [0.1 * 3f64.sqrt(), 0.0, 0.2],
+            ),
+            // Rolled 90 deg: a body yaw rate is a pitch rate of -r, a body pitch rate a yaw rate.
+            ([90.0, 0.0, 0.0], [0.0, 0.05, 0.1], [0.0, -0.1, 0.05]),
+        ] {
+            let got = euler_rates(euler.map(deg), rates);
+            for i in 0..3 {
+                assert!(
+                    (got[i] - want[i]).abs() < 1e-12,
+                    "{euler:?} {rates:?}: {got:?}, want {want:?}"
+                );
+            }
+        }
+    }
+}
