@@ -2,13 +2,14 @@
 
 use crate::ReplayError;
 use auv_logger::{LogFile, LoggedMessage, LoggedMetadata};
+use auv_vocabulary::log_metadata;
 use serde::de::DeserializeOwned;
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// The metadata record of a run's log that holds its launch file.
-pub const RUN_METADATA: &str = "run";
+pub use auv_vocabulary::log_metadata::RUN as RUN_METADATA;
 
 /// A recorded run.
 #[derive(Debug, Clone, PartialEq)]
@@ -37,14 +38,18 @@ impl Recording {
         let run = metadata
             .into_iter()
             .find(|m| m.name == RUN_METADATA)
-            .ok_or(ReplayError::NoLaunch("launch_text"))?;
+            .ok_or(ReplayError::NoLaunch(log_metadata::LAUNCH_TEXT))?;
         let launch_text = run
             .entries
-            .get("launch_text")
+            .get(log_metadata::LAUNCH_TEXT)
             .cloned()
-            .ok_or(ReplayError::NoLaunch("launch_text"))?;
-        let launch_file =
-            PathBuf::from(run.entries.get("launch_file").cloned().unwrap_or_default());
+            .ok_or(ReplayError::NoLaunch(log_metadata::LAUNCH_TEXT))?;
+        let launch_file = PathBuf::from(
+            run.entries
+                .get(log_metadata::LAUNCH_FILE)
+                .cloned()
+                .unwrap_or_default(),
+        );
         let mut topics = BTreeMap::<String, Vec<Value>>::new();
         for m in messages {
             topics.entry(m.topic).or_default().push(m.json);
@@ -116,8 +121,14 @@ mod tests {
         LoggedMetadata {
             name: RUN_METADATA.to_string(),
             entries: [
-                ("launch_text".to_string(), "[mission]\n".to_string()),
-                ("launch_file".to_string(), "launch/x.toml".to_string()),
+                (
+                    log_metadata::LAUNCH_TEXT.to_string(),
+                    "[mission]\n".to_string(),
+                ),
+                (
+                    log_metadata::LAUNCH_FILE.to_string(),
+                    "launch/x.toml".to_string(),
+                ),
             ]
             .into(),
         }

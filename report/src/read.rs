@@ -5,6 +5,7 @@
 use crate::ReportError;
 use auv_logger::LogFile;
 use auv_supervisor::LaunchFile;
+use auv_vocabulary::log_metadata;
 use ipc_types::{
     FinCommand, Guidance, NavState, ObstacleTracks, ObstacleTruth, ProcessKind, StageTiming,
     SupervisorEvent, Topic, Validate,
@@ -14,7 +15,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// The name of the metadata record that holds the run's facts (`launch_text`, `mission`, ...).
-pub const RUN_METADATA: &str = "run";
+pub use auv_vocabulary::log_metadata::RUN as RUN_METADATA;
 
 /// The samples of one control cycle; a sample the log lacks is `None`.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -137,10 +138,10 @@ impl RunLog {
         }
         let metadata = metadata.ok_or_else(|| ReportError::NoRunMetadata(first.clone()))?;
         let text = metadata
-            .get("launch_text")
+            .get(log_metadata::LAUNCH_TEXT)
             .ok_or_else(|| ReportError::NoRunMetadata(first.clone()))?;
         let name = metadata
-            .get("launch_file")
+            .get(log_metadata::LAUNCH_FILE)
             .map_or_else(|| first.clone(), PathBuf::from);
         let launch = LaunchFile::parse(&name, text).map_err(|e| ReportError::Launch {
             path: first.clone(),
@@ -162,13 +163,13 @@ impl RunLog {
     /// The run's mission name (from the metadata, else the launch file).
     pub fn mission(&self) -> &str {
         self.metadata
-            .get("mission")
+            .get(log_metadata::MISSION)
             .map_or(self.launch.mission.name.as_str(), String::as_str)
     }
 
     /// The run id, when the metadata has one.
     pub fn run_id(&self) -> Option<&str> {
-        self.metadata.get("run_id").map(String::as_str)
+        self.metadata.get(log_metadata::RUN_ID).map(String::as_str)
     }
 
     /// Cycle ranges, inclusive, that have no navigation state, from the run's first cycle (0)
@@ -324,8 +325,11 @@ mod tests {
             };
             let mut sink = McapSink::create(&path, SinkOptions::default()).expect("sink");
             let mut run = BTreeMap::new();
-            run.insert("mission".to_string(), "unit".to_string());
-            run.insert("launch_text".to_string(), crate::tests::LAUNCH.to_string());
+            run.insert(log_metadata::MISSION.to_string(), "unit".to_string());
+            run.insert(
+                log_metadata::LAUNCH_TEXT.to_string(),
+                crate::tests::LAUNCH.to_string(),
+            );
             sink.add_metadata(RUN_METADATA, run).expect("metadata");
             let nav = sink
                 .add_json_topic(

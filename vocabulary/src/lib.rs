@@ -1,7 +1,30 @@
 //! The facts the stack's crates share, each stated once: [`wrap_angle_rad`] (angles into
 //! (-pi, pi]), [`euler_rates`] (zyx Euler angle rates from body rates), [`MAX_OBSTACLES`] (the
-//! capacity of every obstacle and track array) and [`FIN_HARDWARE_LIMIT_DEG`] (the fins' hard
-//! stop). No dependencies, no IO: the pure libraries and the IPC types both use it.
+//! capacity of every obstacle and track array), [`FIN_HARDWARE_LIMIT_DEG`] (the fins' hard
+//! stop) and [`log_metadata`] (the names of a log's metadata records and of their entries, which
+//! the supervisor and logger write and the report and replay read). No dependencies, no IO: the
+//! pure libraries and the IPC types both use it.
+
+pub mod log_metadata {
+    //! The metadata records of a run's MCAP log and the entries of [`RUN`].
+
+    /// The record that says which run the log is of: the entries below.
+    pub const RUN: &str = "run";
+    /// The record that states the log's time base (written by the logger).
+    pub const TIME: &str = "time";
+    /// [`RUN`]: the run id.
+    pub const RUN_ID: &str = "run_id";
+    /// [`RUN`]: the mission's name.
+    pub const MISSION: &str = "mission";
+    /// [`RUN`]: the clock mode, `lockstep` or `realtime`.
+    pub const CLOCK: &str = "clock";
+    /// [`RUN`]: how the log's frames are oriented.
+    pub const FRAMES: &str = "frames";
+    /// [`RUN`]: the launch file's path as given.
+    pub const LAUNCH_FILE: &str = "launch_file";
+    /// [`RUN`]: the launch file's text, from which the run can be flown again.
+    pub const LAUNCH_TEXT: &str = "launch_text";
+}
 
 /// Capacity of every obstacle and track array: the IPC samples', the planner's input. A world
 /// or a tracker with more entries than this is refused when the launch file is read.

@@ -374,7 +374,7 @@ fn log(node: &Node, config: LoggerProcessConfig) -> anyhow::Result<()> {
     let mut sink = McapSink::create(&config.path, SinkOptions::default())
         .with_context(|| format!("creating {}", config.path.display()))?;
     let metadata: BTreeMap<String, String> = config.metadata.clone();
-    sink.add_metadata("run", metadata)?;
+    sink.add_metadata(auv_vocabulary::log_metadata::RUN, metadata)?;
     let time = match config.log_clock {
         LogClock::Simulation => TimeBase::Simulation,
         LogClock::Wall => TimeBase::Wall {

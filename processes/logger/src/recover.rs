@@ -151,8 +151,12 @@ mod tests {
         let mut sink = McapSink::create(&path, SinkOptions::default()).expect("sink");
         let ch = sink.add_json_topic_for::<Sample>("t").expect("topic");
         let mut meta = std::collections::BTreeMap::new();
-        meta.insert("run_id".to_string(), "r".to_string());
-        sink.add_metadata("run", meta).expect("metadata");
+        meta.insert(
+            auv_vocabulary::log_metadata::RUN_ID.to_string(),
+            "r".to_string(),
+        );
+        sink.add_metadata(auv_vocabulary::log_metadata::RUN, meta)
+            .expect("metadata");
         for k in 0..flushed + unflushed {
             sink.write_json(
                 ch,

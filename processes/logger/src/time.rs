@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// The name of the metadata record that states the log's time base.
-pub const TIME_METADATA: &str = "time";
+pub use auv_vocabulary::log_metadata::TIME as TIME_METADATA;
 
 /// The clock of a log's times, as the launch file's clock mode chooses it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]

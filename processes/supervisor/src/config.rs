@@ -5,6 +5,7 @@ use auv_autopilot::AutopilotProcessConfig;
 use auv_logger::LoggerProcessConfig;
 use auv_plant::{ClockMode, InitialCondition, PlantProcessConfig, ResumePoint, WorldObstacle};
 use auv_runtime::RunId;
+use auv_vocabulary::log_metadata;
 use ipc_types::ProcessKind;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -77,19 +78,28 @@ pub fn child_config(
         autopilot: launch.autopilot.clone(),
     };
     let mut metadata = BTreeMap::new();
-    metadata.insert("run_id".to_string(), run.to_string());
-    metadata.insert("mission".to_string(), launch.mission.name.clone());
+    metadata.insert(log_metadata::RUN_ID.to_string(), run.to_string());
+    metadata.insert(
+        log_metadata::MISSION.to_string(),
+        launch.mission.name.clone(),
+    );
     let clock = match launch.mission.clock {
         ClockMode::Lockstep => "lockstep",
         ClockMode::Realtime => "realtime",
     };
-    metadata.insert("clock".to_string(), clock.to_string());
+    metadata.insert(log_metadata::CLOCK.to_string(), clock.to_string());
     metadata.insert(
-        "frames".to_string(),
+        log_metadata::FRAMES.to_string(),
         auv_logger::scene::FRAMES_NOTE.to_string(),
     );
-    metadata.insert("launch_file".to_string(), launch_path.display().to_string());
-    metadata.insert("launch_text".to_string(), launch_text.to_string());
+    metadata.insert(
+        log_metadata::LAUNCH_FILE.to_string(),
+        launch_path.display().to_string(),
+    );
+    metadata.insert(
+        log_metadata::LAUNCH_TEXT.to_string(),
+        launch_text.to_string(),
+    );
     let logger = LoggerProcessConfig {
         path: restart
             .log_path
