@@ -88,6 +88,11 @@ mod tests {
             (2.0 * PI + 0.5, 0.5),
             (-2.0 * PI - 0.5, -0.5),
             (-0.5, -0.5),
+            (2.0 * PI, 0.0),
+            (358f64.to_radians(), (-2f64).to_radians()),
+            ((-358f64).to_radians(), 2f64.to_radians()),
+            (PI / 2.0 + 2.0 * PI, PI / 2.0),
+            (-PI / 2.0 - 4.0 * PI, -PI / 2.0),
         ] {
             check_wrap(angle, want);
         }

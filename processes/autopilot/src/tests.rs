@@ -237,26 +237,6 @@ fn pid_reset() {
     assert_eq!((pid.output_rad(), pid.integral_rad()), (0.0, 0.0));
 }
 
-#[test]
-fn angle_wrap() {
-    for (angle, expect) in [
-        (0.0, 0.0),
-        (PI, PI),
-        (-PI, PI),
-        (3.0 * PI, PI),
-        (-3.0 * PI, PI),
-        (deg(358.0), deg(-2.0)),
-        (deg(-358.0), deg(2.0)),
-        (2.0 * PI, 0.0),
-    ] {
-        let got = wrap_angle_rad(angle);
-        assert!(
-            (got - expect).abs() < 1e-12,
-            "wrap({angle}) = {got}, expected {expect}"
-        );
-    }
-}
-
 // ------------------------------------------------------------------ autopilot input
 
 fn input(heading_cmd_deg: f64, yaw_deg: f64) -> AutopilotInput {

@@ -707,25 +707,6 @@ fn step_errors_leave_the_state_alone() {
     }
 }
 
-#[test]
-fn angle_wrap() {
-    for (angle, expect) in [
-        (0.0, 0.0),
-        (PI, PI),
-        (-PI, PI),
-        (3.0 * PI, PI),
-        (PI / 2.0 + 2.0 * PI, PI / 2.0),
-        (-PI / 2.0 - 4.0 * PI, -PI / 2.0),
-        (2.0 * PI, 0.0),
-    ] {
-        let got = wrap_angle_rad(angle);
-        assert!(
-            (got - expect).abs() < 1e-12,
-            "wrap({angle}) = {got}, expected {expect}"
-        );
-    }
-}
-
 // ------------------------------------------------------------------ world
 
 fn obstacle(id: u32, position: [f64; 3], velocity: [f64; 3], radius_m: f64) -> Obstacle {

@@ -77,29 +77,24 @@ pub fn child_config(
         control_period_s: period_s,
         autopilot: launch.autopilot.clone(),
     };
-    let mut metadata = BTreeMap::new();
-    metadata.insert(log_metadata::RUN_ID.to_string(), run.to_string());
-    metadata.insert(
-        log_metadata::MISSION.to_string(),
-        launch.mission.name.clone(),
-    );
     let clock = match launch.mission.clock {
         ClockMode::Lockstep => "lockstep",
         ClockMode::Realtime => "realtime",
     };
-    metadata.insert(log_metadata::CLOCK.to_string(), clock.to_string());
-    metadata.insert(
-        log_metadata::FRAMES.to_string(),
-        auv_logger::scene::FRAMES_NOTE.to_string(),
-    );
-    metadata.insert(
-        log_metadata::LAUNCH_FILE.to_string(),
-        launch_path.display().to_string(),
-    );
-    metadata.insert(
-        log_metadata::LAUNCH_TEXT.to_string(),
-        launch_text.to_string(),
-    );
+    let metadata: BTreeMap<String, String> = [
+        (log_metadata::RUN_ID, run.to_string()),
+        (log_metadata::MISSION, launch.mission.name.clone()),
+        (log_metadata::CLOCK, clock.to_string()),
+        (
+            log_metadata::FRAMES,
+            auv_logger::scene::FRAMES_NOTE.to_string(),
+        ),
+        (log_metadata::LAUNCH_FILE, launch_path.display().to_string()),
+        (log_metadata::LAUNCH_TEXT, launch_text.to_string()),
+    ]
+    .into_iter()
+    .map(|(key, value)| (key.to_string(), value))
+    .collect();
     let logger = LoggerProcessConfig {
         path: restart
             .log_path
