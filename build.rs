@@ -12,6 +12,7 @@ const SOURCES: &[&str] = &[
     "Cargo.lock",
     "build.rs",
     "src",
+    "vocabulary",
     "ipc-types",
     "processes",
     "bench",

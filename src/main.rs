@@ -24,15 +24,15 @@ use ipc_types::ProcessKind;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-#[path = "../processes/autopilot/src/main.rs"]
+#[path = "child/autopilot.rs"]
 mod autopilot;
-#[path = "../processes/logger/src/main.rs"]
+#[path = "child/logger.rs"]
 mod logger;
-#[path = "../processes/planner/src/main.rs"]
+#[path = "child/planner.rs"]
 mod planner;
-#[path = "../processes/plant/src/main.rs"]
+#[path = "child/plant.rs"]
 mod plant;
-#[path = "../processes/sonar/src/main.rs"]
+#[path = "child/sonar.rs"]
 mod sonar;
 
 /// The launch file `cargo run` uses when given none.

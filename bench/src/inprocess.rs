@@ -8,14 +8,14 @@ use auv_autopilot::{AutopilotProcessConfig, AutopilotStage};
 use auv_logger::scene::{Scene, SceneSample};
 use auv_logger::{ChannelId, LoggerProcessConfig, McapSink, SceneLog};
 use auv_planner::{PlannerConfig, PlannerStage};
-use auv_plant::{nav_sample, truth_sample, FinDemand, Plant, PlantProcessConfig};
+use auv_plant::{PlantProcessConfig, PlantStage};
 use auv_runtime::{monotonic_ns, RunId};
 use auv_sonar::{SonarConfig, SonarStage};
 use auv_supervisor::config::{child_config, Restart, RunContext};
 use auv_supervisor::LaunchFile;
 use ipc_types::{
-    end_reason, mission_status, FinCommand, Guidance, Header, NavState, ObstacleTracks,
-    ObstacleTruth, ProcessKind, StageTiming, Topic,
+    end_reason, FinCommand, Guidance, Header, NavState, ObstacleTracks, ObstacleTruth, ProcessKind,
+    StageTiming, Topic,
 };
 use std::io::{Seek, Write};
 use std::path::Path;
@@ -98,14 +98,8 @@ pub fn run_in_process<W: Write + Seek>(
     let autopilot_config: AutopilotProcessConfig =
         config(launch, launch_path, ProcessKind::Autopilot)?;
     let logger_config: LoggerProcessConfig = config(launch, launch_path, ProcessKind::Logger)?;
-    plant_config
-        .validate()
-        .map_err(|e| InProcessError::Config("plant", e.to_string()))?;
-    let mut plant = Plant::new(plant_config.plant.clone(), plant_config.initial)
-        .map_err(|e| InProcessError::Plant(e.to_string()))?;
-    let mut world = plant_config
-        .world()
-        .map_err(|e| InProcessError::Plant(e.to_string()))?;
+    let mut plant =
+        PlantStage::new(&plant_config).map_err(|e| InProcessError::Plant(e.to_string()))?;
     let mut sonar = SonarStage::new(sonar_config)
         .map_err(|e| InProcessError::Config("sonar", e.to_string()))?;
     let mut planner = PlannerStage::new(planner_config)
@@ -140,14 +134,13 @@ pub fn run_in_process<W: Write + Seek>(
         None => None,
     };
     let period = plant_config.control_period_s;
-    let max_cycles = plant_config.max_cycles();
     let start = monotonic_ns();
     let mut run = InProcessRun::default();
     let mut sequence = 0u32;
-    for k in 0..max_cycles {
-        let header = Header::new(k, k as f64 * period);
-        let nav = stamped(nav_sample(header, plant.state()));
-        let truth = stamped(truth_sample(header, &world));
+    for k in plant.first_cycle()..plant.end_cycle() {
+        let header = plant.header(k);
+        let nav = stamped(plant.nav(k));
+        let truth = stamped(plant.truth(k));
         log(sink, &mut sequence, channels.nav, &nav)?;
         log(sink, &mut sequence, channels.truth, &truth)?;
         let tracks = stamped(sonar.step(&nav, &truth));
@@ -165,27 +158,10 @@ pub fn run_in_process<W: Write + Seek>(
             guidance.feed(&mut scene.scene);
             scene.write_ready(sink)?;
         }
-        let end = if fins.status == mission_status::COMPLETE {
-            end_reason::MISSION_COMPLETE
-        } else if fins.status == mission_status::MISSED {
-            end_reason::WAYPOINT_MISSED
-        } else if k + 1 == max_cycles {
-            end_reason::TIME_LIMIT
-        } else {
-            end_reason::NONE
-        };
-        if end == end_reason::NONE {
-            let demand = FinDemand {
-                rudder_rad: fins.rudder_cmd_rad,
-                stern_rad: fins.stern_cmd_rad,
-            };
-            plant
-                .step(demand, period)
-                .map_err(|e| InProcessError::Plant(e.to_string()))?;
-            world
-                .step(period)
-                .map_err(|e| InProcessError::Plant(e.to_string()))?;
-        }
+        let end = plant
+            .advance(k, Some(&fins))
+            .map_err(|e| InProcessError::Plant(e.to_string()))?
+            .end_reason;
         for (process, channel) in TIMED.iter().zip(channels.timing) {
             let timing = StageTiming {
                 header: Header {

@@ -11,13 +11,13 @@
 
 use auv_autopilot::{AutopilotProcessConfig, AutopilotStage};
 use auv_planner::{PlannerConfig, PlannerStage};
-use auv_plant::{nav_sample, truth_sample, ClockMode, FinDemand, Plant, PlantProcessConfig};
+use auv_plant::{ClockMode, PlantProcessConfig, PlantStage};
 use auv_runtime::RunId;
 use auv_sonar::{SonarConfig, SonarStage};
 use auv_supervisor::config::{child_config, Restart, RunContext};
 use auv_supervisor::launch::Machine;
 use auv_supervisor::{LaunchFile, Metrics, MetricsSetup, Summary};
-use ipc_types::{mission_status, Header, ProcessKind};
+use ipc_types::{end_reason, ProcessKind};
 use std::path::Path;
 
 /// Why a run cannot be flown in-process.
@@ -91,38 +91,30 @@ pub fn fly(path: &Path, text: &str) -> Result<(i32, Summary), InProcessError> {
     let sonar_config: SonarConfig = config(&context, ProcessKind::Sonar)?;
     let planner_config: PlannerConfig = config(&context, ProcessKind::Planner)?;
     let autopilot_config: AutopilotProcessConfig = config(&context, ProcessKind::Autopilot)?;
-    let mut plant = Plant::new(plant_config.plant.clone(), plant_config.initial)
-        .map_err(step_error("plant"))?;
-    let mut world = plant_config.world().map_err(step_error("world"))?;
+    let mut plant = PlantStage::new(&plant_config).map_err(step_error("plant"))?;
     let mut sonar = SonarStage::new(sonar_config).map_err(step_error("sonar"))?;
     let mut planner = PlannerStage::new(planner_config).map_err(step_error("planner"))?;
     let mut autopilot = AutopilotStage::new(autopilot_config).map_err(step_error("autopilot"))?;
-    let period_s = plant_config.control_period_s;
     let mut metrics = Metrics::new(MetricsSetup::from_launch(&launch));
     let mut code = i32::from(auv_supervisor::EXIT_TIME_LIMIT);
-    for cycle in 0..plant_config.max_cycles() {
-        let header = Header::new(cycle, cycle as f64 * period_s);
-        let nav = nav_sample(header, plant.state());
-        let truth = truth_sample(header, &world);
+    for cycle in plant.first_cycle()..plant.end_cycle() {
+        let nav = plant.nav(cycle);
+        let truth = plant.truth(cycle);
         let tracks = sonar.step(&nav, &truth);
         let guidance = planner.step(&nav, &tracks);
         let (fins, _) = autopilot.step(&nav, &guidance);
         metrics.observe(&nav, &truth, Some(&guidance), Some(&fins));
         metrics.observe_tracks(&truth, &tracks);
-        if fins.status == mission_status::COMPLETE {
-            code = i32::from(auv_supervisor::EXIT_COMPLETE);
-            break;
+        match plant
+            .advance(cycle, Some(&fins))
+            .map_err(step_error("plant"))?
+            .end_reason
+        {
+            end_reason::MISSION_COMPLETE => code = i32::from(auv_supervisor::EXIT_COMPLETE),
+            end_reason::WAYPOINT_MISSED => code = i32::from(auv_supervisor::EXIT_WAYPOINT_MISSED),
+            _ => continue,
         }
-        if fins.status == mission_status::MISSED {
-            code = i32::from(auv_supervisor::EXIT_WAYPOINT_MISSED);
-            break;
-        }
-        let demand = FinDemand {
-            rudder_rad: fins.rudder_cmd_rad,
-            stern_rad: fins.stern_cmd_rad,
-        };
-        plant.step(demand, period_s).map_err(step_error("plant"))?;
-        world.step(period_s).map_err(step_error("world"))?;
+        break;
     }
     let summary = metrics.summary();
     if summary.collision {

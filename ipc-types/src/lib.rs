@@ -13,6 +13,7 @@
 //! surge/sway/heave (m/s) and body rates p/q/r (rad/s). Wall-clock stamps are nanoseconds of
 //! `CLOCK_MONOTONIC`, which every process on one machine shares.
 
+#[cfg(feature = "shm")]
 use iceoryx2::prelude::ZeroCopySend;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -120,12 +121,27 @@ pub enum Corruption {
     OutOfRange,
 }
 
+/// A layout iceoryx2 can share without copying: `ZeroCopySend` with the feature `shm` (the
+/// default, which the runtime enables), nothing without it. A library that only computes on
+/// samples (the planner, the sonar, the plant, the autopilot) turns the feature off and so
+/// does not build iceoryx2.
+#[cfg(feature = "shm")]
+pub trait Shareable: ZeroCopySend {}
+#[cfg(feature = "shm")]
+impl<T: ZeroCopySend> Shareable for T {}
+/// A layout iceoryx2 can share without copying: `ZeroCopySend` with the feature `shm` (the
+/// default, which the runtime enables), nothing without it.
+#[cfg(not(feature = "shm"))]
+pub trait Shareable {}
+#[cfg(not(feature = "shm"))]
+impl<T> Shareable for T {}
+
 /// A sample type and the one topic it travels on.
 ///
 /// The runtime opens services only through this trait, so a topic's name, type, publisher and
 /// readers are stated here and nowhere else.
 pub trait Topic:
-    ZeroCopySend + Copy + Default + core::fmt::Debug + Serialize + JsonSchema + Validate + 'static
+    Shareable + Copy + Default + core::fmt::Debug + Serialize + JsonSchema + Validate + 'static
 {
     /// Service name, also the MCAP topic name.
     const NAME: &'static str;
@@ -176,11 +192,9 @@ pub trait Topic:
 }
 
 /// Starts every sample.
-#[derive(
-    Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize, JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[repr(C)]
-#[type_name("auv.Header.v1")]
+#[cfg_attr(feature = "shm", derive(ZeroCopySend), type_name("auv.Header.v1"))]
 pub struct Header {
     /// Control cycle `k`, counted from 0 at the start of the mission.
     pub cycle: u64,
@@ -205,11 +219,9 @@ impl Header {
 }
 
 /// The vehicle's state at the start of cycle `k`, published by the plant.
-#[derive(
-    Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize, JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[repr(C)]
-#[type_name("auv.NavState.v1")]
+#[cfg_attr(feature = "shm", derive(ZeroCopySend), type_name("auv.NavState.v1"))]
 pub struct NavState {
     pub header: Header,
     /// Position in NED, m.
@@ -232,11 +244,9 @@ pub struct NavState {
 }
 
 /// One sphere of the simulated world.
-#[derive(
-    Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize, JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[repr(C)]
-#[type_name("auv.Obstacle.v1")]
+#[cfg_attr(feature = "shm", derive(ZeroCopySend), type_name("auv.Obstacle.v1"))]
 pub struct Obstacle {
     /// Identifier from the launch file.
     pub id: u32,
@@ -251,9 +261,13 @@ pub struct Obstacle {
 
 /// Ground truth of every obstacle at the start of cycle `k`, published by the plant. Only the
 /// sonar reads it; the planner never does.
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, JsonSchema)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, JsonSchema)]
 #[repr(C)]
-#[type_name("auv.ObstacleTruth.v1")]
+#[cfg_attr(
+    feature = "shm",
+    derive(ZeroCopySend),
+    type_name("auv.ObstacleTruth.v1")
+)]
 pub struct ObstacleTruth {
     pub header: Header,
     /// Number of valid entries at the front of `obstacles`.
@@ -283,11 +297,9 @@ pub mod track_status {
 }
 
 /// One obstacle estimate.
-#[derive(
-    Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize, JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[repr(C)]
-#[type_name("auv.Track.v1")]
+#[cfg_attr(feature = "shm", derive(ZeroCopySend), type_name("auv.Track.v1"))]
 pub struct Track {
     /// Track identifier, stable while the track lives.
     pub id: u32,
@@ -307,9 +319,13 @@ pub struct Track {
 
 /// The obstacle estimates of cycle `k`, published by the sonar; the planner's only view of
 /// obstacles.
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, JsonSchema)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, JsonSchema)]
 #[repr(C)]
-#[type_name("auv.ObstacleTracks.v1")]
+#[cfg_attr(
+    feature = "shm",
+    derive(ZeroCopySend),
+    type_name("auv.ObstacleTracks.v1")
+)]
 pub struct ObstacleTracks {
     pub header: Header,
     /// Number of valid entries at the front of `tracks`.
@@ -347,11 +363,9 @@ pub mod mission_status {
 }
 
 /// The planner's output for cycle `k`: the commands and why.
-#[derive(
-    Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize, JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[repr(C)]
-#[type_name("auv.Guidance.v2")]
+#[cfg_attr(feature = "shm", derive(ZeroCopySend), type_name("auv.Guidance.v2"))]
 pub struct Guidance {
     pub header: Header,
     /// One of [`algorithm`].
@@ -404,11 +418,9 @@ pub struct Guidance {
 }
 
 /// The autopilot's fin demand for cycle `k`.
-#[derive(
-    Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize, JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[repr(C)]
-#[type_name("auv.FinCommand.v1")]
+#[cfg_attr(feature = "shm", derive(ZeroCopySend), type_name("auv.FinCommand.v1"))]
 pub struct FinCommand {
     pub header: Header,
     /// Commanded rudder angle, rad (within the fin limit).
@@ -439,11 +451,9 @@ pub mod end_reason {
 }
 
 /// What one process did in cycle `k`, published by every process.
-#[derive(
-    Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize, JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[repr(C)]
-#[type_name("auv.StageTiming.v1")]
+#[cfg_attr(feature = "shm", derive(ZeroCopySend), type_name("auv.StageTiming.v1"))]
 pub struct StageTiming {
     pub header: Header,
     /// The [`ProcessKind`] discriminant of the emitting process.
@@ -549,9 +559,13 @@ pub enum Severity {
 pub const EVENT_TEXT_LEN: usize = 96;
 
 /// Something the supervisor saw or did.
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend, JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, JsonSchema)]
 #[repr(C)]
-#[type_name("auv.SupervisorEvent.v1")]
+#[cfg_attr(
+    feature = "shm",
+    derive(ZeroCopySend),
+    type_name("auv.SupervisorEvent.v1")
+)]
 pub struct SupervisorEvent {
     pub header: Header,
     /// One of [`event_kind`].
@@ -608,11 +622,9 @@ impl SupervisorEvent {
 
 /// The supervisor's orders to the children. Each sample carries the whole state, so a process
 /// that joins late (a restart) learns everything from the newest one.
-#[derive(
-    Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize, JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[repr(C)]
-#[type_name("auv.RunControl.v2")]
+#[cfg_attr(feature = "shm", derive(ZeroCopySend), type_name("auv.RunControl.v2"))]
 pub struct RunControl {
     pub header: Header,
     /// 1 once every process has joined: the plant may publish cycle 0.

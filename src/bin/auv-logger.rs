@@ -1,8 +1,8 @@
 //! `auv-logger`: the logger process, as an executable of its own. Its code is
-//! `processes/logger/src/main.rs`, which `auv` also plays as `auv child logger`; this executable
+//! `src/child/logger.rs`, which `auv` also plays as `auv child logger`; this executable
 //! adds the build identity by which a supervisor of the same build knows it.
 
-#[path = "../../processes/logger/src/main.rs"]
+#[path = "../child/logger.rs"]
 mod logger;
 
 fn main() -> std::process::ExitCode {

@@ -1,8 +1,8 @@
 //! `auv-planner`: the guidance process, as an executable of its own. Its code is
-//! `processes/planner/src/main.rs`, which `auv` also plays as `auv child planner`; this executable
+//! `src/child/planner.rs`, which `auv` also plays as `auv child planner`; this executable
 //! adds the build identity by which a supervisor of the same build knows it.
 
-#[path = "../../processes/planner/src/main.rs"]
+#[path = "../child/planner.rs"]
 mod planner;
 
 fn main() -> std::process::ExitCode {

@@ -1,8 +1,8 @@
 //! `auv-plant`: the plant process, the clock of a run, as an executable of its own. Its code is
-//! `processes/plant/src/main.rs`, which `auv` also plays as `auv child plant`; this executable adds
+//! `src/child/plant.rs`, which `auv` also plays as `auv child plant`; this executable adds
 //! the build identity by which a supervisor of the same build knows it.
 
-#[path = "../../processes/plant/src/main.rs"]
+#[path = "../child/plant.rs"]
 mod plant;
 
 fn main() -> std::process::ExitCode {

@@ -1,8 +1,8 @@
 //! `auv-sonar`: the obstacle estimator process, as an executable of its own. Its code is
-//! `processes/sonar/src/main.rs`, which `auv` also plays as `auv child sonar`; this executable adds
+//! `src/child/sonar.rs`, which `auv` also plays as `auv child sonar`; this executable adds
 //! the build identity by which a supervisor of the same build knows it.
 
-#[path = "../../processes/sonar/src/main.rs"]
+#[path = "../child/sonar.rs"]
 mod sonar;
 
 fn main() -> std::process::ExitCode {

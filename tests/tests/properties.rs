@@ -1,20 +1,19 @@
 //! Whatever passes `Validate` is safe to compute on: random samples of every input of the
 //! sonar, planner, autopilot and plant libraries, with numbers anywhere in the finite range of
 //! `f64` (extremes, subnormals, signed zeros) and counts up to capacity, are fed through each
-//! library's step the way its process feeds them (the same conversions as the processes'
-//! `main.rs`), for a sequence of cycles. No step may panic, and every output must be finite
+//! process's own stage (`SonarStage`, `PlannerStage`, `AutopilotStage`, `PlantStage`: the
+//! computations their processes run), for a sequence of cycles. No step may panic, and every output must be finite
 //! and within its limits: the tracks the planner gets, the commands the autopilot gets, the
 //! fin command the plant gets (it must pass `Validate` itself) and the vehicle state.
 
-use auv_autopilot::{Autopilot, AutopilotConfig, AutopilotInput};
-use auv_planner::{obstacle_input, Algorithm, ObstacleInput, Planner, PlannerConfig, VehicleInput};
-use auv_plant::{FinDemand, InitialCondition, Plant, PlantConfig};
-use auv_sonar::{RealisticConfig, Sonar, SonarConfig, SonarModel, TruthObstacle, VehiclePose};
+use auv_autopilot::{AutopilotConfig, AutopilotProcessConfig, AutopilotStage};
+use auv_planner::{Algorithm, PlannerConfig, PlannerStage};
+use auv_plant::{ClockMode, InitialCondition, PlantConfig, PlantProcessConfig, PlantStage};
+use auv_sonar::{RealisticConfig, SonarConfig, SonarModel, SonarStage};
 use ipc_types::{
     FinCommand, Guidance, Header, NavState, Obstacle, ObstacleTracks, ObstacleTruth, Track,
     Validate, MAX_OBSTACLES,
 };
-use nalgebra::Vector3;
 use proptest::prelude::*;
 use proptest::test_runner::{RngSeed, TestRunner};
 
@@ -205,30 +204,25 @@ fn the_sonar_reports_only_finite_tracks_within_capacity() {
             (nav_state(), truth()),
             |(n, t)| n.validate().is_ok() && t.validate().is_ok(),
             |inputs| {
-                let mut sonar = Sonar::new(config.clone()).expect("config");
+                // The sonar process's own stage, as its process feeds it.
+                let mut sonar = SonarStage::new(config.clone()).expect("config");
                 for (nav, truth) in inputs {
-                    // As the sonar process does.
-                    let world: Vec<TruthObstacle> = truth
-                        .active()
-                        .iter()
-                        .map(|o| TruthObstacle {
-                            id: o.id,
-                            position_m: Vector3::from(o.position_m),
-                            velocity_mps: Vector3::from(o.velocity_mps),
-                            radius_m: o.radius_m,
-                        })
-                        .collect();
-                    let pose = VehiclePose {
-                        position_m: Vector3::from(nav.position_m),
-                        yaw_rad: nav.euler_rad[2],
-                        pitch_rad: nav.euler_rad[1],
-                    };
-                    let estimates =
-                        sonar.update(nav.header.sim_time_s, &pose, &world, MAX_OBSTACLES);
-                    prop_assert!(estimates.len() <= MAX_OBSTACLES);
-                    for e in &estimates {
-                        prop_assert!(e.is_finite() && e.radius_m >= 0.0, "{name}: {e:?}");
+                    let tracks = sonar.step(nav, truth);
+                    prop_assert!(tracks.count as usize <= MAX_OBSTACLES);
+                    for t in tracks.active() {
+                        prop_assert!(
+                            finite_all(
+                                t.position_m
+                                    .iter()
+                                    .chain(t.velocity_mps.iter())
+                                    .chain(t.covariance.iter().flatten())
+                                    .copied()
+                            ) && finite_all([t.radius_m, t.age_s])
+                                && t.radius_m >= 0.0,
+                            "{name}: {t:?}"
+                        );
                     }
+                    prop_assert_eq!(tracks.validate(), Ok(()), "{}: {:?}", name, tracks);
                 }
                 Ok(())
             },
@@ -249,22 +243,10 @@ fn the_planner_commands_only_finite_headings_and_pitches_within_its_limit() {
             (nav_state(), tracks()),
             |(n, t)| n.validate().is_ok() && t.validate().is_ok(),
             |inputs| {
-                let mut planner = Planner::new(config.clone()).expect("config");
+                // The planner process's own stage, as its process feeds it.
+                let mut planner = PlannerStage::new(config.clone()).expect("config");
                 for (nav, tracks) in inputs {
-                    // As the planner process does.
-                    let vehicle = VehicleInput {
-                        position_m: Vector3::from(nav.position_m),
-                        velocity_mps: Vector3::from(nav.velocity_ned_mps),
-                        yaw_rad: nav.euler_rad[2],
-                        pitch_rad: nav.euler_rad[1],
-                    };
-                    let obstacles: Vec<ObstacleInput> = tracks
-                        .active()
-                        .iter()
-                        .filter(|t| t.status != ipc_types::track_status::TENTATIVE)
-                        .map(obstacle_input)
-                        .collect();
-                    let g = planner.step(&vehicle, &obstacles);
+                    let g = planner.step(nav, tracks);
                     prop_assert!(
                         finite_all([g.heading_cmd_rad, g.pitch_cmd_rad])
                             && g.pitch_cmd_rad.abs() <= limit + 1e-12,
@@ -272,29 +254,23 @@ fn the_planner_commands_only_finite_headings_and_pitches_within_its_limit() {
                         g.heading_cmd_rad,
                         g.pitch_cmd_rad
                     );
+                    let count = (g.obstacle_count as usize).min(MAX_OBSTACLES);
                     prop_assert!(
                         finite_all(
-                            g.forces
-                                .resultant
+                            g.resultant
                                 .iter()
-                                .chain(g.forces.attract.iter())
-                                .chain(g.forces.track.iter())
-                                .chain(g.forces.repulse.iter())
+                                .chain(g.force_attract.iter())
+                                .chain(g.force_track.iter())
+                                .chain(g.force_repulse.iter())
+                                .chain(g.alpha.iter())
+                                .chain(g.beta.iter())
+                                .chain(g.gamma_horizontal[..count].iter())
+                                .chain(g.gamma_vertical[..count].iter())
                                 .copied()
-                        ) && finite_all([
-                            g.alpha.horizontal,
-                            g.alpha.vertical,
-                            g.beta.horizontal,
-                            g.beta.vertical,
-                            g.track.cross_track_error_m,
-                            g.track.distance_to_target_m,
-                        ]),
+                        ) && finite_all([g.cross_track_m, g.distance_to_waypoint_m]),
                         "{name}: {g:?}"
                     );
-                    prop_assert!(g
-                        .active_obstacles()
-                        .iter()
-                        .all(|o| finite_all([o.gamma.horizontal, o.gamma.vertical])));
+                    prop_assert_eq!(g.validate(), Ok(()), "{}: {:?}", name, g);
                 }
                 Ok(())
             },
@@ -313,38 +289,21 @@ fn the_autopilot_commands_only_finite_fins_within_their_limits() {
         (nav_state(), guidance()),
         |(n, g)| n.validate().is_ok() && g.validate().is_ok(),
         |inputs| {
-            let mut autopilot = Autopilot::new(config.clone()).expect("config");
-            let mut first = true;
+            // The autopilot process's own stage, as its process feeds it.
+            let mut autopilot = AutopilotStage::new(AutopilotProcessConfig {
+                control_period_s: period_s,
+                autopilot: config.clone(),
+            })
+            .expect("config");
             for (nav, guidance) in inputs {
-                // As the autopilot process does.
-                if std::mem::take(&mut first) {
-                    autopilot.start_from_fins(nav.rudder_rad, nav.stern_rad);
-                }
-                let input = AutopilotInput::from_body_rates(
-                    guidance.heading_cmd_rad,
-                    guidance.pitch_cmd_rad,
-                    nav.euler_rad,
-                    nav.rates_body_radps,
-                );
                 // A refused step holds the last command, which was checked already.
-                let Ok(out) = autopilot.step(input, period_s) else {
-                    continue;
-                };
+                let (command, _) = autopilot.step(nav, guidance);
                 prop_assert!(
-                    out.rudder_cmd_rad.abs() <= rudder_limit + 1e-12
-                        && out.stern_cmd_rad.abs() <= stern_limit + 1e-12,
-                    "{out:?}"
+                    command.rudder_cmd_rad.abs() <= rudder_limit + 1e-12
+                        && command.stern_cmd_rad.abs() <= stern_limit + 1e-12,
+                    "{command:?}"
                 );
-                let command = FinCommand {
-                    header: nav.header,
-                    rudder_cmd_rad: out.rudder_cmd_rad,
-                    stern_cmd_rad: out.stern_cmd_rad,
-                    heading_error_rad: out.heading_error_rad,
-                    pitch_error_rad: out.pitch_error_rad,
-                    status: guidance.status,
-                    ..FinCommand::default()
-                };
-                prop_assert_eq!(command.validate(), Ok(()), "{:?}", out);
+                prop_assert_eq!(command.validate(), Ok(()), "{:?}", command);
             }
             Ok(())
         },
@@ -355,29 +314,34 @@ fn the_autopilot_commands_only_finite_fins_within_their_limits() {
 fn the_plant_keeps_a_finite_state_and_its_fins_within_the_limit() {
     let config = PlantConfig::default();
     let limit = config.fin_limit_deg.to_radians();
-    let period_s = 0.05;
+    let process = PlantProcessConfig {
+        control_period_s: 0.05,
+        time_limit_s: 3600.0,
+        initial: InitialCondition {
+            position_m: [0.0, 0.0, 30.0],
+            yaw_rad: 0.0,
+            pitch_rad: 0.0,
+            speed_mps: config.surge_speed_mps,
+        },
+        plant: config,
+        obstacles: Vec::new(),
+        clock: ClockMode::Lockstep,
+        fin_deadline_s: 0.05,
+        fin_hold_timeout_s: 0.5,
+        resume: None,
+    };
     check(
         "plant",
         fin_command(),
         |f| f.validate().is_ok(),
         |inputs| {
-            let start = InitialCondition {
-                position_m: [0.0, 0.0, 30.0],
-                yaw_rad: 0.0,
-                pitch_rad: 0.0,
-                speed_mps: config.surge_speed_mps,
-            };
-            let mut plant = Plant::new(config.clone(), start).expect("config");
-            for fin in inputs {
-                // As the plant process does.
-                let demand = FinDemand {
-                    rudder_rad: fin.rudder_cmd_rad,
-                    stern_rad: fin.stern_cmd_rad,
-                };
-                plant.step(demand, period_s).map_err(|e| {
+            // The plant process's own stage: the fin hold, the end of the run and the step.
+            let mut plant = PlantStage::new(&process).expect("config");
+            for (k, fin) in (0..).zip(inputs) {
+                plant.advance(k, Some(fin)).map_err(|e| {
                     TestCaseError::fail(format!("step refused a valid command: {e}"))
                 })?;
-                let s = plant.state();
+                let s = plant.nav(k + 1);
                 prop_assert!(
                     finite_all(
                         s.position_m
@@ -386,7 +350,7 @@ fn the_plant_keeps_a_finite_state_and_its_fins_within_the_limit() {
                             .chain(s.velocity_body_mps.iter())
                             .chain(s.rates_body_radps.iter())
                             .copied()
-                    ) && finite_all([s.time_s, s.propeller_radps]),
+                    ) && finite_all([s.header.sim_time_s, s.propeller_radps]),
                     "{s:?}"
                 );
                 prop_assert!(

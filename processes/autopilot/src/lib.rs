@@ -53,7 +53,9 @@
 //! Pitch +5 / +-20 / -35 deg: no overshoot, within 1 deg after 4.0 / 6.6 / 9.7 s, residual
 //! error 0.04 / 0.17 / 0.28 deg after 40 s (the paper's small Ki removes it slowly).
 //!
-//! [`AutopilotProcessConfig`] is what the autopilot process (`src/main.rs`) is started with.
+//! [`AutopilotProcessConfig`] is what the autopilot process is started with and
+//! [`AutopilotStage`] its computation (the process's wiring is the `auv` package's
+//! `src/child/autopilot.rs`).
 
 mod autopilot;
 mod config;

@@ -64,7 +64,9 @@
 //!   model's turn coupling; the autopilot's pitch loop takes it out). 5 deg rudder: 110 m.
 //! - Fin rates never exceed 10 deg/s, angles never 23 deg.
 //!
-//! [`PlantProcessConfig`] is what the plant process (`src/main.rs`) is started with.
+//! [`PlantProcessConfig`] is what the plant process is started with, and [`PlantStage`] its
+//! computation cycle by cycle (the fin hold, the end of the run, the safe state) without its
+//! clock or topics; the process's wiring is the `auv` package's `src/child/plant.rs`.
 
 pub mod coefficients;
 mod config;
@@ -72,6 +74,7 @@ mod dynamics;
 mod plant;
 mod process;
 mod samples;
+mod stage;
 mod world;
 
 pub use config::{
@@ -82,6 +85,7 @@ pub use config::{
 pub use plant::{wrap_angle_rad, FinDemand, Plant, StepError, VehicleState};
 pub use process::{ClockMode, PlantProcessConfig, ProcessConfigError, ResumePoint, WorldObstacle};
 pub use samples::{nav_sample, truth_sample};
+pub use stage::{Advanced, FinHold, PlantStage, PlantStageError};
 pub use world::{Obstacle, World, WorldError, WORLD_MAX_STEP_S};
 
 #[cfg(test)]

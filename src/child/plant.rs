@@ -1,7 +1,7 @@
 //! `auv-plant`: the plant process, the clock of a run. It waits for the supervisor's start,
 //! then each cycle `k` publishes [`NavState`] and [`ObstacleTruth`], waits for the
-//! [`FinCommand`] of cycle `k`, advances [`auv_plant::Plant`] and the [`auv_plant::World`] by
-//! one control period and reports its [`StageTiming`]. In lockstep it waits for the fin command
+//! [`FinCommand`] of cycle `k`, advances [`auv_plant::PlantStage`] (the vehicle and the world)
+//! by one control period and reports its [`StageTiming`]. In lockstep it waits for the fin command
 //! however long it takes; in real time it publishes at absolute ticks of the wall clock and
 //! waits at most the end-to-end deadline, then applies the last good command (and centred fins
 //! once that is older than the hold timeout), flagging the cycle. It ends the run (the timing sample's
@@ -9,13 +9,13 @@
 //! reached, then waits for SIGTERM. Its configuration
 //! ([`auv_plant::PlantProcessConfig`]) comes on standard input.
 
-use auv_plant::{nav_sample, truth_sample, ClockMode, FinDemand, Plant, PlantProcessConfig, World};
+use auv_plant::{ClockMode, PlantProcessConfig, PlantStage};
 use auv_runtime::{
     monotonic_ns, sleep_until, wait_any, wait_any_until, Control, Input, Output, WaitOutcome,
 };
 use ipc_types::{
-    end_reason, mission_status, timing_flags, FinCommand, Header, NavState, ObstacleTruth,
-    ProcessKind, RunControl, StageTiming, Topic,
+    end_reason, timing_flags, FinCommand, NavState, ObstacleTruth, ProcessKind, RunControl,
+    StageTiming, Topic,
 };
 use std::process::ExitCode;
 
@@ -27,64 +27,9 @@ enum Waited<T> {
     Aborted,
 }
 
-/// What the plant applies in a cycle: the fin command of the cycle, or, when it missed its
-/// deadline, the last good one, or centred fins once that is older than the hold timeout.
-struct FinHold {
-    last_good: FinDemand,
-    last_good_cycle: Option<u64>,
-    hold_cycles: u64,
-}
-
-impl FinHold {
-    fn new(hold_timeout_s: f64, period_s: f64) -> FinHold {
-        FinHold {
-            last_good: FinDemand::default(),
-            last_good_cycle: None,
-            hold_cycles: (hold_timeout_s / period_s).ceil() as u64,
-        }
-    }
-
-    /// The demand for cycle `k` and the timing flags that say how it was chosen.
-    fn demand(&mut self, k: u64, fin: Option<&FinCommand>) -> (FinDemand, u32) {
-        if let Some(f) = fin {
-            self.last_good = FinDemand {
-                rudder_rad: f.rudder_cmd_rad,
-                stern_rad: f.stern_cmd_rad,
-            };
-            self.last_good_cycle = Some(k);
-            return (self.last_good, 0);
-        }
-        let since = self.last_good_cycle.map_or(u64::MAX, |c| k - c);
-        if since > self.hold_cycles {
-            (
-                FinDemand::default(),
-                timing_flags::FIN_MISSED | timing_flags::FINS_CENTRED,
-            )
-        } else {
-            (self.last_good, timing_flags::FIN_MISSED)
-        }
-    }
-}
-
-/// The safe state of an aborted mission: rudder amidships, stern plane to full rise (negative
-/// in the NPS AUV II convention: nose up), propeller push off.
-fn safe_demand(fin_limit_rad: f64) -> FinDemand {
-    FinDemand {
-        rudder_rad: 0.0,
-        stern_rad: -fin_limit_rad,
-    }
-}
-
 fn run(node: &auv_runtime::Node, config: PlantProcessConfig) -> anyhow::Result<()> {
-    config.validate()?;
-    let period = config.control_period_s;
-    let first = config.resume.as_ref().map_or(0, |r| r.cycle);
-    let mut plant = match &config.resume {
-        Some(resume) => Plant::resume(config.plant.clone(), &resume.state(first as f64 * period))?,
-        None => Plant::new(config.plant.clone(), config.initial)?,
-    };
-    let mut world = config.world()?;
-    world.set_time(first as f64 * period)?;
+    let mut stage = PlantStage::new(&config)?;
+    let period_s = config.control_period_s;
     let nav_out = node.publisher::<NavState>()?;
     let truth_out = node.publisher::<ObstacleTruth>()?;
     let timing = node.publisher::<StageTiming>()?;
@@ -92,13 +37,11 @@ fn run(node: &auv_runtime::Node, config: PlantProcessConfig) -> anyhow::Result<(
     let mut fins = node.subscriber::<FinCommand>()?;
     // The autopilot announces there when it dropped a fin command.
     let mut autopilot_timing = node.subscriber_of::<StageTiming>(ProcessKind::Autopilot)?;
-    let period_ns = (period * 1e9).round() as u64;
+    let period_ns = (period_s * 1e9).round() as u64;
     let deadline_ns = (config.fin_deadline_s * 1e9).round() as u64;
-    let fin_limit_rad = config.plant.fin_limit_deg.to_radians();
-    let mut hold = FinHold::new(config.fin_hold_timeout_s, period);
-    let max_cycles = config.max_cycles();
+    let first = stage.first_cycle();
     let mut start_ns: Option<u64> = None;
-    for k in first..max_cycles {
+    for k in first..stage.end_cycle() {
         // Wait until the supervisor lets cycle k go (started, and not parked before it).
         let Some(order) = wait_order(&mut control, &[&nav_out, &truth_out, &timing], |c| {
             c.aborted != 0 || (c.started != 0 && c.run_until_cycle >= k)
@@ -106,17 +49,8 @@ fn run(node: &auv_runtime::Node, config: PlantProcessConfig) -> anyhow::Result<(
         else {
             return Ok(());
         };
-        let header = Header::new(k, k as f64 * period);
         if order.aborted != 0 {
-            safe_state(
-                &mut plant,
-                &mut world,
-                header,
-                &nav_out,
-                &timing,
-                fin_limit_rad,
-                period,
-            )?;
+            safe_state(&mut stage, k, &nav_out, &timing)?;
             break;
         }
         let start = *start_ns.get_or_insert_with(|| monotonic_ns() - (k - first) * period_ns);
@@ -125,12 +59,12 @@ fn run(node: &auv_runtime::Node, config: PlantProcessConfig) -> anyhow::Result<(
             return Ok(());
         }
         // Injected faults of the plant act on the truth it publishes (and on its own pace).
-        let mut truth = truth_sample(header, &world);
+        let mut truth = stage.truth(k);
         let fault_flags = node
             .settings()
             .fault_at(k)
             .map_or(0, |effect| auv_runtime::apply_fault(effect, &mut truth));
-        nav_out.publish(&nav_sample(header, plant.state()))?;
+        nav_out.publish(&stage.nav(k))?;
         if fault_flags & timing_flags::OUTPUT_DROPPED == 0 {
             truth_out.publish(&truth)?;
         }
@@ -150,47 +84,26 @@ fn run(node: &auv_runtime::Node, config: PlantProcessConfig) -> anyhow::Result<(
             Waited::TimedOut => None,
             Waited::Stopped => return Ok(()),
             Waited::Aborted => {
-                safe_state(
-                    &mut plant,
-                    &mut world,
-                    header,
-                    &nav_out,
-                    &timing,
-                    fin_limit_rad,
-                    period,
-                )?;
+                safe_state(&mut stage, k, &nav_out, &timing)?;
                 break;
             }
         };
         let received = fin.map_or(0, |_| monotonic_ns());
-        let (demand, flags) = hold.demand(k, fin.as_ref());
-        let end = if fin.is_some_and(|f| f.status == mission_status::COMPLETE) {
-            end_reason::MISSION_COMPLETE
-        } else if fin.is_some_and(|f| f.status == mission_status::MISSED) {
-            end_reason::WAYPOINT_MISSED
-        } else if k + 1 == max_cycles {
-            end_reason::TIME_LIMIT
-        } else {
-            end_reason::NONE
-        };
         let started = monotonic_ns();
-        if end == end_reason::NONE {
-            plant.step(demand, period)?;
-            world.step(period)?;
-        }
+        let cycle = stage.advance(k, fin.as_ref())?;
         let done = monotonic_ns();
         timing.publish_timing(&StageTiming {
-            header,
+            header: stage.header(k),
             process: ProcessKind::Plant as u32,
-            end_reason: end,
+            end_reason: cycle.end_reason,
             input_received_ns: received,
             output_sent_ns: done,
             exec_ns: done.saturating_sub(started),
             input_published_ns: fin.map_or(0, |f| f.header.publish_ns),
-            flags: flags | fault_flags,
+            flags: cycle.flags | fault_flags,
             ..StageTiming::default()
         })?;
-        if end != end_reason::NONE {
+        if cycle.end_reason != end_reason::NONE {
             break;
         }
     }
@@ -205,29 +118,17 @@ fn run(node: &auv_runtime::Node, config: PlantProcessConfig) -> anyhow::Result<(
     }
 }
 
-/// Applies the safe state for one cycle, publishes where it leaves the vehicle and reports the
-/// end of the run.
+/// Applies the safe state of an abort in cycle `k` and publishes where it leaves the vehicle
+/// and the end of the run.
 fn safe_state(
-    plant: &mut Plant,
-    world: &mut World,
-    header: Header,
+    stage: &mut PlantStage,
+    k: u64,
     nav_out: &Output<NavState>,
     timing: &Output<StageTiming>,
-    fin_limit_rad: f64,
-    period: f64,
 ) -> anyhow::Result<()> {
-    plant.set_speed_reference(0.0)?;
-    plant.step(safe_demand(fin_limit_rad), period)?;
-    world.step(period)?;
-    let next = Header::new(header.cycle + 1, header.sim_time_s + period);
-    nav_out.publish(&nav_sample(next, plant.state()))?;
-    timing.publish_timing(&StageTiming {
-        header: next,
-        process: ProcessKind::Plant as u32,
-        end_reason: end_reason::ABORTED,
-        flags: timing_flags::SAFE_STATE,
-        ..StageTiming::default()
-    })?;
+    let (nav, end) = stage.safe_state(k)?;
+    nav_out.publish(&nav)?;
+    timing.publish_timing(&end)?;
     Ok(())
 }
 
