@@ -5,7 +5,7 @@
 //! stack costs beyond this is the cost of being six processes.
 
 use auv_autopilot::{AutopilotProcessConfig, AutopilotStage};
-use auv_logger::scene::{Scene, SceneSample};
+use auv_logger::scene::Scene;
 use auv_logger::{ChannelId, LoggerProcessConfig, McapSink, SceneLog};
 use auv_planner::{PlannerConfig, PlannerStage};
 use auv_plant::{PlantProcessConfig, PlantStage};
@@ -152,10 +152,10 @@ pub fn run_in_process<W: Write + Seek>(
         log(sink, &mut sequence, channels.fins, &fins)?;
         each(&nav, &tracks, &guidance, &fins);
         if let Some(scene) = scene.as_mut() {
-            nav.feed(&mut scene.scene);
-            truth.feed(&mut scene.scene);
-            tracks.feed(&mut scene.scene);
-            guidance.feed(&mut scene.scene);
+            scene.scene.feed(&nav);
+            scene.scene.feed(&truth);
+            scene.scene.feed(&tracks);
+            scene.scene.feed(&guidance);
             scene.write_ready(sink)?;
         }
         let end = plant

@@ -4,8 +4,10 @@
 //! Each sample type ([`NavState`], [`ObstacleTruth`], [`ObstacleTracks`], [`Guidance`],
 //! [`FinCommand`], [`StageTiming`], [`SupervisorEvent`], [`RunControl`]) is a fixed-size
 //! `#[repr(C)]` struct that iceoryx2 can share without copying (`ZeroCopySend`, with an explicit
-//! type name so that two builds agree on it). Each implements [`Topic`], which names the one
-//! topic it travels on, the one process that publishes it and the processes that read it. Every
+//! type name so that two builds agree on it; the derive comes with the default feature `shm`,
+//! which a library that only computes on samples leaves off). Each implements [`Topic`], which
+//! names the one topic it travels on, the one process that publishes it and the processes that
+//! read it; [`for_each_topic`] hands every topic's type to a [`TopicVisitor`]. Every
 //! sample starts with a [`Header`] carrying the control cycle `k` and the simulation time.
 //!
 //! Frames and units: positions are metres in a local NED frame (x north, y east, z down; depth is
@@ -151,6 +153,9 @@ pub trait Topic:
     const SUBSCRIBERS: &'static [ProcessKind];
     /// Samples a reader that joins late (a restarted process) still receives.
     const HISTORY: usize = 1;
+    /// Whether the topic carries one sample per control cycle (a reader keeps one per cycle);
+    /// the supervisor's orders and events come when they come.
+    const ONE_PER_CYCLE: bool = true;
     /// The header of this sample.
     fn header(&self) -> &Header;
     fn header_mut(&mut self) -> &mut Header;
@@ -646,12 +651,13 @@ use ProcessKind::{Autopilot, Logger, Planner, Plant, Sonar, Supervisor};
 
 macro_rules! topic {
     ($ty:ty, $name:literal, $publisher:expr, [$($sub:expr),*], |$s:ident, $how:ident| $corrupt:block) => {
-        topic!($ty, $name, $publisher, [$($sub),*], 1, |$s, $how| $corrupt);
+        topic!($ty, $name, $publisher, [$($sub),*], 1, true, |$s, $how| $corrupt);
     };
-    ($ty:ty, $name:literal, $publisher:expr, [$($sub:expr),*], $history:expr, |$s:ident, $how:ident| $corrupt:block) => {
+    ($ty:ty, $name:literal, $publisher:expr, [$($sub:expr),*], $history:expr, $per_cycle:expr, |$s:ident, $how:ident| $corrupt:block) => {
         impl Topic for $ty {
             const NAME: &'static str = $name;
             const HISTORY: usize = $history;
+            const ONE_PER_CYCLE: bool = $per_cycle;
             const PUBLISHER: Publisher = $publisher;
             const SUBSCRIBERS: &'static [ProcessKind] = &[$($sub),*];
             fn header(&self) -> &Header {
@@ -743,6 +749,7 @@ topic!(
     [Logger],
     // A restarted logger still records the events of its predecessor's death.
     16,
+    false,
     |s, how| { s.value = how.angle() }
 );
 topic!(
@@ -750,8 +757,32 @@ topic!(
     "auv/run_control",
     Publisher::One(Supervisor),
     [Plant, Sonar, Planner, Autopilot, Logger],
+    1,
+    false,
     |s, _how| { s.header.sim_time_s = f64::NAN }
 );
+
+/// Work done once for each topic's type: see [`for_each_topic`].
+pub trait TopicVisitor {
+    type Error;
+    fn visit<T: Topic>(&mut self) -> Result<(), Self::Error>;
+}
+
+/// Hands every topic of a run to `visitor`, one type after the other in a fixed order (the
+/// control loop's topics in the loop's order, then the supervisor's, then the timing). This is
+/// the list of topics: the supervisor creates, and the logger writes, whatever it holds, so a
+/// new topic is its type, its [`Topic`] implementation and a line here.
+pub fn for_each_topic<V: TopicVisitor + ?Sized>(visitor: &mut V) -> Result<(), V::Error> {
+    visitor.visit::<NavState>()?;
+    visitor.visit::<ObstacleTruth>()?;
+    visitor.visit::<ObstacleTracks>()?;
+    visitor.visit::<Guidance>()?;
+    visitor.visit::<FinCommand>()?;
+    visitor.visit::<SupervisorEvent>()?;
+    visitor.visit::<RunControl>()?;
+    visitor.visit::<StageTiming>()?;
+    Ok(())
+}
 
 /// Every child publishes its own timing; the logger and the supervisor read all of them, and
 /// the process downstream of each reads its producer's (a dropped output is announced there).

@@ -6,59 +6,92 @@ fn type_name_of<T: ZeroCopySend>() -> &'static str {
     unsafe { <T as ZeroCopySend>::type_name() }
 }
 
-/// One row per topic: its type name, size and alignment, pinned so that a layout change is a
-/// deliberate act (a new type-name version), never an accident.
-fn check<T: Topic>(type_name: &str, size: usize, align: usize) {
-    assert_eq!(type_name_of::<T>(), type_name, "{}", T::NAME);
-    assert_eq!(core::mem::size_of::<T>(), size, "size of {}", T::NAME);
-    assert_eq!(
-        core::mem::align_of::<T>(),
-        align,
-        "alignment of {}",
-        T::NAME
-    );
-    let sample = T::default();
-    assert_eq!(sample.validate(), Ok(()), "default {} is valid", T::NAME);
-    let json = serde_json::to_value(sample).expect("serialises");
-    let schema = serde_json::to_value(schemars::schema_for!(T)).expect("schema");
-    let props = schema["properties"]
-        .as_object()
-        .expect("schema has properties");
-    for key in json.as_object().expect("object").keys() {
-        assert!(
-            props.contains_key(key),
-            "{}: `{key}` not in schema",
-            T::NAME
-        );
+/// What a test needs of each topic, gathered through [`for_each_topic`].
+#[derive(Debug, PartialEq)]
+struct Seen {
+    name: &'static str,
+    type_name: &'static str,
+    size: usize,
+    align: usize,
+    instances: Vec<(ProcessKind, String)>,
+}
+
+#[derive(Default)]
+struct Gather(Vec<Seen>);
+
+impl TopicVisitor for Gather {
+    type Error = std::convert::Infallible;
+    fn visit<T: Topic>(&mut self) -> Result<(), Self::Error> {
+        let sample = T::default();
+        assert_eq!(sample.validate(), Ok(()), "default {} is valid", T::NAME);
+        let json = serde_json::to_value(sample).expect("serialises");
+        let schema = serde_json::to_value(schemars::schema_for!(T)).expect("schema");
+        let props = schema["properties"]
+            .as_object()
+            .expect("schema has properties");
+        for key in json.as_object().expect("object").keys() {
+            assert!(
+                props.contains_key(key),
+                "{}: `{key}` not in schema",
+                T::NAME
+            );
+        }
+        self.0.push(Seen {
+            name: T::NAME,
+            type_name: type_name_of::<T>(),
+            size: core::mem::size_of::<T>(),
+            align: core::mem::align_of::<T>(),
+            instances: T::instances(),
+        });
+        Ok(())
     }
 }
 
+fn every_topic() -> Vec<Seen> {
+    let mut gather = Gather::default();
+    let Ok(()) = for_each_topic(&mut gather);
+    gather.0
+}
+
+/// One row per topic: its type name, size and alignment, pinned so that a layout change is a
+/// deliberate act (a new type-name version), never an accident; and every topic of
+/// [`for_each_topic`] has its row.
 #[test]
 fn layouts_and_names_are_pinned() {
-    check::<NavState>("auv.NavState.v1", 168, 8);
-    check::<ObstacleTruth>("auv.ObstacleTruth.v1", 32 + 16 * 64, 8);
-    check::<ObstacleTracks>("auv.ObstacleTracks.v1", 32 + 16 * 360, 8);
-    check::<Guidance>("auv.Guidance.v2", 664, 8);
-    check::<FinCommand>("auv.FinCommand.v1", 64, 8);
-    check::<StageTiming>("auv.StageTiming.v1", 72, 8);
-    check::<SupervisorEvent>("auv.SupervisorEvent.v1", 136, 8);
-    check::<RunControl>("auv.RunControl.v2", 48, 8);
+    let pinned: &[(&str, &str, usize, usize)] = &[
+        ("auv/nav_state", "auv.NavState.v1", 168, 8),
+        (
+            "auv/obstacle_truth",
+            "auv.ObstacleTruth.v1",
+            32 + 16 * 64,
+            8,
+        ),
+        (
+            "auv/obstacle_tracks",
+            "auv.ObstacleTracks.v1",
+            32 + 16 * 360,
+            8,
+        ),
+        ("auv/guidance", "auv.Guidance.v2", 664, 8),
+        ("auv/fin_command", "auv.FinCommand.v1", 64, 8),
+        ("auv/supervisor_event", "auv.SupervisorEvent.v1", 136, 8),
+        ("auv/run_control", "auv.RunControl.v2", 48, 8),
+        ("auv/stage_timing", "auv.StageTiming.v1", 72, 8),
+    ];
+    let seen: Vec<_> = every_topic()
+        .iter()
+        .map(|t| (t.name, t.type_name, t.size, t.align))
+        .collect();
+    assert_eq!(seen, pinned);
 }
 
 #[test]
 fn every_service_name_is_unique_and_has_one_publisher() {
     let mut names = BTreeSet::new();
-    let mut all = vec![];
-    all.extend(NavState::instances());
-    all.extend(ObstacleTruth::instances());
-    all.extend(ObstacleTracks::instances());
-    all.extend(Guidance::instances());
-    all.extend(FinCommand::instances());
-    all.extend(StageTiming::instances());
-    all.extend(SupervisorEvent::instances());
-    all.extend(RunControl::instances());
-    for (_, name) in &all {
-        assert!(names.insert(name.clone()), "{name} twice");
+    for topic in every_topic() {
+        for (_, name) in &topic.instances {
+            assert!(names.insert(name.clone()), "{name} twice");
+        }
     }
     assert_eq!(
         StageTiming::service_name(ProcessKind::Plant),

@@ -8,7 +8,7 @@
 //! standard input.
 
 use anyhow::Context;
-use auv_logger::scene::{Scene, SceneSample};
+use auv_logger::scene::Scene;
 use auv_logger::time::{LogClock, TimeBase, TIME_METADATA};
 use auv_logger::{foxglove, ChannelId, LoggerProcessConfig, McapSink, SceneLog, SinkOptions};
 use auv_runtime::{
@@ -16,9 +16,9 @@ use auv_runtime::{
     Node, Output, WaitOutcome, Wakeable,
 };
 use ipc_types::{
-    FinCommand, Guidance, Header, NavState, ObstacleTracks, ObstacleTruth, ProcessKind, RunControl,
-    Severity, StageTiming, SupervisorEvent, Topic,
+    Header, NavState, ProcessKind, Severity, StageTiming, SupervisorEvent, Topic, TopicVisitor,
 };
+use std::any::TypeId;
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
@@ -55,22 +55,15 @@ trait Tap {
     fn wakeable(&self) -> &dyn Wakeable;
 }
 
-struct TopicTap<T: Topic + SceneSample> {
+struct TopicTap<T: Topic> {
     input: Input<T>,
     channel: ChannelId,
     sequence: u32,
     time: TimeBase,
-    cycles: Cycles,
-    /// The newest cycle written: on a topic with one sample per cycle, a process restarted
-    /// where the run stood publishes that cycle again, and the log keeps it once.
+    /// The newest cycle written: on a topic with one sample per cycle
+    /// ([`Topic::ONE_PER_CYCLE`]), a process restarted where the run stood publishes that
+    /// cycle again, and the log keeps it once.
     newest_cycle: Option<u64>,
-}
-
-/// Whether a topic has one sample per cycle (the run control and the events do not).
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum Cycles {
-    OnePerCycle,
-    Any,
 }
 
 /// The simulation time of a sample, ns.
@@ -78,13 +71,12 @@ fn sim_ns(header: &Header) -> u64 {
     TimeBase::Simulation.log_time_ns(header)
 }
 
-impl<T: Topic + SceneSample> TopicTap<T> {
+impl<T: Topic> TopicTap<T> {
     fn open(
         node: &Node,
         sink: &mut Sink,
         from: ProcessKind,
         time: TimeBase,
-        cycles: Cycles,
     ) -> anyhow::Result<Box<dyn Tap>> {
         let input = node.subscriber_of::<T>(from)?;
         let channel = sink.add_json_topic_for::<T>(input.name())?;
@@ -93,13 +85,12 @@ impl<T: Topic + SceneSample> TopicTap<T> {
             channel,
             sequence: 0,
             time,
-            cycles,
             newest_cycle: None,
         }))
     }
 }
 
-impl<T: Topic + SceneSample> Tap for TopicTap<T> {
+impl<T: Topic> Tap for TopicTap<T> {
     fn drain(
         &mut self,
         sink: &mut Sink,
@@ -108,14 +99,13 @@ impl<T: Topic + SceneSample> Tap for TopicTap<T> {
     ) -> anyhow::Result<usize> {
         let mut result = Ok(());
         let (channel, sequence, base) = (self.channel, &mut self.sequence, self.time);
-        let (one_per_cycle, newest_cycle) =
-            (self.cycles == Cycles::OnePerCycle, &mut self.newest_cycle);
+        let newest_cycle = &mut self.newest_cycle;
         let count = self.input.receive_each(|sample| {
             if result.is_err() {
                 return;
             }
             let header = sample.header();
-            if one_per_cycle && newest_cycle.is_some_and(|n| header.cycle <= n) {
+            if T::ONE_PER_CYCLE && newest_cycle.is_some_and(|n| header.cycle <= n) {
                 return;
             }
             *newest_cycle = Some(header.cycle);
@@ -127,7 +117,7 @@ impl<T: Topic + SceneSample> Tap for TopicTap<T> {
                 batch.newest_nav_sim_ns = batch.newest_nav_sim_ns.max(Some(sim_ns(header)));
             }
             if let Some(scene) = scene.as_deref_mut() {
-                sample.feed(scene);
+                scene.feed(sample);
             }
         })?;
         result?;
@@ -219,41 +209,40 @@ impl Tap for EventTap {
     }
 }
 
+/// A tap for every instance of every topic of `ipc_types::for_each_topic` but the logger's own
+/// timing, which it writes directly (see `drain_all`).
 fn open_taps(node: &Node, sink: &mut Sink, time: TimeBase) -> anyhow::Result<Vec<Box<dyn Tap>>> {
-    let mut taps = vec![
-        TopicTap::<NavState>::open(node, sink, ProcessKind::Plant, time, Cycles::OnePerCycle)?,
-        TopicTap::<ObstacleTruth>::open(node, sink, ProcessKind::Plant, time, Cycles::OnePerCycle)?,
-        TopicTap::<ObstacleTracks>::open(
-            node,
-            sink,
-            ProcessKind::Sonar,
-            time,
-            Cycles::OnePerCycle,
-        )?,
-        TopicTap::<Guidance>::open(node, sink, ProcessKind::Planner, time, Cycles::OnePerCycle)?,
-        TopicTap::<FinCommand>::open(
-            node,
-            sink,
-            ProcessKind::Autopilot,
-            time,
-            Cycles::OnePerCycle,
-        )?,
-        EventTap::open(node, sink, time)?,
-        TopicTap::<RunControl>::open(node, sink, ProcessKind::Supervisor, time, Cycles::Any)?,
-    ];
-    // Its own timing samples it writes directly (see `drain_all`).
-    for child in ProcessKind::CHILDREN {
-        if child != ProcessKind::Logger {
-            taps.push(TopicTap::<StageTiming>::open(
-                node,
-                sink,
-                child,
-                time,
-                Cycles::OnePerCycle,
-            )?);
+    struct Open<'a> {
+        node: &'a Node,
+        sink: &'a mut Sink,
+        time: TimeBase,
+        taps: Vec<Box<dyn Tap>>,
+    }
+    impl TopicVisitor for Open<'_> {
+        type Error = anyhow::Error;
+        fn visit<T: Topic>(&mut self) -> anyhow::Result<()> {
+            if TypeId::of::<T>() == TypeId::of::<SupervisorEvent>() {
+                self.taps
+                    .push(EventTap::open(self.node, self.sink, self.time)?);
+                return Ok(());
+            }
+            for (publisher, _) in T::instances() {
+                if publisher != ProcessKind::Logger {
+                    let tap = TopicTap::<T>::open(self.node, self.sink, publisher, self.time)?;
+                    self.taps.push(tap);
+                }
+            }
+            Ok(())
         }
     }
-    Ok(taps)
+    let mut open = Open {
+        node,
+        sink,
+        time,
+        taps: Vec::new(),
+    };
+    ipc_types::for_each_topic(&mut open)?;
+    Ok(open.taps)
 }
 
 /// The logger's own timing: published for the supervisor and written to the file directly.

@@ -12,11 +12,9 @@ use crate::foxglove::{
     Vector3,
 };
 use crate::time::TimeBase;
-use ipc_types::{
-    track_status, FinCommand, Guidance, Header, NavState, ObstacleTracks, ObstacleTruth,
-    RunControl, StageTiming, SupervisorEvent,
-};
+use ipc_types::{track_status, Guidance, Header, NavState, ObstacleTracks, ObstacleTruth};
 use serde::{Deserialize, Serialize};
+use std::any::Any;
 use std::collections::BTreeMap;
 
 /// The topic of the scene's `foxglove.SceneUpdate` messages.
@@ -573,40 +571,23 @@ impl Scene {
     }
 }
 
-/// A sample the logger writes, and what of it the scene shows.
-pub trait SceneSample {
-    /// Hands the sample to `scene` if the scene draws it.
-    fn feed(&self, _scene: &mut Scene) {}
-}
-
-impl SceneSample for NavState {
-    fn feed(&self, scene: &mut Scene) {
-        scene.nav(self);
+impl Scene {
+    /// Hands any topic's sample to the scene, which takes what it draws from (the navigation
+    /// state, the truth, the tracks and the guidance) and ignores the rest, so the logger can
+    /// feed it every topic it writes without knowing which.
+    pub fn feed<T: ipc_types::Topic>(&mut self, sample: &T) {
+        let sample: &dyn Any = sample;
+        if let Some(nav) = sample.downcast_ref::<NavState>() {
+            self.nav(nav);
+        } else if let Some(truth) = sample.downcast_ref::<ObstacleTruth>() {
+            self.truth(truth);
+        } else if let Some(tracks) = sample.downcast_ref::<ObstacleTracks>() {
+            self.tracks(tracks);
+        } else if let Some(guidance) = sample.downcast_ref::<Guidance>() {
+            self.guidance(guidance);
+        }
     }
 }
-
-impl SceneSample for ObstacleTruth {
-    fn feed(&self, scene: &mut Scene) {
-        scene.truth(self);
-    }
-}
-
-impl SceneSample for ObstacleTracks {
-    fn feed(&self, scene: &mut Scene) {
-        scene.tracks(self);
-    }
-}
-
-impl SceneSample for Guidance {
-    fn feed(&self, scene: &mut Scene) {
-        scene.guidance(self);
-    }
-}
-
-impl SceneSample for FinCommand {}
-impl SceneSample for StageTiming {}
-impl SceneSample for SupervisorEvent {}
-impl SceneSample for RunControl {}
 
 #[cfg(test)]
 mod tests;

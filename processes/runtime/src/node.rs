@@ -242,6 +242,25 @@ impl Node {
         Ok(())
     }
 
+    /// Creates every service of every topic of `ipc_types::for_each_topic`: the supervisor's
+    /// set-up of a run.
+    pub fn create_every_topic(&self, services: &mut Services) -> Result<(), RuntimeError> {
+        struct Create<'a> {
+            node: &'a Node,
+            services: &'a mut Services,
+        }
+        impl ipc_types::TopicVisitor for Create<'_> {
+            type Error = RuntimeError;
+            fn visit<T: Topic>(&mut self) -> Result<(), RuntimeError> {
+                self.node.create_topic::<T>(self.services)
+            }
+        }
+        ipc_types::for_each_topic(&mut Create {
+            node: self,
+            services,
+        })
+    }
+
     /// The names of the nodes of this run that iceoryx2 sees as dead (their process is gone but
     /// their resources are not yet cleaned up).
     pub fn dead_nodes(&self) -> Vec<String> {

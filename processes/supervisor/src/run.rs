@@ -344,14 +344,7 @@ impl<'a> Supervisor<'a> {
             },
         )?;
         let mut services = Services::default();
-        node.create_topic::<NavState>(&mut services)?;
-        node.create_topic::<ObstacleTruth>(&mut services)?;
-        node.create_topic::<ObstacleTracks>(&mut services)?;
-        node.create_topic::<Guidance>(&mut services)?;
-        node.create_topic::<FinCommand>(&mut services)?;
-        node.create_topic::<StageTiming>(&mut services)?;
-        node.create_topic::<SupervisorEvent>(&mut services)?;
-        node.create_topic::<RunControl>(&mut services)?;
+        node.create_every_topic(&mut services)?;
         let control = node.publisher::<RunControl>()?;
         let events = node.publisher::<SupervisorEvent>()?;
         let watch = Watch {
