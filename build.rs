@@ -13,6 +13,7 @@ const SOURCES: &[&str] = &[
     "build.rs",
     "src",
     "vocabulary",
+    "analysis",
     "ipc-types",
     "processes",
     "bench",

@@ -2,8 +2,8 @@
 //! iceoryx2 (busy-polled or event-driven) and over a Unix domain socket, with both on one core
 //! or on two.
 
+use auv_analysis::timing::Distribution;
 use auv_runtime::{cleanup_run, monotonic_ns, FloorEnd, FloorRole, FloorWait, OsOptions, RunId};
-use auv_supervisor::timing::Distribution;
 use ipc_types::{Header, NavState};
 use std::io::{Read, Write};
 use std::os::unix::net::{UnixListener, UnixStream};

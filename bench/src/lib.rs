@@ -12,7 +12,7 @@ pub mod inprocess;
 pub mod micro;
 pub mod stack;
 
-use auv_supervisor::timing::Distribution;
+use auv_analysis::timing::Distribution;
 use auv_supervisor::LaunchFile;
 use serde::Serialize;
 use std::path::{Path, PathBuf};

@@ -2,10 +2,10 @@
 //! control loop without IPC.
 
 use crate::inprocess::{run_in_process, InProcessError, InProcessRun};
+use auv_analysis::timing::Distribution;
 use auv_logger::{McapSink, SinkOptions};
 use auv_planner::PlannerStage;
 use auv_runtime::monotonic_ns;
-use auv_supervisor::timing::Distribution;
 use auv_supervisor::LaunchFile;
 use ipc_types::{track_status, Header, NavState, ObstacleTracks, ProcessKind, Topic, Track};
 use std::io::BufWriter;

@@ -9,6 +9,7 @@
 //! anything else only the processes can do is refused. The workspace's campaign test flies a
 //! campaign both ways and requires the same result for every run.
 
+use auv_analysis::{Metrics, Summary};
 use auv_autopilot::{AutopilotProcessConfig, AutopilotStage};
 use auv_planner::{PlannerConfig, PlannerStage};
 use auv_plant::{ClockMode, PlantProcessConfig, PlantStage};
@@ -16,7 +17,7 @@ use auv_runtime::RunId;
 use auv_sonar::{SonarConfig, SonarStage};
 use auv_supervisor::config::{child_config, Restart, RunContext};
 use auv_supervisor::launch::Machine;
-use auv_supervisor::{LaunchFile, Metrics, MetricsSetup, Summary};
+use auv_supervisor::LaunchFile;
 use ipc_types::{end_reason, ProcessKind};
 use std::path::Path;
 
@@ -95,7 +96,7 @@ pub fn fly(path: &Path, text: &str) -> Result<(i32, Summary), InProcessError> {
     let mut sonar = SonarStage::new(sonar_config).map_err(step_error("sonar"))?;
     let mut planner = PlannerStage::new(planner_config).map_err(step_error("planner"))?;
     let mut autopilot = AutopilotStage::new(autopilot_config).map_err(step_error("autopilot"))?;
-    let mut metrics = Metrics::new(MetricsSetup::from_launch(&launch));
+    let mut metrics = Metrics::new(launch.metrics_setup());
     let mut code = i32::from(auv_supervisor::EXIT_TIME_LIMIT);
     for cycle in plant.first_cycle()..plant.end_cycle() {
         let nav = plant.nav(cycle);

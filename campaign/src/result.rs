@@ -1,10 +1,10 @@
 //! What one run of a campaign gave: [`RunResult`], built from the run's own summary
-//! ([`auv_supervisor::Summary`], the numbers `auv run` printed), its exit code and the
+//! ([`auv_analysis::Summary`], the numbers `auv run` printed), its exit code and the
 //! encounter's [`Avoidability`]. Pure: the runner reads the files, this only combines.
 
 use serde::{Deserialize, Serialize};
 
-use auv_supervisor::Summary;
+use auv_analysis::Summary;
 
 use crate::plan::RunSpec;
 
@@ -251,7 +251,7 @@ impl RunResult {
 mod tests {
     use super::*;
     use crate::encounter::{generate_one, EncounterSpec};
-    use auv_supervisor::metrics::{Clearance, ErrorStats, FinActivity};
+    use auv_analysis::metrics::{Clearance, ErrorStats, FinActivity};
 
     const VEHICLE_RADIUS_M: f64 = 20.0;
 

@@ -33,7 +33,7 @@ use std::time::{Duration, Instant};
 
 use thiserror::Error;
 
-use auv_supervisor::Summary;
+use auv_analysis::Summary;
 
 use crate::plan::{RunSpec, RUN_LOG_DIR};
 use crate::result::{Avoidability, RunResult};

@@ -367,6 +367,20 @@ pub mod mission_status {
     pub const MISSED: u32 = 2;
 }
 
+/// Bits of [`crate::Guidance::layers`]: the layers that changed this cycle's commands.
+pub mod layer_bits {
+    /// The guard replaced the proposed direction by a safe one.
+    pub const GUARD: u32 = 1;
+    /// The guard found no safe direction and flew the one with the largest miss distance.
+    pub const GUARD_NO_SAFE: u32 = 2;
+    /// The track layer set the pitch (vertical line of sight).
+    pub const TRACK_VERTICAL: u32 = 4;
+    /// The track layer set the heading (horizontal line of sight).
+    pub const TRACK_HORIZONTAL: u32 = 8;
+    /// The planner flies a re-approach to a missed waypoint.
+    pub const REAPPROACH: u32 = 16;
+}
+
 /// The planner's output for cycle `k`: the commands and why.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[repr(C)]
@@ -414,8 +428,8 @@ pub struct Guidance {
     /// Inputs the planner discarded this cycle (non-finite tracks).
     pub rejected_inputs: u32,
     /// The planner's extension layers that changed this cycle's commands (bits of
-    /// `auv_planner::extensions::layer_bits`: 1 guard, 2 guard found no safe direction, 4
-    /// vertical line of sight, 8 horizontal line of sight, 16 re-approach).
+    /// [`layer_bits`]: 1 guard, 2 guard found no safe direction, 4 vertical line of sight, 8
+    /// horizontal line of sight, 16 re-approach).
     pub layers: u32,
     /// How often the target waypoint has been missed so far.
     pub misses: u32,

@@ -1,6 +1,6 @@
 //! `auv_report` turns a run's MCAP log into what people look at: the run's metrics and timing
 //! summary, recomputed from the logged samples by the supervisor's own
-//! [`Metrics`](auv_supervisor::Metrics) and [`TimingReport`](auv_supervisor::TimingReport),
+//! [`Metrics`](auv_analysis::Metrics) and [`TimingReport`](auv_analysis::TimingReport),
 //! and plots as PNG and SVG.
 //!
 //! [`RunLog`] reads a first file and its continuations (`<name>-<n>.mcap`, written by a
@@ -20,8 +20,8 @@ pub use plot::{Figure, Trace};
 pub use read::{Cycle, RunLog};
 pub use series::{analyse, Analysis, ClosestApproach, Series};
 
+use auv_analysis::Summary;
 use auv_supervisor::progress::Progress;
-use auv_supervisor::Summary;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -343,7 +343,7 @@ algorithm = { kind = "vff", attract_magnitude = 1.0, track_magnitude = 0.5, repu
             event_kind::DEADLINE_MISS,
             ProcessKind::Planner,
             0.0,
-            &auv_supervisor::timing::Miss {
+            &auv_analysis::timing::Miss {
                 cycle: 5,
                 process: ProcessKind::Planner,
                 end_to_end: false,

@@ -722,7 +722,7 @@ fn skip_last(e: &SupervisorEvent, batches: bool) -> Option<u64> {
 mod tests {
     use super::*;
     use crate::tests::run_of;
-    use auv_supervisor::timing::{Miss, MissBatch};
+    use auv_analysis::timing::{Miss, MissBatch};
     use ipc_types::{Header, StageTiming};
     use CycleTopic::{Fin, Guidance as Guid, Nav, Tracks, Truth};
     use ProcessKind::{Autopilot, Logger, Planner, Plant, Sonar};

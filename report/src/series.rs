@@ -3,8 +3,8 @@
 //! [`Series`] the plots draw, and each obstacle's [`ClosestApproach`].
 
 use crate::read::RunLog;
-use auv_supervisor::metrics::{clearance_m, distance_to_polyline, Clearance};
-use auv_supervisor::{Metrics, MetricsSetup, Summary, TimingReport, TimingSummary};
+use auv_analysis::metrics::{clearance_m, distance_to_polyline, Clearance};
+use auv_analysis::{Metrics, MetricsSetup, Summary, TimingReport, TimingSummary};
 use ipc_types::{event_kind, ProcessKind};
 use nalgebra::Vector3;
 use std::collections::BTreeMap;
@@ -62,7 +62,7 @@ pub struct Analysis {
 
 /// The setup of the run's metrics, from its launch file, as the supervisor makes it.
 pub fn metrics_setup(run: &RunLog) -> MetricsSetup {
-    MetricsSetup::from_launch(&run.launch)
+    run.launch.metrics_setup()
 }
 
 /// The run's metrics, timing, series and closest approaches.

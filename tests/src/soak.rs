@@ -20,8 +20,8 @@
 //! also counts the executable's pages and the shared-memory pages a process has touched.
 
 use crate::{leftovers, processes_of_run};
+use auv_analysis::histogram::LatencyHistogram;
 use auv_runtime::monotonic_ns;
-use auv_supervisor::histogram::LatencyHistogram;
 use ipc_types::event_kind;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -528,7 +528,7 @@ pub fn anon_growth_allowed_kb(name: &str, chunks: u64) -> i64 {
 pub const NOISE_KB: i64 = 64;
 /// The supervisor's timing histograms: execution time, input-to-output and transport latency
 /// of each of five processes and the end-to-end latency.
-pub const TIMING_HISTOGRAMS: usize = 3 * auv_supervisor::timing::TIMED.len() + 1;
+pub const TIMING_HISTOGRAMS: usize = 3 * auv_analysis::timing::TIMED.len() + 1;
 /// What the logger's MCAP writer keeps per chunk for the summary, bytes: the chunk index with
 /// its map of message index offsets, one per channel (16 of them), and allocation overhead.
 pub const CHUNK_INDEX_BYTES: u64 = 2048;

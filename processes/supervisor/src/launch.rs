@@ -410,7 +410,7 @@ impl Default for DeadlineSettings {
 
 impl DeadlineSettings {
     /// The budgets for a run with control period `period_s`.
-    pub fn budgets(&self, period_s: f64) -> crate::timing::Budgets {
+    pub fn budgets(&self, period_s: f64) -> auv_analysis::Budgets {
         let ns = |v: Option<f64>, share: f64| (v.unwrap_or(share * period_s) * 1e9).round() as u64;
         let mut stage_ns = std::collections::BTreeMap::new();
         stage_ns.insert("plant", ns(self.plant_s, DEFAULT_PLANT_SHARE));
@@ -418,7 +418,7 @@ impl DeadlineSettings {
         stage_ns.insert("planner", ns(self.planner_s, DEFAULT_STAGE_SHARE));
         stage_ns.insert("autopilot", ns(self.autopilot_s, DEFAULT_STAGE_SHARE));
         stage_ns.insert("logger", ns(self.logger_s, DEFAULT_LOGGER_SHARE));
-        crate::timing::Budgets {
+        auv_analysis::Budgets {
             end_to_end_ns: ns(self.end_to_end_s, DEFAULT_END_TO_END_SHARE),
             stage_ns,
             period_ns: (period_s * 1e9).round() as u64,
@@ -601,6 +601,18 @@ pub fn read_launch_text(path: &Path) -> std::io::Result<String> {
 }
 
 impl LaunchFile {
+    /// What the run's metrics need of it, as the supervisor and the report both make it.
+    pub fn metrics_setup(&self) -> auv_analysis::MetricsSetup {
+        auv_analysis::MetricsSetup {
+            waypoints_m: self.planner.waypoints_m.clone(),
+            fin_limit_rad: self.plant.fin_limit_deg.to_radians(),
+            vehicle_radius_m: self.planner.vehicle_radius_m,
+            period_s: self.control_period_s(),
+            acceptance_radius_m: self.planner.acceptance_radius_m,
+            avoidance_radius_m: self.planner.avoidance_radius_m,
+        }
+    }
+
     /// Reads and validates `path`.
     pub fn load(path: &Path) -> Result<LaunchFile, LaunchError> {
         let text = read_launch_text(path).map_err(|e| LaunchError::Unreadable {

@@ -40,19 +40,15 @@ macro_rules! errln {
 mod children;
 pub mod config;
 pub mod cpu_claim;
-pub mod histogram;
 pub mod launch;
-pub mod metrics;
 pub mod progress;
 mod run;
-pub mod timing;
 
+use auv_analysis::Summary;
 pub use children::{per_process_supervisor, ChildProcess, Programs};
 pub use config::{child_config, Restart, RunContext};
 pub use launch::{LaunchError, LaunchFile};
-pub use metrics::{Metrics, MetricsSetup, Summary};
 pub use run::{run, Incident, RunEnd, RunError, RunOptions, RunOutcome};
-pub use timing::{Budgets, TimingReport, TimingSummary};
 
 /// Exit code of a run that reached its last waypoint.
 pub const EXIT_COMPLETE: u8 = 0;
@@ -254,6 +250,7 @@ pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use auv_analysis::{Metrics, MetricsSetup};
     use ipc_types::{Header, NavState, Obstacle, ObstacleTruth};
 
     /// A one-cycle summary with the vehicle `distance_m` from an obstacle of radius 60 m.

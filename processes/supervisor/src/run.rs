@@ -4,8 +4,8 @@
 use crate::children::{ChildProcess, Programs};
 use crate::config::{child_config, Restart, RunContext};
 use crate::launch::{Action, ClockMode, FaultKind, LaunchFile};
-use crate::metrics::{Metrics, MetricsSetup, Summary};
-use crate::timing::{MissEvent, MissEvents, TimingReport, TimingSummary};
+use auv_analysis::timing::{MissEvent, MissEvents, TimingReport, TimingSummary};
+use auv_analysis::{Metrics, Summary};
 use auv_plant::ResumePoint;
 use auv_runtime::{
     cleanup_run, observer_behind, stop_requested, wait_any, wait_any_through_stop, Input, Node,
@@ -417,7 +417,7 @@ impl<'a> Supervisor<'a> {
             events,
             watch,
             children: Vec::new(),
-            metrics: Metrics::new(MetricsSetup::from_launch(launch)),
+            metrics: Metrics::new(launch.metrics_setup()),
             timing: TimingReport::new(launch.deadlines.budgets(period_s)),
             miss_events: MissEvents::new(MISS_EVENTS_PER_S),
             pending: BTreeMap::new(),

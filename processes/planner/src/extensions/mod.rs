@@ -117,19 +117,8 @@ impl ExtensionsConfig {
     }
 }
 
-/// Bits of [`crate::Guidance::layers`]: the layers that changed this cycle's commands.
-pub mod layer_bits {
-    /// The guard replaced the proposed direction by a safe one.
-    pub const GUARD: u32 = 1;
-    /// The guard found no safe direction and flew the one with the largest miss distance.
-    pub const GUARD_NO_SAFE: u32 = 2;
-    /// The track layer set the pitch (vertical line of sight).
-    pub const TRACK_VERTICAL: u32 = 4;
-    /// The track layer set the heading (horizontal line of sight).
-    pub const TRACK_HORIZONTAL: u32 = 8;
-    /// The planner flies a re-approach to a missed waypoint.
-    pub const REAPPROACH: u32 = 16;
-}
+/// The bits of `Guidance::layers`, stated with the sample in `ipc-types`.
+pub use ipc_types::layer_bits;
 
 /// A value check shared by the layers: finite and at least `min` (exclusive when `strict`).
 pub(crate) fn check(
