@@ -155,20 +155,20 @@ fn bench(exe: PathBuf, scenario: Option<PathBuf>, json: &Path, quick: bool) -> E
     } else {
         auv_bench::SuiteOptions::full(exe, scenario, scratch.clone())
     };
-    let result = auv_bench::run_suite(&options, |what| auv_supervisor::errln!("auv bench: {what}"));
+    let result = auv_bench::run_suite(&options, |what| auv_console::errln!("auv bench: {what}"));
     let _ = std::fs::remove_dir_all(&scratch);
     match result {
         Ok(report) => {
-            auv_supervisor::out!("{report}");
+            auv_console::out!("{report}");
             if let Err(e) = auv_bench::write_json(&report, json) {
-                auv_supervisor::errln!("auv: {}: {e}", json.display());
+                auv_console::errln!("auv: {}: {e}", json.display());
                 return ExitCode::from(EXIT_FAILED);
             }
-            auv_supervisor::outln!("results: {}", json.display());
+            auv_console::outln!("results: {}", json.display());
             ExitCode::SUCCESS
         }
         Err(e) => {
-            auv_supervisor::errln!("auv bench: {e}");
+            auv_console::errln!("auv bench: {e}");
             ExitCode::from(EXIT_FAILED)
         }
     }
@@ -185,7 +185,7 @@ fn replay(
         .into_iter()
         .find(|p| p.name() == process)
     else {
-        auv_supervisor::errln!("auv: unknown process `{process}`");
+        auv_console::errln!("auv: unknown process `{process}`");
         return ExitCode::from(EXIT_USAGE);
     };
     let mut options = auv_replay::ReplayOptions::new(file.clone(), kind, Programs::MultiCall(exe));
@@ -193,7 +193,7 @@ fn replay(
     options.set = set;
     match auv_replay::replay(&options) {
         Ok(report) => {
-            auv_supervisor::outln!(
+            auv_console::outln!(
                 "auv: replay of {} (run {}): {report}",
                 file.display(),
                 report.run_id
@@ -201,7 +201,7 @@ fn replay(
             ExitCode::from(if report.matched() { 0 } else { EXIT_FAILED })
         }
         Err(e) => {
-            auv_supervisor::errln!("auv: replay of {}: {e}", file.display());
+            auv_console::errln!("auv: replay of {}: {e}", file.display());
             hint_recover(std::slice::from_ref(&file));
             ExitCode::from(EXIT_USAGE)
         }
@@ -225,7 +225,7 @@ fn campaign(file: &Path, out: Option<PathBuf>, how: &CampaignRuns, exe: PathBuf)
     let campaign = match Campaign::load(file) {
         Ok(c) => c,
         Err(e) => {
-            auv_supervisor::errln!("auv: {e}");
+            auv_console::errln!("auv: {e}");
             return ExitCode::from(EXIT_USAGE);
         }
     };
@@ -242,11 +242,11 @@ fn campaign(file: &Path, out: Option<PathBuf>, how: &CampaignRuns, exe: PathBuf)
         .unwrap_or_else(|| auv_runtime::allowed_cpus().len())
         .max(1);
     if let Err(e) = auv_runtime::install_stop_handlers() {
-        auv_supervisor::errln!("auv: cannot handle SIGINT and SIGTERM: {e}");
+        auv_console::errln!("auv: cannot handle SIGINT and SIGTERM: {e}");
         return ExitCode::from(EXIT_FAILED);
     }
     let done = runner::existing_results(&out, &campaign.runs);
-    auv_supervisor::outln!(
+    auv_console::outln!(
         "auv: campaign {} ({}): {} runs, {} done already, {jobs} at a time{}, into {}",
         campaign.file.campaign.name,
         campaign.path.display(),
@@ -263,7 +263,7 @@ fn campaign(file: &Path, out: Option<PathBuf>, how: &CampaignRuns, exe: PathBuf)
         in_process,
     };
     let assessor = Assessor::new();
-    let mut bar = auv_supervisor::progress::Progress::new(
+    let mut bar = auv_console::progress::Progress::new(
         campaign.runs.len() as u64,
         &format!("campaign {}", campaign.file.campaign.name),
         "runs",
@@ -286,26 +286,26 @@ fn campaign(file: &Path, out: Option<PathBuf>, how: &CampaignRuns, exe: PathBuf)
     let (results, ended) = match result {
         Ok(r) => r,
         Err(e) => {
-            auv_supervisor::errln!("auv: campaign {}: {e}", campaign.file.campaign.name);
+            auv_console::errln!("auv: campaign {}: {e}", campaign.file.campaign.name);
             return ExitCode::from(EXIT_FAILED);
         }
     };
     let report = CampaignReport::new(&campaign, results);
-    auv_supervisor::out!("{report}");
+    auv_console::out!("{report}");
     let mut code = ExitCode::SUCCESS;
     match auv_campaign::plots::write_report(&report, &out) {
         Ok(files) => {
             for f in files {
-                auv_supervisor::outln!("  wrote {}", f.display());
+                auv_console::outln!("  wrote {}", f.display());
             }
         }
         Err(e) => {
-            auv_supervisor::errln!("auv: campaign report: {e}");
+            auv_console::errln!("auv: campaign report: {e}");
             code = ExitCode::from(EXIT_FAILED);
         }
     }
     if ended == runner::Ended::Stopped {
-        auv_supervisor::outln!(
+        auv_console::outln!(
             "auv: campaign stopped with {} of {} runs done; the same command resumes it",
             report.done,
             report.runs
@@ -319,11 +319,11 @@ fn campaign(file: &Path, out: Option<PathBuf>, how: &CampaignRuns, exe: PathBuf)
 fn report(options: &auv_report::ReportOptions) -> ExitCode {
     match auv_report::report(options) {
         Ok(report) => {
-            auv_supervisor::out!("{}", report.text);
+            auv_console::out!("{}", report.text);
             ExitCode::SUCCESS
         }
         Err(e) => {
-            auv_supervisor::errln!("auv: {e}");
+            auv_console::errln!("auv: {e}");
             let mut files = options.files.clone();
             files.extend(options.compare.clone());
             hint_recover(&files);
@@ -335,7 +335,7 @@ fn report(options: &auv_report::ReportOptions) -> ExitCode {
 /// Points at `auv recover` for every file of `files` that is an unfinished MCAP log.
 fn hint_recover(files: &[PathBuf]) {
     for f in files.iter().filter(|f| auv_logger::is_unfinished(f)) {
-        auv_supervisor::errln!(
+        auv_console::errln!(
             "auv: {} was never finished (its run was stopped or killed): `auv recover {}` saves what it holds",
             f.display(),
             f.display()
@@ -366,7 +366,7 @@ fn recover(file: &Path, output: Option<&Path>, replace: bool) -> ExitCode {
             } else {
                 "unfinished"
             };
-            auv_supervisor::outln!(
+            auv_console::outln!(
                 "auv: {} ({state}): {} messages on {} channels spanning {:.3} s, {} metadata records -> {}",
                 file.display(),
                 r.messages,
@@ -378,7 +378,7 @@ fn recover(file: &Path, output: Option<&Path>, replace: bool) -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(e) => {
-            auv_supervisor::errln!("auv: {}: {e}", file.display());
+            auv_console::errln!("auv: {}: {e}", file.display());
             // Refused before anything was written: not an MCAP file, not a readable file, or
             // an output that exists.
             let refused = match &e {
@@ -411,7 +411,7 @@ fn child(name: &str) -> ExitCode {
         Some(ProcessKind::Autopilot) => autopilot::main(),
         Some(ProcessKind::Logger) => logger::main(),
         _ => {
-            auv_supervisor::errln!("auv: unknown process `{name}`");
+            auv_console::errln!("auv: unknown process `{name}`");
             ExitCode::from(EXIT_USAGE)
         }
     }
@@ -428,7 +428,7 @@ fn main() -> ExitCode {
     let exe = match std::env::current_exe() {
         Ok(exe) => exe,
         Err(e) => {
-            auv_supervisor::errln!("auv: cannot find its own executable: {e}");
+            auv_console::errln!("auv: cannot find its own executable: {e}");
             return ExitCode::from(EXIT_FAILED);
         }
     };
@@ -481,7 +481,7 @@ fn main() -> ExitCode {
             return match auv_bench::floor::peer(&transport, &at, &cpu) {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => {
-                    auv_supervisor::errln!("auv bench-peer: {e}");
+                    auv_console::errln!("auv bench-peer: {e}");
                     ExitCode::from(EXIT_FAILED)
                 }
             }

@@ -5,6 +5,7 @@
 //! stack costs beyond this is the cost of being six processes.
 
 use auv_autopilot::{AutopilotProcessConfig, AutopilotStage};
+use auv_launch::LaunchFile;
 use auv_logger::scene::Scene;
 use auv_logger::{ChannelId, LoggerProcessConfig, McapSink, SceneLog};
 use auv_planner::{PlannerConfig, PlannerStage};
@@ -12,7 +13,6 @@ use auv_plant::{PlantProcessConfig, PlantStage};
 use auv_runtime::{monotonic_ns, RunId};
 use auv_sonar::{SonarConfig, SonarStage};
 use auv_supervisor::config::{child_config, Restart, RunContext};
-use auv_supervisor::LaunchFile;
 use ipc_types::{
     end_reason, FinCommand, Guidance, Header, NavState, ObstacleTracks, ObstacleTruth, ProcessKind,
     StageTiming, Topic,
@@ -52,7 +52,7 @@ fn config<C: serde::de::DeserializeOwned>(
 ) -> Result<C, InProcessError> {
     let run = RunId::new("inprocess")
         .map_err(|e| InProcessError::Config(process.name(), e.to_string()))?;
-    let machine = auv_supervisor::launch::Machine::this();
+    let machine = auv_launch::Machine::this();
     let context = RunContext {
         launch,
         run: &run,

@@ -13,7 +13,7 @@ pub mod micro;
 pub mod stack;
 
 use auv_analysis::timing::Distribution;
-use auv_supervisor::LaunchFile;
+use auv_launch::LaunchFile;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 

@@ -3,10 +3,10 @@
 
 use crate::inprocess::{run_in_process, InProcessError, InProcessRun};
 use auv_analysis::timing::Distribution;
+use auv_launch::LaunchFile;
 use auv_logger::{McapSink, SinkOptions};
 use auv_planner::PlannerStage;
 use auv_runtime::monotonic_ns;
-use auv_supervisor::LaunchFile;
 use ipc_types::{track_status, Header, NavState, ObstacleTracks, ProcessKind, Topic, Track};
 use std::io::BufWriter;
 use std::path::Path;

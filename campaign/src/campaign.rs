@@ -9,8 +9,8 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
+use auv_launch::LaunchFile;
 use auv_sonar::SonarModel;
-use auv_supervisor::LaunchFile;
 
 use crate::avoidability::{assess, first_seen, Encounter, FieldOfView, SearchConfig, Sphere};
 use crate::limits::VehicleLimits;
@@ -39,7 +39,7 @@ impl Campaign {
     /// Reads `path`, its base launch file, and plans the runs.
     pub fn load(path: &Path) -> Result<Campaign, CampaignError> {
         // A campaign file is read as a launch file is: a regular UTF-8 file of at most 1 MiB.
-        let read = auv_supervisor::launch::read_launch_text;
+        let read = auv_launch::read_launch_text;
         let text = read(path).map_err(|e| CampaignError::Unreadable {
             file: path.to_path_buf(),
             reason: e.to_string(),

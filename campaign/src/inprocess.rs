@@ -11,13 +11,13 @@
 
 use auv_analysis::{Metrics, Summary};
 use auv_autopilot::{AutopilotProcessConfig, AutopilotStage};
+use auv_launch::LaunchFile;
+use auv_launch::Machine;
 use auv_planner::{PlannerConfig, PlannerStage};
 use auv_plant::{ClockMode, PlantProcessConfig, PlantStage};
 use auv_runtime::RunId;
 use auv_sonar::{SonarConfig, SonarStage};
 use auv_supervisor::config::{child_config, Restart, RunContext};
-use auv_supervisor::launch::Machine;
-use auv_supervisor::LaunchFile;
 use ipc_types::{end_reason, ProcessKind};
 use std::path::Path;
 

@@ -6,8 +6,8 @@
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-use auv_supervisor::launch::{set_key, MissingTables};
-use auv_supervisor::LaunchFile;
+use auv_launch::LaunchFile;
+use auv_launch::{set_key, MissingTables};
 
 use crate::encounter::{derived_seed, generate, Encounter};
 use crate::spec::{CampaignError, CampaignFile};

@@ -34,7 +34,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
-use auv_supervisor::launch::{key_at, line_of, locate};
+use auv_launch::{key_at, line_of, locate};
 
 use crate::encounter::EncounterSpec;
 

@@ -1,8 +1,9 @@
 //! The replay itself: one fresh process fed the recorded inputs through the runtime.
 
 use crate::{apply_settings, compare_cycle, Recording, ReplayError, ReplayReport, REPLAYABLE};
+use auv_launch::LaunchFile;
 use auv_runtime::{wait_any, Input, Node, RunId, Services, WaitOutcome, Wakeable};
-use auv_supervisor::{child_config, ChildProcess, LaunchFile, Programs, Restart, RunContext};
+use auv_supervisor::{child_config, ChildProcess, Programs, Restart, RunContext};
 use ipc_types::{
     FinCommand, Guidance, NavState, ObstacleTracks, ObstacleTruth, ProcessKind, RunControl,
     StageTiming, Topic,
@@ -83,7 +84,7 @@ pub fn replay(options: &ReplayOptions) -> Result<ReplayReport, ReplayError> {
     let (launch_path, text) = match &options.launch {
         Some(path) => (
             path.clone(),
-            auv_supervisor::launch::read_launch_text(path)
+            auv_launch::read_launch_text(path)
                 .map_err(|e| ReplayError::Launch(format!("{}: {e}", path.display())))?,
         ),
         None => (recording.launch_file.clone(), recording.launch_text.clone()),
@@ -97,7 +98,7 @@ pub fn replay(options: &ReplayOptions) -> Result<ReplayReport, ReplayError> {
     // Declared before everything that uses the run, so it is dropped last.
     let _files = RunFiles(run.clone());
     auv_runtime::claim_run(&run)?;
-    let machine = auv_supervisor::launch::Machine::this();
+    let machine = auv_launch::Machine::this();
     let context = RunContext {
         launch: &launch,
         run: &run,

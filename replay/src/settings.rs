@@ -23,13 +23,8 @@ pub fn apply_settings(text: &str, settings: &[String]) -> Result<String, ReplayE
             .split_once('=')
             .ok_or_else(|| fail("expected KEY.PATH=VALUE".to_string()))?;
         let value = parse_value(value.trim());
-        auv_supervisor::launch::set_key(
-            &mut table,
-            path,
-            value,
-            auv_supervisor::launch::MissingTables::Refuse,
-        )
-        .map_err(fail)?;
+        auv_launch::set_key(&mut table, path, value, auv_launch::MissingTables::Refuse)
+            .map_err(fail)?;
     }
     toml::to_string(&table).map_err(|e| ReplayError::Setting {
         setting: settings.join(" "),

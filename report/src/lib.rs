@@ -21,7 +21,7 @@ pub use read::{Cycle, RunLog};
 pub use series::{analyse, Analysis, ClosestApproach, Series};
 
 use auv_analysis::Summary;
-use auv_supervisor::progress::Progress;
+use auv_console::progress::Progress;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -374,8 +374,7 @@ algorithm = { kind = "vff", attract_magnitude = 1.0, track_magnitude = 0.5, repu
 
     /// A run of `cycles` (numbered from 0) under [`LAUNCH`].
     pub fn run_of(cycles: Vec<Cycle>) -> RunLog {
-        let launch =
-            auv_supervisor::LaunchFile::parse(Path::new("unit.toml"), LAUNCH).expect("launch");
+        let launch = auv_launch::LaunchFile::parse(Path::new("unit.toml"), LAUNCH).expect("launch");
         RunLog {
             files: vec![PathBuf::from("unit.mcap")],
             metadata: BTreeMap::new(),

@@ -3,8 +3,8 @@
 //! continuations, each sample once.
 
 use crate::ReportError;
+use auv_launch::LaunchFile;
 use auv_logger::LogFile;
-use auv_supervisor::LaunchFile;
 use auv_vocabulary::log_metadata;
 use ipc_types::{
     FinCommand, Guidance, NavState, ObstacleTracks, ObstacleTruth, ProcessKind, StageTiming,

@@ -161,7 +161,7 @@ fn the_loop_without_ipc_computes_what_the_six_processes_compute() {
     assert_eq!(run.code, Some(0), "{}\n{}", run.stdout, run.stderr);
     let logged = topic_samples(&run.log.expect("the run's log"));
 
-    let launch = auv_supervisor::LaunchFile::parse(&path, SHORT_MISSION).expect("launch file");
+    let launch = auv_launch::LaunchFile::parse(&path, SHORT_MISSION).expect("launch file");
     let file = std::fs::File::create(scratch.path.join("inprocess.mcap")).expect("file");
     let mut sink =
         auv_logger::McapSink::new(std::io::BufWriter::new(file), Default::default()).expect("sink");

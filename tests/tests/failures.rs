@@ -2,8 +2,9 @@
 //! run starts. Each ends with one clear cause and leaves no process and no
 //! iceoryx2 file behind.
 
+use auv_launch::LaunchFile;
 use auv_runtime::RunId;
-use auv_supervisor::{run, LaunchFile, Programs, RunError, RunOptions};
+use auv_supervisor::{run, Programs, RunError, RunOptions};
 use auv_tests::{leftovers, Scratch};
 use std::path::{Path, PathBuf};
 

@@ -51,7 +51,7 @@ fn array3(v: &Value) -> [f64; 3] {
 /// The scene of a Fig. 17 log: Foxglove's schema names, every entity with Foxglove's fields,
 /// one update per scene period of simulation time, each drawn from the samples of its cycle.
 fn check_scene(log: &Path, samples: &BTreeMap<String, Vec<Value>>) {
-    let launch = auv_supervisor::LaunchFile::load(&launch("fig17.toml")).expect("launch");
+    let launch = auv_launch::LaunchFile::load(&launch("fig17.toml")).expect("launch");
     let channels = LogFile::open(log)
         .expect("log")
         .channels()

@@ -18,13 +18,17 @@ mod build_id;
 mod child;
 mod clock;
 mod node;
-mod os;
 mod pingpong;
 mod run;
-mod settings;
 mod signals;
 mod stage;
 
+/// A process's OS settings, which the runtime applies at start-up (`auv-os`).
+pub use auv_os::{
+    allowed_cpus, available_cpus, cpu_wake_latency_us, fifo_permitted, Delivery, FaultEffect,
+    InjectedFault, OsOptions, ProcessSettings, WakeLatencyBound, CPU_WAKE_LATENCY_DEVICE,
+    MAX_FIFO_PRIORITY,
+};
 pub use build_id::{build_id_bytes, build_id_of, BuildId, BUILD_ID_LEN, BUILD_ID_SECTION};
 pub use child::{
     child_main, init_tracing, parse_config, ChildArgs, ExitStatus, EXIT_CONFIG, EXIT_FAILURE,
@@ -35,16 +39,11 @@ pub use node::{
     observer_behind, wait_any, wait_any_through_stop, wait_any_until, Input, Node, Output,
     RuntimeError, Services, WaitOutcome, Wakeable,
 };
-pub use os::{
-    allowed_cpus, available_cpus, cpu_wake_latency_us, fifo_permitted, OsOptions, WakeLatencyBound,
-    CPU_WAKE_LATENCY_DEVICE, MAX_FIFO_PRIORITY,
-};
 pub use pingpong::{FloorEnd, FloorRole, FloorWait, PING_SERVICE, PONG_SERVICE};
 pub use run::{
     claim_run, cleanup_run, ensure_iceoryx_root, iceoryx_config, iceoryx_root, iceoryx_root_of,
     restrict_to_owner, run_is_alive, sweep_stale_runs, CleanupReport, RootError, RunId, RunIdError,
 };
-pub use settings::{Delivery, FaultEffect, InjectedFault, ProcessSettings};
 pub use signals::{install_stop_handlers, request_stop, stop_requested, stop_signal};
 pub use stage::{apply_fault, run_stage, Control};
 

@@ -234,7 +234,7 @@ impl Drop for ChildProcess {
 fn forward_lines(stderr: std::process::ChildStderr, last: &Mutex<String>) {
     for line in std::io::BufReader::new(stderr).lines() {
         let Ok(line) = line else { break };
-        crate::errln!("{line}");
+        auv_console::errln!("{line}");
         if let Ok(mut l) = last.lock() {
             *l = line;
         }

@@ -1,7 +1,7 @@
 //! What each child is started with: its part of the launch file, as TOML on standard input.
 
-use crate::launch::LaunchFile;
 use auv_autopilot::AutopilotProcessConfig;
+use auv_launch::LaunchFile;
 use auv_logger::LoggerProcessConfig;
 use auv_plant::{ClockMode, InitialCondition, PlantProcessConfig, ResumePoint, WorldObstacle};
 use auv_runtime::RunId;
@@ -30,7 +30,7 @@ pub struct RunContext<'a> {
     pub launch_path: &'a Path,
     pub launch_text: &'a str,
     /// The machine the children are placed on.
-    pub machine: &'a crate::launch::Machine,
+    pub machine: &'a auv_launch::Machine,
 }
 
 /// The configuration text of `process` in a run (`restart`: when it is started again).
@@ -167,7 +167,7 @@ pub fn injected_faults(
     launch: &LaunchFile,
     process: ProcessKind,
 ) -> Vec<auv_runtime::InjectedFault> {
-    use crate::launch::FaultKind;
+    use auv_launch::FaultKind;
     use auv_runtime::FaultEffect;
     let period_s = launch.control_period_s();
     let cycle = |t: f64| (t / period_s).round() as u64;

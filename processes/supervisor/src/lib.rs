@@ -1,53 +1,23 @@
 //! The supervisor: reads a launch file, starts the run's processes, follows the run and stops it.
 //!
-//! [`LaunchFile`] is the validated launch file (errors name file, line and key). [`run`] takes
-//! it to the end of the mission: it creates every iceoryx2 service, starts the five children
-//! ([`Programs`] says where their executables are), waits until each has joined, starts the
-//! plant, feeds every cycle's samples to [`Metrics`], notices a child that dies or a run that
-//! stalls, stops the children in order (logger last to see data, first to be stopped) and
-//! returns a [`RunOutcome`] with the [`Summary`]. Whatever happens, a run leaves no process and
-//! no iceoryx2 file behind. [`progress::Progress`] is the progress bar a lockstep run (and a
-//! report) shows on a terminal.
-
-/// `println!` that goes on when standard output is closed (`auv run ... | head -1`, a reader
-/// that went away): a run is never cut short, or made to panic, by where its lines go.
-#[macro_export]
-macro_rules! outln {
-    ($($arg:tt)*) => {{
-        use std::io::Write as _;
-        let _ = writeln!(std::io::stdout(), $($arg)*);
-    }};
-}
-
-/// `print!` that goes on when standard output is closed, as [`outln!`].
-#[macro_export]
-macro_rules! out {
-    ($($arg:tt)*) => {{
-        use std::io::Write as _;
-        let _ = write!(std::io::stdout(), $($arg)*);
-    }};
-}
-
-/// `eprintln!` that goes on when standard error is closed, as [`outln!`].
-#[macro_export]
-macro_rules! errln {
-    ($($arg:tt)*) => {{
-        use std::io::Write as _;
-        let _ = writeln!(std::io::stderr(), $($arg)*);
-    }};
-}
+//! [`run`] takes a validated [`LaunchFile`] (`auv-launch`) to the end of the mission: it creates
+//! every iceoryx2 service, starts the five children ([`Programs`] says where their executables
+//! are, [`child_config`] what each is told), waits until each has joined, starts the plant, feeds
+//! every cycle's samples to the run's `auv_analysis::Metrics`, notices a child that dies or a
+//! run that stalls, stops the children in order (logger last to see data, first to be stopped)
+//! and returns a [`RunOutcome`] with the [`Summary`]. Whatever happens, a run leaves no process
+//! and no iceoryx2 file behind. [`run_and_report`] is `auv run`: the run and its printed
+//! summary.
 
 mod children;
 pub mod config;
 pub mod cpu_claim;
-pub mod launch;
-pub mod progress;
 mod run;
 
 use auv_analysis::Summary;
+use auv_launch::LaunchFile;
 pub use children::{per_process_supervisor, ChildProcess, Programs};
 pub use config::{child_config, Restart, RunContext};
-pub use launch::{LaunchError, LaunchFile};
 pub use run::{run, Incident, RunEnd, RunError, RunOptions, RunOutcome};
 
 /// Exit code of a run that reached its last waypoint.
@@ -104,18 +74,18 @@ fn write_json(path: &std::path::Path, what: &str, value: &impl serde::Serialize)
     match serde_json::to_string_pretty(value) {
         Ok(json) => match std::fs::write(path, json) {
             Ok(()) => {
-                crate::outln!("  {what:<20} {}", path.display());
+                auv_console::outln!("  {what:<20} {}", path.display());
                 true
             }
             Err(e) => {
-                crate::errln!("auv: the {what} was not written: {}: {e}", path.display());
+                auv_console::errln!("auv: the {what} was not written: {}: {e}", path.display());
                 // Not left behind empty or cut short (a full disk).
                 let _ = std::fs::remove_file(path);
                 false
             }
         },
         Err(e) => {
-            crate::errln!("auv: the {what} was not written: {e}");
+            auv_console::errln!("auv: the {what} was not written: {e}");
             false
         }
     }
@@ -133,28 +103,28 @@ pub fn with_lost_outputs(code: u8, lost: usize) -> u8 {
 /// Loads `path`, runs it and prints the summary; what both `auv run` and `auv-supervisor` do.
 /// Returns the process exit code.
 pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
-    let text = match crate::launch::read_launch_text(path) {
+    let text = match auv_launch::read_launch_text(path) {
         Ok(t) => t,
         Err(e) => {
-            crate::errln!("auv: {}: cannot read: {e}", path.display());
+            auv_console::errln!("auv: {}: cannot read: {e}", path.display());
             return EXIT_USAGE;
         }
     };
     let launch = match LaunchFile::parse(path, &text) {
         Ok(l) => l,
         Err(e) => {
-            crate::errln!("auv: {e}");
+            auv_console::errln!("auv: {e}");
             return EXIT_USAGE;
         }
     };
-    crate::outln!(
+    auv_console::outln!(
         "auv: running {} ({}): {} Hz, {}, time limit {} s",
         launch.mission.name,
         path.display(),
         launch.mission.control_rate_hz,
         match launch.mission.clock {
-            launch::ClockMode::Lockstep => "lockstep",
-            launch::ClockMode::Realtime => "real time",
+            auv_launch::ClockMode::Lockstep => "lockstep",
+            auv_launch::ClockMode::Realtime => "real time",
         },
         launch.mission.time_limit_s
     );
@@ -164,7 +134,7 @@ pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
             .iter()
             .map(|(p, pid)| format!("{} {pid}", p.name()))
             .collect();
-        crate::outln!("auv: run {run} started: {}", list.join(", "));
+        auv_console::outln!("auv: run {run} started: {}", list.join(", "));
     });
     match run(&launch, path, &text, &options) {
         Ok(outcome) => {
@@ -177,7 +147,7 @@ pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
             };
             let code = exit_code(outcome.end, &outcome.summary);
             let speed = outcome.summary.sim_time_s / outcome.wall_time.as_secs_f64().max(1e-9);
-            crate::outln!(
+            auv_console::outln!(
                 "auv: {verdict}: run {} in {:.2} s wall time ({speed:.0}x real time)",
                 outcome.run_id,
                 outcome.wall_time.as_secs_f64()
@@ -188,19 +158,19 @@ pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
                 .iter()
                 .filter(|c| c.min_clearance_m < 0.0)
             {
-                crate::outln!(
+                auv_console::outln!(
                     "auv: COLLISION: the vehicle entered the sphere of obstacle {} ({:.1} m inside it at {:.1} s)",
                     c.obstacle_id, -c.min_clearance_m, c.at_time_s
                 );
             }
-            crate::out!("{}", outcome.summary);
-            crate::out!("{}", outcome.timing);
+            auv_console::out!("{}", outcome.summary);
+            auv_console::out!("{}", outcome.timing);
             for incident in outcome
                 .incidents
                 .iter()
                 .filter(|i| i.kind != ipc_types::event_kind::RUN_STARTED)
             {
-                crate::outln!(
+                auv_console::outln!(
                     "  event                cycle {}: {}",
                     incident.cycle,
                     incident.text
@@ -208,7 +178,7 @@ pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
             }
             // A restarted logger that could not create its file wrote none.
             for log in outcome.log_paths.iter().filter(|l| l.exists()) {
-                crate::outln!("  log                  {}", log.display());
+                auv_console::outln!("  log                  {}", log.display());
             }
             let first = &outcome.log_paths[0];
             let written = [
@@ -224,7 +194,7 @@ pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
                 ),
             ];
             if !outcome.log_complete {
-                crate::errln!(
+                auv_console::errln!(
                     "auv: the log is incomplete: the logger did not see the run to its end (see the events)"
                 );
             }
@@ -234,14 +204,14 @@ pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
         // Stopped before every child had joined: no cycle ran, but the stop is still a stop,
         // with its own exit code.
         Err(RunError::Interrupted) => {
-            crate::errln!(
+            auv_console::errln!(
                 "auv: {}: stopped by a signal before the run started",
                 path.display()
             );
             stop_exit_code(auv_runtime::stop_signal())
         }
         Err(e) => {
-            crate::errln!("auv: {}: {e}", path.display());
+            auv_console::errln!("auv: {}: {e}", path.display());
             EXIT_FAILED
         }
     }

@@ -3,9 +3,9 @@
 
 use crate::children::{ChildProcess, Programs};
 use crate::config::{child_config, Restart, RunContext};
-use crate::launch::{Action, ClockMode, FaultKind, LaunchFile};
 use auv_analysis::timing::{MissEvent, MissEvents, TimingReport, TimingSummary};
 use auv_analysis::{Metrics, Summary};
+use auv_launch::{Action, ClockMode, FaultKind, LaunchFile};
 use auv_plant::ResumePoint;
 use auv_runtime::{
     cleanup_run, observer_behind, stop_requested, wait_any, wait_any_through_stop, Input, Node,
@@ -202,7 +202,7 @@ struct Supervisor<'a> {
     launch_text: &'a str,
     options: &'a RunOptions,
     /// The machine the children are placed on, with the CPU this run's loop claimed.
-    machine: crate::launch::Machine,
+    machine: auv_launch::Machine,
     run_id: RunId,
     node: Node,
     services: Services,
@@ -286,7 +286,7 @@ pub fn run(
     auv_runtime::claim_run(&run_id)
         .map_err(|e| RunError::Config(format!("claiming the run's folder: {e}")))?;
     // A lockstep loop claims a CPU of its own, held until the run ends.
-    let mut machine = crate::launch::Machine::this();
+    let mut machine = auv_launch::Machine::this();
     let claim = launch
         .realtime
         .claims_loop_cpu(&machine, launch.mission.clock)
@@ -333,7 +333,7 @@ impl<'a> Supervisor<'a> {
         launch_text: &'a str,
         options: &'a RunOptions,
         run_id: RunId,
-        machine: crate::launch::Machine,
+        machine: auv_launch::Machine,
     ) -> Result<Supervisor<'a>, RunError> {
         let node = Node::with_settings(
             ProcessKind::Supervisor,
@@ -676,7 +676,7 @@ impl<'a> Supervisor<'a> {
         // Lockstep runs go as fast as they can: show how far, in cycles of the time limit.
         let mut bar = self.lockstep().then(|| {
             let cycles = self.launch.mission.time_limit_s / self.launch.control_period_s();
-            crate::progress::Progress::new(cycles.ceil() as u64, "lockstep run", "cycles")
+            auv_console::progress::Progress::new(cycles.ceil() as u64, "lockstep run", "cycles")
         });
         loop {
             let drained = self.drain()?;

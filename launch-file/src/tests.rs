@@ -72,7 +72,7 @@ fn valid_files_parse() {
 /// bad-launch test's.
 #[test]
 fn every_shipped_launch_file_loads() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let mut files = Vec::new();
     for dir in ["launch", "launch/encounters", "campaigns"] {
         for entry in std::fs::read_dir(root.join(dir)).expect("a launch folder") {
@@ -270,7 +270,7 @@ fn the_control_loop_shares_a_cpu_and_the_observers_take_another() {
     };
     // The sonar's own table names its CPU.
     let own = RealtimeSettings {
-        sonar: auv_runtime::OsOptions {
+        sonar: auv_os::OsOptions {
             cpus: vec![1],
             ..Default::default()
         },

@@ -1,0 +1,16 @@
+//! A process of the stack and its operating system, without the transport (iceoryx2 is the
+//! runtime's): the [`ProcessSettings`] of a child's `[process]` table (its [`OsOptions`]: CPU
+//! affinity, SCHED_FIFO or SCHED_BATCH, niceness, locked memory; its input timeout, its
+//! [`Delivery`] policy and the [`InjectedFault`]s it plays), what the machine allows a run
+//! ([`allowed_cpus`], [`fifo_permitted`]) and the machine-wide bound on how long an idle CPU may
+//! take to wake ([`WakeLatencyBound`]). The launch file's model builds these settings and the
+//! runtime applies them; neither needs the other for it.
+
+mod os;
+mod settings;
+
+pub use os::{
+    allowed_cpus, available_cpus, cpu_wake_latency_us, fifo_permitted, OsOptions, WakeLatencyBound,
+    CPU_WAKE_LATENCY_DEVICE, MAX_FIFO_PRIORITY,
+};
+pub use settings::{Delivery, FaultEffect, InjectedFault, ProcessSettings};
