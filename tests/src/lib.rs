@@ -306,7 +306,7 @@ pub fn check_log_times(log: &Path, clock: ExpectedClock) {
             m.topic,
             m.json
         );
-        if m.topic == "auv/nav_state" {
+        if m.topic == <ipc_types::NavState as ipc_types::Topic>::NAME {
             nav_times.insert(m.log_time_ns);
         }
     }

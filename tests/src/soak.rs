@@ -22,7 +22,7 @@
 use crate::{leftovers, processes_of_run};
 use auv_analysis::histogram::LatencyHistogram;
 use auv_runtime::monotonic_ns;
-use ipc_types::event_kind;
+use ipc_types::{event_kind, SupervisorEvent, Topic};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader, Read};
@@ -1046,7 +1046,7 @@ fn read_logs(files: &[PathBuf]) -> Result<Logs, SoakError> {
         let file = auv_logger::LogFile::open(log)?;
         logs.chunks += u64::from(file.summary()?.chunk_count);
         logs.events
-            .extend(file.messages_on(|topic| topic == "auv/supervisor_event")?);
+            .extend(file.messages_on(|topic| topic == SupervisorEvent::NAME)?);
     }
     let stamp = |e: &auv_logger::LoggedMessage| crate::stamp_ns(&e.json["header"]["publish_ns"]);
     logs.events.sort_by_key(stamp);

@@ -195,8 +195,10 @@ pub fn run_stage<A: Topic, B: Topic, O: Topic>(
 pub fn apply_fault<O: Topic>(effect: crate::FaultEffect, sample: &mut O) -> u32 {
     match effect {
         crate::FaultEffect::Slow { latency_s } => {
-            // The injected slowness itself: this process takes longer, on purpose.
-            std::thread::sleep(Duration::from_secs_f64(latency_s));
+            // The injected slowness itself: this process takes longer, on purpose; a stop ends
+            // it, as it ends every wait (the loop then sees the stop at its next wait).
+            let latency_ns = (latency_s * 1e9) as u64;
+            crate::sleep_until(crate::monotonic_ns().saturating_add(latency_ns));
             timing_flags::SLOWED
         }
         crate::FaultEffect::Corrupt { value } => {

@@ -12,6 +12,7 @@
 //! non-tentative track within 10 m, and the share of cycles with the obstacle's surface within
 //! the 150 m avoidance radius that had such a track.
 
+use ipc_types::{NavState, ObstacleTracks, ObstacleTruth, Topic};
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::process::ExitCode;
@@ -96,7 +97,7 @@ fn main() -> ExitCode {
             continue;
         };
         match m.topic.as_str() {
-            "auv/obstacle_truth" => {
+            ObstacleTruth::NAME => {
                 let list = m.json["obstacles"].as_array().cloned().unwrap_or_default();
                 let count = m.json["count"].as_u64().unwrap_or(0) as usize;
                 truth.insert(
@@ -114,7 +115,7 @@ fn main() -> ExitCode {
                         .collect(),
                 );
             }
-            "auv/obstacle_tracks" => {
+            ObstacleTracks::NAME => {
                 let list = m.json["tracks"].as_array().cloned().unwrap_or_default();
                 let count = m.json["count"].as_u64().unwrap_or(0) as usize;
                 tracks.insert(
@@ -131,7 +132,7 @@ fn main() -> ExitCode {
                         .collect(),
                 );
             }
-            "auv/nav_state" => {
+            NavState::NAME => {
                 if let Some(p) = v3(&m.json["position_m"]) {
                     vehicle.insert(cycle, p);
                 }
