@@ -480,20 +480,16 @@ fn python_check_with(log: &Path, topics: &[&str], extra: &[&str]) -> Option<Stri
 /// Waits up to `timeout` for process `pid` (any process, not only a child) to end; true when it
 /// has. Sleeps on the process's pidfd, no polling.
 pub fn wait_gone(pid: u32, timeout: std::time::Duration) -> bool {
-    // SAFETY: pidfd_open takes a pid and flags and returns a new descriptor or -1.
-    let fd = unsafe { libc::syscall(libc::SYS_pidfd_open, pid as libc::pid_t, 0) } as i32;
-    if fd < 0 {
+    let Ok(fd) = auv_os::pidfd_open(pid) else {
         return true; // no such process
-    }
+    };
     let mut pfd = libc::pollfd {
-        fd,
+        fd: std::os::fd::AsRawFd::as_raw_fd(&fd),
         events: libc::POLLIN,
         revents: 0,
     };
-    // SAFETY: one valid pollfd.
+    // SAFETY: one valid pollfd, on a descriptor that lives until the end of the function.
     let ready = unsafe { libc::poll(&mut pfd, 1, timeout.as_millis() as i32) };
-    // SAFETY: `fd` is ours to close.
-    unsafe { libc::close(fd) };
     ready == 1
 }
 

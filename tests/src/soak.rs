@@ -26,7 +26,7 @@ use ipc_types::{event_kind, SupervisorEvent, Topic};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader, Read};
-use std::os::fd::{AsRawFd, FromRawFd, OwnedFd};
+use std::os::fd::{AsRawFd, OwnedFd};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -931,17 +931,6 @@ fn child_of_run(run_id: &str, name: &str, known: &[u32]) -> Option<u32> {
         })
 }
 
-/// A descriptor that becomes readable when process `pid` ends.
-fn pidfd(pid: u32) -> std::io::Result<OwnedFd> {
-    // SAFETY: pidfd_open takes a pid and flags and returns a new descriptor or -1.
-    let fd = unsafe { libc::syscall(libc::SYS_pidfd_open, pid as libc::pid_t, 0) };
-    if fd < 0 {
-        return Err(std::io::Error::last_os_error());
-    }
-    // SAFETY: `fd` is a fresh descriptor that nothing else owns.
-    Ok(unsafe { OwnedFd::from_raw_fd(fd as i32) })
-}
-
 /// Sleeps until `fd` is readable (true) or `timeout` has passed (false).
 fn readable_within(fd: &OwnedFd, timeout: Duration) -> std::io::Result<bool> {
     let mut pfd = libc::pollfd {
@@ -1206,7 +1195,7 @@ pub fn run_soak(options: &SoakOptions) -> Result<SoakReport, SoakError> {
             source,
         })?;
     let supervisor = child.id();
-    let ended = match pidfd(supervisor) {
+    let ended = match auv_os::pidfd_open(supervisor) {
         Ok(fd) => fd,
         Err(e) => {
             let _ = child.kill();

@@ -3,7 +3,7 @@
 use auv_runtime::{BuildId, RunId, Wakeable};
 use ipc_types::ProcessKind;
 use std::io::{BufRead, Write};
-use std::os::fd::{AsRawFd, FromRawFd, OwnedFd};
+use std::os::fd::{AsRawFd, OwnedFd};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::sync::{Arc, Mutex};
@@ -92,16 +92,6 @@ impl Wakeable for ChildProcess {
     }
 }
 
-fn pidfd_open(pid: u32) -> std::io::Result<OwnedFd> {
-    // SAFETY: pidfd_open takes a pid and flags and returns a new descriptor or -1.
-    let fd = unsafe { libc::syscall(libc::SYS_pidfd_open, pid as libc::pid_t, 0) };
-    if fd < 0 {
-        return Err(std::io::Error::last_os_error());
-    }
-    // SAFETY: `fd` is a fresh descriptor that nothing else owns.
-    Ok(unsafe { OwnedFd::from_raw_fd(fd as i32) })
-}
-
 impl ChildProcess {
     /// Starts `kind` in `run` and writes `config` to its standard input.
     pub fn spawn(
@@ -123,7 +113,7 @@ impl ChildProcess {
             let last = Arc::clone(&last_words);
             std::thread::spawn(move || forward_lines(stderr, &last))
         });
-        let pidfd = match pidfd_open(child.id()) {
+        let pidfd = match auv_os::pidfd_open(child.id()) {
             Ok(fd) => fd,
             Err(e) => {
                 let _ = child.kill();
