@@ -9,7 +9,7 @@
 
 use crate::histogram::LatencyHistogram;
 use ipc_types::{ProcessKind, StageTiming};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// The processes that report timing, in pipeline order.
@@ -22,12 +22,12 @@ pub const TIMED: [ProcessKind; 5] = [
 ];
 
 /// The deadlines a run is held to, ns.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Budgets {
     /// Navigation state published to fin command received by the plant.
     pub end_to_end_ns: u64,
     /// Longest execution time of each process per cycle.
-    pub stage_ns: BTreeMap<&'static str, u64>,
+    pub stage_ns: BTreeMap<ProcessKind, u64>,
     pub period_ns: u64,
 }
 
@@ -86,7 +86,7 @@ impl std::fmt::Display for Miss {
 }
 
 /// A latency distribution, microseconds.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 pub struct Distribution {
     pub samples: usize,
     pub p50_us: f64,
@@ -119,9 +119,9 @@ impl Distribution {
 }
 
 /// The timing of one process over the run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StageSummary {
-    pub process: &'static str,
+    pub process: ProcessKind,
     /// Input received to output ready.
     pub execution: Distribution,
     /// Newest input published to output sent.
@@ -139,7 +139,7 @@ pub struct StageSummary {
 }
 
 /// The timing of a whole run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TimingSummary {
     pub period_us: f64,
     pub stages: Vec<StageSummary>,
@@ -147,7 +147,7 @@ pub struct TimingSummary {
     pub end_to_end: Distribution,
     pub end_to_end_deadline_us: f64,
     pub end_to_end_misses: u64,
-    pub restarts: BTreeMap<&'static str, u32>,
+    pub restarts: BTreeMap<ProcessKind, u32>,
 }
 
 #[derive(Default)]
@@ -162,7 +162,7 @@ struct StageSeries {
 /// Collects a run's timing.
 pub struct TimingReport {
     budgets: Budgets,
-    stages: BTreeMap<&'static str, StageSeries>,
+    stages: BTreeMap<ProcessKind, StageSeries>,
     /// Publish stamps of navigation samples whose plant timing has not arrived, by cycle.
     nav_published: BTreeMap<u64, u64>,
     /// Plant fin-received stamps whose navigation sample has not arrived, by cycle.
@@ -172,7 +172,7 @@ pub struct TimingReport {
     /// ([`TimingReport::keeping_end_to_end`]).
     end_to_end_series: Option<Vec<u64>>,
     end_to_end_misses: u64,
-    restarts: BTreeMap<&'static str, u32>,
+    restarts: BTreeMap<ProcessKind, u32>,
 }
 
 impl TimingReport {
@@ -206,10 +206,10 @@ impl TimingReport {
         let budget = self
             .budgets
             .stage_ns
-            .get(process.name())
+            .get(&process)
             .copied()
             .unwrap_or(u64::MAX);
-        let series = self.stages.entry(process.name()).or_default();
+        let series = self.stages.entry(process).or_default();
         // The cycles the process says it went past, just before this one (what it reports,
         // not a gap in what arrived: an observer that lost samples is no stage that skipped).
         let skipped = u64::from(t.skipped);
@@ -324,7 +324,7 @@ impl TimingReport {
 
     /// Counts a restart of `process`.
     pub fn restarted(&mut self, process: ProcessKind) {
-        *self.restarts.entry(process.name()).or_default() += 1;
+        *self.restarts.entry(process).or_default() += 1;
     }
 
     pub fn summary(&self) -> TimingSummary {
@@ -332,10 +332,10 @@ impl TimingReport {
         let stages = TIMED
             .iter()
             .filter_map(|p| {
-                let s = self.stages.get(p.name())?;
+                let s = self.stages.get(p)?;
                 let execution = s.execution.distribution();
                 Some(StageSummary {
-                    process: p.name(),
+                    process: *p,
                     period_share: execution.mean_us * 1e3 / period,
                     execution,
                     input_to_output: s.input_to_output.distribution(),
@@ -343,7 +343,7 @@ impl TimingReport {
                     budget_us: self
                         .budgets
                         .stage_ns
-                        .get(p.name())
+                        .get(p)
                         .map_or(f64::INFINITY, |b| *b as f64 / 1e3),
                     misses: s.misses,
                     skipped: s.skipped,
@@ -381,7 +381,7 @@ impl std::fmt::Display for TimingSummary {
             writeln!(
                 f,
                 "  {:<14} {:>9.1} {:>9.1} {:>9.1} {:>9.1}   {:>9.1} {:>9.1}   {:>9.1} {:>7} {:>7} {:>6.1}%",
-                s.process,
+                s.process.name(),
                 s.execution.p50_us,
                 s.execution.p99_us,
                 s.execution.p999_us,
@@ -409,7 +409,7 @@ impl std::fmt::Display for TimingSummary {
             self.end_to_end_misses
         )?;
         for (process, count) in &self.restarts {
-            writeln!(f, "  restarts        {process}: {count}")?;
+            writeln!(f, "  restarts        {}: {count}", process.name())?;
         }
         Ok(())
     }

@@ -195,46 +195,19 @@ fn value_row(group: &'static str, name: impl Into<String>, value: f64, unit: &'s
     }
 }
 
-/// A distribution as the timing report's JSON writes it.
-fn distribution(value: &serde_json::Value) -> Distribution {
-    let f = |k: &str| {
-        value
-            .get(k)
-            .and_then(serde_json::Value::as_f64)
-            .unwrap_or(f64::NAN)
-    };
-    Distribution {
-        samples: value
-            .get("samples")
-            .and_then(serde_json::Value::as_u64)
-            .unwrap_or(0) as usize,
-        p50_us: f("p50_us"),
-        p99_us: f("p99_us"),
-        p999_us: f("p999_us"),
-        max_us: f("max_us"),
-        mean_us: f("mean_us"),
-    }
-}
-
 /// Rows of a real-time run: end to end, then each hop.
 fn realtime_rows(rows: &mut Vec<Row>, label: &str, run: &stack::StackRun) {
-    let misses = run
-        .timing
-        .get("end_to_end_misses")
-        .and_then(serde_json::Value::as_u64);
-    let e2e = distribution(&run.timing["end_to_end"]);
     rows.push(latency_row(
         "stack",
         format!("{label}: end to end (nav -> fins at plant)"),
-        e2e,
-        misses,
+        run.timing.end_to_end,
+        Some(run.timing.end_to_end_misses),
     ));
-    for stage in run.timing["stages"].as_array().into_iter().flatten() {
-        let name = stage["process"].as_str().unwrap_or("?");
+    for stage in &run.timing.stages {
         rows.push(latency_row(
             "stack",
-            format!("{label}: hop into {name}"),
-            distribution(&stage["transport"]),
+            format!("{label}: hop into {}", stage.process.name()),
+            stage.transport,
             None,
         ));
     }
@@ -261,10 +234,7 @@ fn memory_rows(rows: &mut Vec<Row>, how: &str, run: &stack::StackRun) -> f64 {
 /// Context switches per cycle of each process of a run: how often it slept and was woken
 /// (voluntary) or was preempted.
 fn switch_rows(rows: &mut Vec<Row>, label: &str, run: &stack::StackRun) {
-    let cycles = run.timing["end_to_end"]["samples"]
-        .as_u64()
-        .unwrap_or(0)
-        .max(1) as f64;
+    let cycles = run.timing.end_to_end.samples.max(1) as f64;
     for (name, m) in &run.memory {
         rows.push(value_row(
             "switches",
@@ -332,7 +302,7 @@ pub fn run_suite(
     let rt50 = stack::run(&auv, &derived("realtime-50hz", &rt50_variant)?)?;
     realtime_rows(&mut rows, "50 Hz", &rt50);
     switch_rows(&mut rows, "50 Hz", &rt50);
-    let rt50_p99 = distribution(&rt50.timing["end_to_end"]).p99_us;
+    let rt50_p99 = rt50.timing.end_to_end.p99_us;
     targets.push(Target::new(
         "50 Hz end-to-end p99",
         rt50_p99,
@@ -361,9 +331,7 @@ pub fn run_suite(
         )?,
     )?;
     realtime_rows(&mut rows, "1 kHz", &rt1k);
-    let misses_1k = rt1k.timing["end_to_end_misses"]
-        .as_u64()
-        .unwrap_or(u64::MAX) as f64;
+    let misses_1k = rt1k.timing.end_to_end_misses as f64;
     targets.push(Target::new(
         &format!(
             "1 kHz deadline misses at 1 ms over {} s",
@@ -400,7 +368,7 @@ pub fn run_suite(
     let lockstep = lockstep_runs
         .get(lockstep_runs.len() / 2)
         .ok_or_else(|| BenchError::Other("no lockstep run".into()))?;
-    let sim_s = lockstep.summary["sim_time_s"].as_f64().unwrap_or(f64::NAN);
+    let sim_s = lockstep.summary.sim_time_s;
     let speed = sim_s / lockstep.mission_wall_s;
     rows.push(value_row(
         "stack",

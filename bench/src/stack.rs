@@ -53,9 +53,9 @@ pub struct Memory {
 pub struct StackRun {
     pub exit_code: Option<i32>,
     /// The timing report (`<log>.timing.json`).
-    pub timing: serde_json::Value,
+    pub timing: auv_analysis::TimingSummary,
     /// The summary (`<log>.summary.json`).
-    pub summary: serde_json::Value,
+    pub summary: auv_analysis::Summary,
     /// Wall time of the mission from the start command to its last cycle, s (what `auv run`
     /// prints).
     pub mission_wall_s: f64,
@@ -263,17 +263,17 @@ pub fn run(starter: &Starter, launch: &Path) -> Result<StackRun, StackError> {
                 .ok()
         })
         .ok_or_else(|| StackError::Output(format!("no wall time in: {out}")))?;
-    let json = |ext: &str| -> Result<serde_json::Value, StackError> {
+    fn json<T: serde::de::DeserializeOwned>(log: &Path, ext: &str) -> Result<T, StackError> {
         let path = log.with_extension(ext);
         let text = std::fs::read_to_string(&path)?;
         serde_json::from_str(&text)
             .map_err(|e| StackError::Output(format!("{}: {e}", path.display())))
-    };
+    }
     let startup_ns = first_nav_published(&log).map(|ns| ns.saturating_sub(spawned_ns));
     Ok(StackRun {
         exit_code: code,
-        timing: json("timing.json")?,
-        summary: json("summary.json")?,
+        timing: json(&log, "timing.json")?,
+        summary: json(&log, "summary.json")?,
         mission_wall_s,
         startup_ns,
         memory,

@@ -31,8 +31,10 @@ pub use check::{
 pub use auv_vocabulary::MAX_OBSTACLES;
 
 /// The processes of a run. The discriminant is what [`StageTiming::process`] and
-/// [`SupervisorEvent::process`] carry.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+/// [`SupervisorEvent::process`] carry; in JSON (reports, summaries) a process is its
+/// [`ProcessKind::name`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 #[repr(u32)]
 pub enum ProcessKind {
     Supervisor = 0,

@@ -1,6 +1,7 @@
 //! What a cycle may cost: the `[deadlines]` section and the budgets it gives a run.
 
 use crate::{non_negative_at_most, positive_at_most};
+use ipc_types::ProcessKind;
 use serde::{Deserialize, Serialize};
 
 /// The `[deadlines]` section: what a cycle may cost. Every value is optional; the defaults are
@@ -69,11 +70,17 @@ impl DeadlineSettings {
     pub fn budgets(&self, period_s: f64) -> auv_analysis::Budgets {
         let ns = |v: Option<f64>, share: f64| (v.unwrap_or(share * period_s) * 1e9).round() as u64;
         let mut stage_ns = std::collections::BTreeMap::new();
-        stage_ns.insert("plant", ns(self.plant_s, DEFAULT_PLANT_SHARE));
-        stage_ns.insert("sonar", ns(self.sonar_s, DEFAULT_STAGE_SHARE));
-        stage_ns.insert("planner", ns(self.planner_s, DEFAULT_STAGE_SHARE));
-        stage_ns.insert("autopilot", ns(self.autopilot_s, DEFAULT_STAGE_SHARE));
-        stage_ns.insert("logger", ns(self.logger_s, DEFAULT_LOGGER_SHARE));
+        stage_ns.insert(ProcessKind::Plant, ns(self.plant_s, DEFAULT_PLANT_SHARE));
+        stage_ns.insert(ProcessKind::Sonar, ns(self.sonar_s, DEFAULT_STAGE_SHARE));
+        stage_ns.insert(
+            ProcessKind::Planner,
+            ns(self.planner_s, DEFAULT_STAGE_SHARE),
+        );
+        stage_ns.insert(
+            ProcessKind::Autopilot,
+            ns(self.autopilot_s, DEFAULT_STAGE_SHARE),
+        );
+        stage_ns.insert(ProcessKind::Logger, ns(self.logger_s, DEFAULT_LOGGER_SHARE));
         auv_analysis::Budgets {
             end_to_end_ns: ns(self.end_to_end_s, DEFAULT_END_TO_END_SHARE),
             stage_ns,

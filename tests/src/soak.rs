@@ -21,9 +21,10 @@
 
 use crate::{leftovers, processes_of_run};
 use auv_analysis::histogram::LatencyHistogram;
+use auv_analysis::{Summary, TimingSummary};
 use auv_runtime::monotonic_ns;
 use ipc_types::{event_kind, SupervisorEvent, Topic};
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader, Read};
 use std::os::fd::{AsRawFd, OwnedFd};
@@ -693,40 +694,6 @@ impl std::fmt::Display for SoakReport {
     }
 }
 
-/// The parts of `<log>.timing.json` the soak reads (the supervisor's `TimingSummary`).
-#[derive(Deserialize)]
-struct TimingJson {
-    period_us: f64,
-    stages: Vec<StageJson>,
-    end_to_end: DistributionJson,
-    end_to_end_deadline_us: f64,
-    end_to_end_misses: u64,
-    restarts: BTreeMap<String, u32>,
-}
-
-#[derive(Deserialize)]
-struct StageJson {
-    process: String,
-    misses: u64,
-    budget_us: f64,
-    execution: DistributionJson,
-}
-
-#[derive(Deserialize)]
-struct DistributionJson {
-    p50_us: f64,
-    p99_us: f64,
-    max_us: f64,
-}
-
-/// The parts of `<log>.summary.json` the soak reads.
-#[derive(Deserialize)]
-struct SummaryJson {
-    cycles: u64,
-    sim_time_s: f64,
-    path_length_m: f64,
-}
-
 fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, SoakError> {
     let text = std::fs::read_to_string(path).map_err(|source| SoakError::Io {
         path: path.to_path_buf(),
@@ -1069,13 +1036,18 @@ struct Slacks {
 }
 
 impl Slacks {
-    fn of(timing: &TimingJson) -> Slacks {
+    fn of(timing: &TimingSummary) -> Slacks {
         Slacks {
             end_to_end_us: timing.end_to_end_deadline_us - timing.end_to_end.p50_us,
             stage_us: timing
                 .stages
                 .iter()
-                .map(|s| (s.process.clone(), s.budget_us - s.execution.p50_us))
+                .map(|s| {
+                    (
+                        s.process.name().to_string(),
+                        s.budget_us - s.execution.p50_us,
+                    )
+                })
                 .collect(),
         }
     }
@@ -1304,8 +1276,8 @@ pub fn run_soak(options: &SoakOptions) -> Result<SoakReport, SoakError> {
     let summary_path = paths_after(&stdout, "summary", &options.dir)
         .pop()
         .ok_or_else(|| output_error("summary line"))?;
-    let timing: TimingJson = read_json(&timing_path)?;
-    let summary: SummaryJson = read_json(&summary_path)?;
+    let timing: TimingSummary = read_json(&timing_path)?;
+    let summary: Summary = read_json(&summary_path)?;
     let logs = read_logs(&log_files)?;
     let origin_ns = monotonic_ns().saturating_sub(origin.elapsed().as_nanos() as u64);
     let misses = misses_of(
@@ -1321,7 +1293,7 @@ pub fn run_soak(options: &SoakOptions) -> Result<SoakReport, SoakError> {
     let stage_misses = timing
         .stages
         .iter()
-        .map(|s| (s.process.clone(), s.misses))
+        .map(|s| (s.process.name().to_string(), s.misses))
         .collect();
     let steal = steal_after
         .iter()
@@ -1345,7 +1317,11 @@ pub fn run_soak(options: &SoakOptions) -> Result<SoakReport, SoakError> {
         end_to_end_p99_us: timing.end_to_end.p99_us,
         end_to_end_max_us: timing.end_to_end.max_us,
         end_to_end_deadline_us: timing.end_to_end_deadline_us,
-        restarts: timing.restarts,
+        restarts: timing
+            .restarts
+            .iter()
+            .map(|(process, count)| (process.name().to_string(), *count))
+            .collect(),
         incidents: stdout
             .lines()
             .filter_map(|l| l.trim().strip_prefix("event"))

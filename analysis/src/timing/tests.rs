@@ -4,7 +4,7 @@ use ipc_types::Header;
 fn budgets() -> Budgets {
     let mut stage_ns = BTreeMap::new();
     for p in TIMED {
-        stage_ns.insert(p.name(), 1_000);
+        stage_ns.insert(p, 1_000);
     }
     Budgets {
         end_to_end_ns: 5_000,
@@ -46,7 +46,20 @@ fn check(stages: &[StageTiming], navs: &[(u64, u64)], expected: (usize, u64, usi
     for (cycle, published) in navs {
         report.observe_nav(*cycle, *published);
     }
+    report.restarted(ProcessKind::Sonar);
     let summary = report.summary();
+    // What the supervisor writes (`<log>.timing.json`) reads back as the same summary, processes
+    // by name.
+    let json = serde_json::to_string(&summary).expect("serialises");
+    let back: TimingSummary = serde_json::from_str(&json).expect("reads back");
+    assert_eq!(back, summary, "{json}");
+    assert!(json.contains("\"restarts\":{\"sonar\":1}"), "{json}");
+    for s in &summary.stages {
+        assert!(
+            json.contains(&format!("\"process\":\"{}\"", s.process.name())),
+            "{json}"
+        );
+    }
     assert_eq!(
         (
             stage_misses,
@@ -119,7 +132,7 @@ fn the_cycles_a_stage_says_it_skipped_are_misses() {
         let planner = summary
             .stages
             .iter()
-            .find(|s| s.process == "planner")
+            .find(|s| s.process == ProcessKind::Planner)
             .expect("planner");
         assert_eq!(
             (planner.skipped, planner.misses),

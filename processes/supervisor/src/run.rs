@@ -99,7 +99,7 @@ pub struct RunOutcome {
     /// Wall time from the start command to the end of the last cycle.
     pub wall_time: Duration,
     /// Cycles each child reported.
-    pub cycles_per_process: BTreeMap<&'static str, u64>,
+    pub cycles_per_process: BTreeMap<ProcessKind, u64>,
     /// Execution times, latencies and deadline misses.
     pub timing: TimingSummary,
     /// Deaths, hangs, restarts, injected faults and aborts (deadline misses are in `timing`).
@@ -231,9 +231,9 @@ struct Supervisor<'a> {
     /// When the supervisor learnt of the end.
     end_seen: Option<Instant>,
     /// Cycles each process has reported, and when it last did (wall time).
-    answered: BTreeMap<&'static str, u64>,
-    last_report: BTreeMap<&'static str, Instant>,
-    restarts: BTreeMap<&'static str, u32>,
+    answered: BTreeMap<ProcessKind, u64>,
+    last_report: BTreeMap<ProcessKind, Instant>,
+    restarts: BTreeMap<ProcessKind, u32>,
     faults: Vec<PlannedFault>,
     /// In-process faults (slow, corrupt, drop) to log when their cycle comes.
     announced: Vec<(u64, ProcessKind, String)>,
@@ -690,7 +690,7 @@ impl<'a> Supervisor<'a> {
             // to wait for (it died, or hangs and the launch file lets the run go on without it).
             let logger = ProcessKind::Logger;
             let released = self.logger_hold.is_some_and(|hold| {
-                self.answered.get(logger.name()).is_some_and(|n| *n > hold)
+                self.answered.get(&logger).is_some_and(|n| *n > hold)
                     || !self.children.iter().any(|c| c.kind == logger)
                     || self.hung.iter().any(|(p, _)| *p == logger)
             });
@@ -806,9 +806,9 @@ impl<'a> Supervisor<'a> {
                 if let Some(kind) = ProcessKind::from_u32(t.process) {
                     let dropped = t.flags & ipc_types::timing_flags::OUTPUT_DROPPED != 0;
                     drops.push((kind, t.header.cycle, dropped));
-                    let count = answered.entry(kind.name()).or_default();
+                    let count = answered.entry(kind).or_default();
                     *count = (*count).max(t.header.cycle + 1);
-                    last_report.insert(kind.name(), now);
+                    last_report.insert(kind, now);
                     if kind == ProcessKind::Plant && t.end_reason != end_reason::NONE {
                         *end = Some((t.header.cycle, t.end_reason));
                     }
@@ -821,13 +821,13 @@ impl<'a> Supervisor<'a> {
             events.extend(self.miss_events.admit(miss, now_ns));
         }
         self.hung
-            .retain(|(p, at)| last_report.get(p.name()).is_none_or(|t| t <= at));
+            .retain(|(p, at)| last_report.get(&p).is_none_or(|t| t <= at));
         self.publish_misses(events)?;
         self.report_faults(&drops)?;
         // Arrival times older than every process's next cycle are no longer needed.
         let oldest = ProcessKind::CHILDREN
             .iter()
-            .map(|p| self.answered.get(p.name()).copied().unwrap_or(0))
+            .map(|p| self.answered.get(&p).copied().unwrap_or(0))
             .min()
             .unwrap_or(0);
         self.nav_arrival = self.nav_arrival.split_off(&oldest);
@@ -957,7 +957,7 @@ impl<'a> Supervisor<'a> {
             ProcessKind::Autopilot,
         ]
         .iter()
-        .all(|p| self.answered.get(p.name()).is_some_and(|n| *n > last));
+        .all(|p| self.answered.get(&p).is_some_and(|n| *n > last));
         let waited_enough =
             !self.lockstep() && end_seen.elapsed() > self.period() * CYCLES_BEFORE_CLOSING as u32;
         let done = reason == end_reason::ABORTED
@@ -977,7 +977,7 @@ impl<'a> Supervisor<'a> {
     fn all_answered(&self, k: u64) -> bool {
         PIPELINE
             .iter()
-            .all(|p| self.answered.get(p.name()).is_some_and(|n| *n > k))
+            .all(|p| self.answered.get(&p).is_some_and(|n| *n > k))
     }
 
     /// Injects the faults whose time has come; true when one was.
@@ -991,7 +991,7 @@ impl<'a> Supervisor<'a> {
             let logger_done = fault.process != ProcessKind::Logger
                 || self
                     .answered
-                    .get(ProcessKind::Logger.name())
+                    .get(&ProcessKind::Logger)
                     .is_some_and(|n| *n >= fault.cycle);
             fault.cycle == 0 || (self.all_answered(fault.cycle - 1) && logger_done)
         } else {
@@ -1069,7 +1069,7 @@ impl<'a> Supervisor<'a> {
             if !self.children.iter().any(|c| c.kind == *p) {
                 return false;
             }
-            let next = self.answered.get(p.name()).copied().unwrap_or(0);
+            let next = self.answered.get(&p).copied().unwrap_or(0);
             let Some(arrived) = self.nav_arrival.get(&next) else {
                 return false;
             };
@@ -1088,7 +1088,7 @@ impl<'a> Supervisor<'a> {
         let first_waiting = PIPELINE
             .iter()
             .find(|p| {
-                let next = self.answered.get(p.name()).copied().unwrap_or(0);
+                let next = self.answered.get(&p).copied().unwrap_or(0);
                 self.nav_arrival.contains_key(&next)
             })
             .copied();
@@ -1167,7 +1167,7 @@ impl<'a> Supervisor<'a> {
             drop(child);
             self.incident(event_kind::PROCESS_EXITED, kind, 0.0, text)?;
             let response = self.launch.responses.of(kind);
-            let used = self.restarts.get(kind.name()).copied().unwrap_or(0);
+            let used = self.restarts.get(&kind).copied().unwrap_or(0);
             match response.action {
                 Action::Restart if used < response.max_restarts => {
                     self.restart(kind, Duration::from_secs_f64(response.backoff_s))?;
@@ -1220,7 +1220,7 @@ impl<'a> Supervisor<'a> {
         }
         let cleaned = self.node.cleanup_dead_nodes();
         let count = {
-            let c = self.restarts.entry(kind.name()).or_default();
+            let c = self.restarts.entry(kind).or_default();
             *c += 1;
             *c
         };
@@ -1320,11 +1320,11 @@ impl<'a> Supervisor<'a> {
             // it next reads: the run goes one cycle on and waits until the logger has written
             // it. A restarted logger's count starts again.
             if kind == ProcessKind::Logger {
-                self.answered.remove(ProcessKind::Logger.name());
+                self.answered.remove(&ProcessKind::Logger);
             }
             let after = self
                 .answered
-                .get(ProcessKind::Logger.name())
+                .get(&ProcessKind::Logger)
                 .copied()
                 .unwrap_or(0)
                 .max(at + 1);
