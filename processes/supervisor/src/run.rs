@@ -821,13 +821,13 @@ impl<'a> Supervisor<'a> {
             events.extend(self.miss_events.admit(miss, now_ns));
         }
         self.hung
-            .retain(|(p, at)| last_report.get(&p).is_none_or(|t| t <= at));
+            .retain(|(p, at)| last_report.get(p).is_none_or(|t| t <= at));
         self.publish_misses(events)?;
         self.report_faults(&drops)?;
         // Arrival times older than every process's next cycle are no longer needed.
         let oldest = ProcessKind::CHILDREN
             .iter()
-            .map(|p| self.answered.get(&p).copied().unwrap_or(0))
+            .map(|p| self.answered.get(p).copied().unwrap_or(0))
             .min()
             .unwrap_or(0);
         self.nav_arrival = self.nav_arrival.split_off(&oldest);
@@ -957,7 +957,7 @@ impl<'a> Supervisor<'a> {
             ProcessKind::Autopilot,
         ]
         .iter()
-        .all(|p| self.answered.get(&p).is_some_and(|n| *n > last));
+        .all(|p| self.answered.get(p).is_some_and(|n| *n > last));
         let waited_enough =
             !self.lockstep() && end_seen.elapsed() > self.period() * CYCLES_BEFORE_CLOSING as u32;
         let done = reason == end_reason::ABORTED
@@ -977,7 +977,7 @@ impl<'a> Supervisor<'a> {
     fn all_answered(&self, k: u64) -> bool {
         PIPELINE
             .iter()
-            .all(|p| self.answered.get(&p).is_some_and(|n| *n > k))
+            .all(|p| self.answered.get(p).is_some_and(|n| *n > k))
     }
 
     /// Injects the faults whose time has come; true when one was.
@@ -1069,7 +1069,7 @@ impl<'a> Supervisor<'a> {
             if !self.children.iter().any(|c| c.kind == *p) {
                 return false;
             }
-            let next = self.answered.get(&p).copied().unwrap_or(0);
+            let next = self.answered.get(p).copied().unwrap_or(0);
             let Some(arrived) = self.nav_arrival.get(&next) else {
                 return false;
             };
@@ -1088,7 +1088,7 @@ impl<'a> Supervisor<'a> {
         let first_waiting = PIPELINE
             .iter()
             .find(|p| {
-                let next = self.answered.get(&p).copied().unwrap_or(0);
+                let next = self.answered.get(p).copied().unwrap_or(0);
                 self.nav_arrival.contains_key(&next)
             })
             .copied();
