@@ -177,6 +177,28 @@ impl Validate for Guidance {
     }
 }
 
+impl Validate for Actuators {
+    fn validate(&self) -> Result<(), SampleError> {
+        self.header.validate()?;
+        bounded(
+            "fins",
+            &[
+                self.rudder_rad,
+                self.stern_rad,
+                self.rudder_demand_rad,
+                self.stern_demand_rad,
+            ],
+            FIN_ANGLE_SANITY_LIMIT_RAD,
+        )?;
+        finite("propeller_radps", &[self.propeller_radps])?;
+        bounded(
+            "speed_reference_mps",
+            &[self.speed_reference_mps],
+            MAX_SPEED_MPS,
+        )
+    }
+}
+
 impl Validate for FinCommand {
     fn validate(&self) -> Result<(), SampleError> {
         self.header.validate()?;

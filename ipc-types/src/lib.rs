@@ -506,6 +506,41 @@ pub struct StageTiming {
     pub skipped: u32,
 }
 
+/// The plant's actuators at the start of cycle `k`: where the fins stand and the demand they
+/// move toward (the fin command applied, saturated at the fin limit), the propeller shaft's
+/// speed and the surge speed its loop holds. Published by the plant beside [`NavState`] for
+/// whoever looks at the actuators (the log); no stage reads it.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[repr(C)]
+#[cfg_attr(feature = "shm", derive(ZeroCopySend), type_name("auv.Actuators.v1"))]
+pub struct Actuators {
+    pub header: Header,
+    /// Rudder angle, rad.
+    pub rudder_rad: f64,
+    /// Stern-plane angle, rad.
+    pub stern_rad: f64,
+    /// The rudder angle the fin moves toward, rad: the last fin command applied, saturated at
+    /// the fin limit (0 before the first one).
+    pub rudder_demand_rad: f64,
+    /// The stern-plane angle the fin moves toward, rad, as `rudder_demand_rad`.
+    pub stern_demand_rad: f64,
+    /// Propeller shaft speed, rad/s.
+    pub propeller_radps: f64,
+    /// The surge speed the propeller's speed loop holds, m/s (0 in the safe state).
+    pub speed_reference_mps: f64,
+    /// Bits of [`actuator_flags`].
+    pub flags: u32,
+    pub _reserved: u32,
+}
+
+/// Bits of [`Actuators::flags`].
+pub mod actuator_flags {
+    /// The rudder demand is at the fin limit: the command asked for at least that much.
+    pub const RUDDER_SATURATED: u32 = 1;
+    /// The stern-plane demand is at the fin limit.
+    pub const STERN_SATURATED: u32 = 2;
+}
+
 /// Bits of [`StageTiming::flags`].
 pub mod timing_flags {
     /// The plant's fin command of this cycle missed its deadline; the plant applied the last
@@ -759,6 +794,13 @@ topic!(
     |s, how| { s.rudder_cmd_rad = how.angle() }
 );
 topic!(
+    Actuators,
+    "auv/actuators",
+    Publisher::One(Plant),
+    [Logger],
+    |s, how| { s.rudder_rad = how.angle() }
+);
+topic!(
     SupervisorEvent,
     "auv/supervisor_event",
     Publisher::One(Supervisor),
@@ -794,6 +836,7 @@ pub fn for_each_topic<V: TopicVisitor + ?Sized>(visitor: &mut V) -> Result<(), V
     visitor.visit::<ObstacleTracks>()?;
     visitor.visit::<Guidance>()?;
     visitor.visit::<FinCommand>()?;
+    visitor.visit::<Actuators>()?;
     visitor.visit::<SupervisorEvent>()?;
     visitor.visit::<RunControl>()?;
     visitor.visit::<StageTiming>()?;

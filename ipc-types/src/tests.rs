@@ -74,6 +74,7 @@ fn layouts_and_names_are_pinned() {
         ),
         ("auv/guidance", "auv.Guidance.v2", 664, 8),
         ("auv/fin_command", "auv.FinCommand.v1", 64, 8),
+        ("auv/actuators", "auv.Actuators.v1", 80, 8),
         ("auv/supervisor_event", "auv.SupervisorEvent.v1", 136, 8),
         ("auv/run_control", "auv.RunControl.v2", 48, 8),
         ("auv/stage_timing", "auv.StageTiming.v1", 72, 8),
@@ -224,6 +225,7 @@ fn corruption_is_always_caught() {
     check_corrupt::<ObstacleTracks>();
     check_corrupt::<Guidance>();
     check_corrupt::<FinCommand>();
+    check_corrupt::<Actuators>();
 }
 
 #[test]

@@ -1,5 +1,5 @@
 //! `auv-plant`: the plant process, the clock of a run. It waits for the supervisor's start,
-//! then each cycle `k` publishes [`NavState`] and [`ObstacleTruth`], waits for the
+//! then each cycle `k` publishes [`NavState`], [`ObstacleTruth`] and [`Actuators`], waits for the
 //! [`FinCommand`] of cycle `k`, advances [`auv_plant::PlantStage`] (the vehicle and the world)
 //! by one control period and reports its [`StageTiming`]. In lockstep it waits for the fin command
 //! however long it takes; in real time it publishes at absolute ticks of the wall clock and
@@ -14,8 +14,8 @@ use auv_runtime::{
     monotonic_ns, sleep_until, wait_any, wait_any_until, Control, Input, Output, WaitOutcome,
 };
 use ipc_types::{
-    end_reason, timing_flags, FinCommand, NavState, ObstacleTruth, ProcessKind, RunControl,
-    StageTiming, Topic,
+    end_reason, timing_flags, Actuators, FinCommand, NavState, ObstacleTruth, ProcessKind,
+    RunControl, StageTiming, Topic,
 };
 use std::process::ExitCode;
 
@@ -32,6 +32,7 @@ fn run(node: &auv_runtime::Node, config: PlantProcessConfig) -> anyhow::Result<(
     let period_s = config.control_period_s;
     let nav_out = node.publisher::<NavState>()?;
     let truth_out = node.publisher::<ObstacleTruth>()?;
+    let actuators_out = node.publisher::<Actuators>()?;
     let timing = node.publisher::<StageTiming>()?;
     let mut control = Control::open(node)?;
     let mut fins = node.subscriber::<FinCommand>()?;
@@ -43,14 +44,16 @@ fn run(node: &auv_runtime::Node, config: PlantProcessConfig) -> anyhow::Result<(
     let mut start_ns: Option<u64> = None;
     for k in first..stage.end_cycle() {
         // Wait until the supervisor lets cycle k go (started, and not parked before it).
-        let Some(order) = wait_order(&mut control, &[&nav_out, &truth_out, &timing], |c| {
-            c.aborted != 0 || (c.started != 0 && c.run_until_cycle >= k)
-        })?
+        let Some(order) = wait_order(
+            &mut control,
+            &[&nav_out, &truth_out, &actuators_out, &timing],
+            |c| c.aborted != 0 || (c.started != 0 && c.run_until_cycle >= k),
+        )?
         else {
             return Ok(());
         };
         if order.aborted != 0 {
-            safe_state(&mut stage, k, &nav_out, &timing)?;
+            safe_state(&mut stage, k, &nav_out, &actuators_out, &timing)?;
             break;
         }
         let start = *start_ns.get_or_insert_with(|| monotonic_ns() - (k - first) * period_ns);
@@ -65,6 +68,7 @@ fn run(node: &auv_runtime::Node, config: PlantProcessConfig) -> anyhow::Result<(
             .fault_at(k)
             .map_or(0, |effect| auv_runtime::apply_fault(effect, &mut truth));
         nav_out.publish(&stage.nav(k))?;
+        actuators_out.publish(&stage.actuators(k))?;
         if fault_flags & timing_flags::OUTPUT_DROPPED == 0 {
             truth_out.publish(&truth)?;
         }
@@ -76,7 +80,7 @@ fn run(node: &auv_runtime::Node, config: PlantProcessConfig) -> anyhow::Result<(
             &mut fins,
             &mut autopilot_timing,
             &mut control,
-            &[&nav_out, &truth_out, &timing],
+            &[&nav_out, &truth_out, &actuators_out, &timing],
             k,
             until,
         )? {
@@ -84,7 +88,7 @@ fn run(node: &auv_runtime::Node, config: PlantProcessConfig) -> anyhow::Result<(
             Waited::TimedOut => None,
             Waited::Stopped => return Ok(()),
             Waited::Aborted => {
-                safe_state(&mut stage, k, &nav_out, &timing)?;
+                safe_state(&mut stage, k, &nav_out, &actuators_out, &timing)?;
                 break;
             }
         };
@@ -110,7 +114,7 @@ fn run(node: &auv_runtime::Node, config: PlantProcessConfig) -> anyhow::Result<(
     // The run is over; stay until the supervisor has collected everything and says stop.
     loop {
         if control.refresh()? {
-            reconnect(&[&nav_out, &truth_out, &timing])?;
+            reconnect(&[&nav_out, &truth_out, &actuators_out, &timing])?;
         }
         if wait_any(&[control.input()], None)? == WaitOutcome::Stop {
             return Ok(());
@@ -124,10 +128,15 @@ fn safe_state(
     stage: &mut PlantStage,
     k: u64,
     nav_out: &Output<NavState>,
+    actuators_out: &Output<Actuators>,
     timing: &Output<StageTiming>,
 ) -> anyhow::Result<()> {
     let (nav, end) = stage.safe_state(k)?;
     nav_out.publish(&nav)?;
+    actuators_out.publish(&Actuators {
+        header: nav.header,
+        ..stage.actuators(k + 1)
+    })?;
     timing.publish_timing(&end)?;
     Ok(())
 }

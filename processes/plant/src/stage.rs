@@ -5,8 +5,8 @@ use crate::{
     ProcessConfigError, StepError, World,
 };
 use ipc_types::{
-    end_reason, mission_status, timing_flags, FinCommand, Header, NavState, ObstacleTruth,
-    ProcessKind, StageTiming,
+    actuator_flags, end_reason, mission_status, timing_flags, Actuators, FinCommand, Header,
+    NavState, ObstacleTruth, ProcessKind, StageTiming,
 };
 
 /// Why the plant stage could not start or go on.
@@ -75,9 +75,10 @@ pub struct Advanced {
 
 /// The plant process's computation: the vehicle, the obstacles and the fin hold of a run, from
 /// the cycle it starts at (0, or where a restarted plant resumes) to the time limit. The
-/// process publishes [`PlantStage::nav`] and [`PlantStage::truth`] of a cycle, waits for its
-/// fin command and hands it (or its absence) to [`PlantStage::advance`]; an abort goes through
-/// [`PlantStage::safe_state`]. Nothing here reads a clock or a topic.
+/// process publishes [`PlantStage::nav`], [`PlantStage::truth`] and [`PlantStage::actuators`]
+/// of a cycle, waits for its fin command and hands it (or its absence) to
+/// [`PlantStage::advance`]; an abort goes through [`PlantStage::safe_state`]. Nothing here
+/// reads a clock or a topic.
 #[derive(Debug, Clone)]
 pub struct PlantStage {
     plant: Plant,
@@ -87,6 +88,10 @@ pub struct PlantStage {
     first_cycle: u64,
     max_cycles: u64,
     fin_limit_rad: f64,
+    /// The fin demand the plant last stepped with, saturated at the fin limit.
+    applied: FinDemand,
+    /// The surge speed the propeller's loop holds, m/s.
+    speed_reference_mps: f64,
 }
 
 impl PlantStage {
@@ -110,6 +115,8 @@ impl PlantStage {
             first_cycle,
             max_cycles: config.max_cycles(),
             fin_limit_rad: config.plant.fin_limit_deg.to_radians(),
+            applied: FinDemand::default(),
+            speed_reference_mps: config.plant.surge_speed_mps,
         })
     }
 
@@ -138,6 +145,40 @@ impl PlantStage {
         truth_sample(self.header(k), &self.world)
     }
 
+    /// The actuators at the start of cycle `k`: the fins and the demand they move toward, the
+    /// propeller and the speed its loop holds.
+    pub fn actuators(&self, k: u64) -> Actuators {
+        let state = self.plant.state();
+        let saturated = |demand: f64, bit: u32| {
+            if demand.abs() >= self.fin_limit_rad {
+                bit
+            } else {
+                0
+            }
+        };
+        Actuators {
+            header: self.header(k),
+            rudder_rad: state.rudder_rad,
+            stern_rad: state.stern_rad,
+            rudder_demand_rad: self.applied.rudder_rad,
+            stern_demand_rad: self.applied.stern_rad,
+            propeller_radps: state.propeller_radps,
+            speed_reference_mps: self.speed_reference_mps,
+            flags: saturated(self.applied.rudder_rad, actuator_flags::RUDDER_SATURATED)
+                | saturated(self.applied.stern_rad, actuator_flags::STERN_SATURATED),
+            _reserved: 0,
+        }
+    }
+
+    /// The demand as the fins take it: saturated at the fin limit.
+    fn saturate(&self, demand: FinDemand) -> FinDemand {
+        let limit = self.fin_limit_rad;
+        FinDemand {
+            rudder_rad: demand.rudder_rad.clamp(-limit, limit),
+            stern_rad: demand.stern_rad.clamp(-limit, limit),
+        }
+    }
+
     /// Ends cycle `k` with its fin command (`None`: it missed its deadline or was refused):
     /// chooses the demand through the fin hold, says whether the run ends here (the mission
     /// complete or a waypoint missed by the command, or the time limit) and, when it does not,
@@ -157,6 +198,7 @@ impl PlantStage {
         if end_reason == end_reason::NONE {
             self.plant.step(demand, self.period_s)?;
             self.world.step(self.period_s)?;
+            self.applied = self.saturate(demand);
         }
         Ok(Advanced { end_reason, flags })
     }
@@ -167,12 +209,14 @@ impl PlantStage {
     /// sample that ends the run.
     pub fn safe_state(&mut self, k: u64) -> Result<(NavState, StageTiming), PlantStageError> {
         self.plant.set_speed_reference(0.0)?;
+        self.speed_reference_mps = 0.0;
         let demand = FinDemand {
             rudder_rad: 0.0,
             stern_rad: -self.fin_limit_rad,
         };
         self.plant.step(demand, self.period_s)?;
         self.world.step(self.period_s)?;
+        self.applied = self.saturate(demand);
         // The time of the cycle after `k` as the plant's clock counts it: `k`'s time plus one
         // period (not `(k + 1) * period`, which can differ in the last bit).
         let next = Header::new(k + 1, k as f64 * self.period_s + self.period_s);

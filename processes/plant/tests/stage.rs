@@ -255,3 +255,45 @@ fn a_bad_configuration_is_refused() {
         );
     }
 }
+
+#[test]
+fn the_actuators_show_the_saturated_demand_and_the_speed_reference() {
+    use ipc_types::actuator_flags::{RUDDER_SATURATED, STERN_SATURATED};
+    let config = config(10.0);
+    let limit = config.plant.fin_limit_deg.to_radians();
+    let mut stage = PlantStage::new(&config).expect("config");
+    let start = stage.actuators(0);
+    assert_eq!(
+        (start.rudder_demand_rad, start.stern_demand_rad, start.flags),
+        (0.0, 0.0, 0)
+    );
+    assert_eq!(start.speed_reference_mps, config.plant.surge_speed_mps);
+    // (rudder, stern) commanded -> (rudder, stern) demanded, flags.
+    let cases = [
+        ((0.1, -0.05), (0.1, -0.05), 0),
+        ((2.0 * limit, 0.0), (limit, 0.0), RUDDER_SATURATED),
+        ((-0.2, -limit), (-0.2, -limit), STERN_SATURATED),
+    ];
+    for (k, ((rudder, stern), (want_rudder, want_stern), flags)) in (0..).zip(cases) {
+        stage
+            .advance(k, Some(&command(rudder, stern, mission_status::RUNNING)))
+            .expect("step");
+        let a = stage.actuators(k + 1);
+        let nav = stage.nav(k + 1);
+        assert_eq!(
+            (a.rudder_demand_rad, a.stern_demand_rad, a.flags),
+            (want_rudder, want_stern, flags),
+            "cycle {k}"
+        );
+        assert_eq!(
+            (a.rudder_rad, a.stern_rad, a.propeller_radps),
+            (nav.rudder_rad, nav.stern_rad, nav.propeller_radps)
+        );
+        assert_eq!(a.header, nav.header);
+    }
+    stage.safe_state(3).expect("safe state");
+    let a = stage.actuators(4);
+    assert_eq!(a.speed_reference_mps, 0.0);
+    assert_eq!((a.rudder_demand_rad, a.stern_demand_rad), (0.0, -limit));
+    assert_eq!(a.flags, STERN_SATURATED);
+}
