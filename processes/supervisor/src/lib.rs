@@ -12,6 +12,7 @@
 mod children;
 pub mod config;
 pub mod cpu_claim;
+pub mod decide;
 mod run;
 
 use auv_analysis::Summary;

@@ -3,6 +3,7 @@
 
 use crate::children::{ChildProcess, Programs};
 use crate::config::{child_config, Restart, RunContext};
+use crate::decide::{self, ExitResponse, PlannedFault, CYCLES_BEFORE_CLOSING};
 use auv_analysis::timing::{MissEvent, MissEvents, TimingReport, TimingSummary};
 use auv_analysis::{Metrics, Summary};
 use auv_launch::{Action, ClockMode, FaultKind, LaunchFile};
@@ -176,24 +177,6 @@ struct Watch {
     fin: Input<FinCommand>,
     timing: Vec<Input<StageTiming>>,
 }
-
-/// A fault of the plan, resolved to its cycle.
-#[derive(Debug, Clone)]
-struct PlannedFault {
-    cycle: u64,
-    process: ProcessKind,
-    kind: FaultKind,
-    duration: Duration,
-}
-
-/// The pipeline stages in the order a cycle passes them; the first that has not answered the
-/// current cycle is the one the run waits for.
-const PIPELINE: [ProcessKind; 4] = [
-    ProcessKind::Sonar,
-    ProcessKind::Planner,
-    ProcessKind::Autopilot,
-    ProcessKind::Plant,
-];
 
 /// Everything the supervisor holds while a run goes on.
 struct Supervisor<'a> {
@@ -455,12 +438,7 @@ impl<'a> Supervisor<'a> {
 
     /// How long a process may answer nothing before it counts as hung.
     fn hang_limit(&self) -> Duration {
-        if self.lockstep() {
-            Duration::from_secs_f64(self.launch.deadlines.lockstep_hang_s)
-        } else {
-            (self.period() * self.launch.deadlines.hang_periods)
-                .max(Duration::from_secs_f64(self.launch.deadlines.min_hang_s))
-        }
+        decide::hang_limit(&self.launch.deadlines, self.lockstep(), self.period())
     }
 
     fn config_of(&self, process: ProcessKind, restart: &Restart) -> Result<String, RunError> {
@@ -943,26 +921,16 @@ impl<'a> Supervisor<'a> {
     /// How the run ended, once the plant has reported its last cycle and every stage answered it
     /// (in real time a stage that is down or late is not waited for beyond a few periods).
     fn finished(&mut self) -> Option<RunEnd> {
-        let (last, reason) = self.end?;
+        let end = self.end?;
         let end_seen = *self.end_seen.get_or_insert_with(Instant::now);
-        let run_end = match reason {
-            end_reason::ABORTED => RunEnd::Aborted,
-            end_reason::MISSION_COMPLETE => RunEnd::MissionComplete,
-            end_reason::WAYPOINT_MISSED => RunEnd::WaypointMissed,
-            _ => RunEnd::TimeLimit,
-        };
-        let stages_done = [
-            ProcessKind::Sonar,
-            ProcessKind::Planner,
-            ProcessKind::Autopilot,
-        ]
-        .iter()
-        .all(|p| self.answered.get(p).is_some_and(|n| *n > last));
-        let waited_enough =
-            !self.lockstep() && end_seen.elapsed() > self.period() * CYCLES_BEFORE_CLOSING as u32;
-        let done = reason == end_reason::ABORTED
-            || (stages_done && self.next_cycle > last)
-            || waited_enough;
+        let done = decide::finished(
+            end,
+            &self.answered,
+            self.next_cycle,
+            self.lockstep(),
+            end_seen.elapsed(),
+            self.period(),
+        );
         if !done {
             return None;
         }
@@ -970,14 +938,7 @@ impl<'a> Supervisor<'a> {
         for (_, samples) in std::mem::take(&mut self.pending) {
             self.close_cycle(*samples);
         }
-        Some(run_end)
-    }
-
-    /// Whether every stage has answered cycle `k` (the lockstep run is idle before `k + 1`).
-    fn all_answered(&self, k: u64) -> bool {
-        PIPELINE
-            .iter()
-            .all(|p| self.answered.get(p).is_some_and(|n| *n > k))
+        Some(decide::run_end(end.1))
     }
 
     /// Injects the faults whose time has come; true when one was.
@@ -985,18 +946,13 @@ impl<'a> Supervisor<'a> {
         let Some(fault) = self.faults.first().cloned() else {
             return Ok(false);
         };
-        let due = if self.lockstep() {
-            // Held at the cycle before: inject once every stage has answered it (a logger to
-            // be killed has also written it, so it loses only what it had not flushed).
-            let logger_done = fault.process != ProcessKind::Logger
-                || self
-                    .answered
-                    .get(&ProcessKind::Logger)
-                    .is_some_and(|n| *n >= fault.cycle);
-            fault.cycle == 0 || (self.all_answered(fault.cycle - 1) && logger_done)
-        } else {
-            self.started_at.elapsed() >= self.period() * fault.cycle as u32
-        };
+        let due = decide::fault_due(
+            &fault,
+            self.lockstep(),
+            &self.answered,
+            self.started_at.elapsed(),
+            self.period(),
+        );
         if !due {
             return Ok(false);
         }
@@ -1064,41 +1020,17 @@ impl<'a> Supervisor<'a> {
     fn detect_hangs(&mut self) -> Result<bool, RunError> {
         let limit = self.hang_limit();
         let now = Instant::now();
-        let overdue = |p: &ProcessKind| {
-            // A process the run goes on without (its restarts used up) is not running to hang.
-            if !self.children.iter().any(|c| c.kind == *p) {
-                return false;
-            }
-            let next = self.answered.get(p).copied().unwrap_or(0);
-            let Some(arrived) = self.nav_arrival.get(&next) else {
-                return false;
-            };
-            let since = (*arrived).max(self.expect_from);
-            // The logger is off the control path and runs niced: a busy machine may keep it
-            // waiting for longer than a stage, and that is no hang.
-            let limit = if *p == ProcessKind::Logger {
-                limit.max(LOGGER_HANG_MIN)
-            } else {
-                limit
-            };
-            now.duration_since(since) > limit && !self.hung.iter().any(|(h, _)| h == p)
-        };
-        // In lockstep the first stage that has not answered holds everyone behind it, so only
-        // it is suspect; in real time the others go on with held inputs.
-        let first_waiting = PIPELINE
-            .iter()
-            .find(|p| {
-                let next = self.answered.get(p).copied().unwrap_or(0);
-                self.nav_arrival.contains_key(&next)
-            })
-            .copied();
-        let suspect = if self.lockstep() {
-            first_waiting
-                .filter(overdue)
-                .or_else(|| Some(ProcessKind::Logger).filter(overdue))
-        } else {
-            ProcessKind::CHILDREN.iter().find(|p| overdue(p)).copied()
-        };
+        let running: Vec<ProcessKind> = self.children.iter().map(|c| c.kind).collect();
+        let suspect = decide::hang_suspect(&decide::HangView {
+            lockstep: self.lockstep(),
+            now,
+            limit,
+            expect_from: self.expect_from,
+            running: &running,
+            answered: &self.answered,
+            nav_arrival: &self.nav_arrival,
+            hung: &self.hung,
+        });
         let Some(process) = suspect else {
             return Ok(false);
         };
@@ -1168,36 +1100,27 @@ impl<'a> Supervisor<'a> {
             self.incident(event_kind::PROCESS_EXITED, kind, 0.0, text)?;
             let response = self.launch.responses.of(kind);
             let used = self.restarts.get(&kind).copied().unwrap_or(0);
-            match response.action {
-                Action::Restart if used < response.max_restarts => {
-                    self.restart(kind, Duration::from_secs_f64(response.backoff_s))?;
+            match decide::on_exit(&response, kind, used) {
+                ExitResponse::Restart { backoff } => self.restart(kind, backoff)?,
+                ExitResponse::GoOnWithout { max_restarts } => {
+                    let text = format!(
+                        "{} used up its {max_restarts} restarts: the run goes on without it{}",
+                        kind.name(),
+                        if kind == ProcessKind::Logger {
+                            " (the log ends here)"
+                        } else {
+                            ""
+                        }
+                    );
+                    self.incident(event_kind::PROCESS_EXITED, kind, 0.0, text)?;
                 }
-                Action::Restart => match response.after_restarts_of(kind) {
-                    Action::Degrade => {
-                        let text = format!(
-                            "{} used up its {} restarts: the run goes on without it{}",
-                            kind.name(),
-                            response.max_restarts,
-                            if kind == ProcessKind::Logger {
-                                " (the log ends here)"
-                            } else {
-                                ""
-                            }
-                        );
-                        self.incident(event_kind::PROCESS_EXITED, kind, 0.0, text)?;
-                    }
-                    _ => {
-                        let text = format!(
-                            "{} used up its {} restarts",
-                            kind.name(),
-                            response.max_restarts
-                        );
-                        self.incident(event_kind::RUN_ABORTED, kind, 0.0, text)?;
-                        self.abort(kind)?;
-                    }
-                },
-                Action::Degrade if kind != ProcessKind::Plant => {}
-                Action::Degrade | Action::Abort => self.abort(kind)?,
+                ExitResponse::AbortRestartsUsedUp { max_restarts } => {
+                    let text = format!("{} used up its {max_restarts} restarts", kind.name());
+                    self.incident(event_kind::RUN_ABORTED, kind, 0.0, text)?;
+                    self.abort(kind)?;
+                }
+                ExitResponse::Degrade => {}
+                ExitResponse::Abort => self.abort(kind)?,
             }
         }
         Ok(any)
@@ -1373,12 +1296,5 @@ impl<'a> Supervisor<'a> {
 /// out in one event. Above 50 Hz a stage can miss more deadlines than this.
 const MISS_EVENTS_PER_S: u32 = 50;
 
-/// The shortest time the logger may answer nothing before it counts as hung.
-const LOGGER_HANG_MIN: Duration = Duration::from_secs(2);
-
 /// How often iceoryx2 is asked for the run's dead nodes.
 const DEAD_NODE_CHECK: Duration = Duration::from_millis(500);
-
-/// An incomplete cycle goes to the metrics as it is once the navigation state this many cycles
-/// later has arrived.
-const CYCLES_BEFORE_CLOSING: u64 = 2;
