@@ -160,7 +160,7 @@ pub struct EncounterSpec {
 }
 
 /// The paper's vehicle circle, m: with `goal_clearance_m` it keeps the goal reachable.
-const VEHICLE_CIRCLE_M: f64 = 20.0;
+const VEHICLE_CIRCLE_M: f64 = auv_vocabulary::paper::VEHICLE_RADIUS_M;
 /// Draws before an encounter that keeps failing its checks is taken as it is.
 const MAX_DRAWS: usize = 1000;
 

@@ -35,7 +35,7 @@ use crate::stats::{GroupStats, Rate};
 use crate::{CampaignReport, Outcome};
 
 /// The vehicle circle the near-miss line of the clearance plot marks, m.
-pub const VEHICLE_CIRCLE_M: f64 = 20.0;
+pub const VEHICLE_CIRCLE_M: f64 = auv_vocabulary::paper::VEHICLE_RADIUS_M;
 
 /// Everything that can go wrong while writing a report; each names the file.
 #[derive(Debug, thiserror::Error)]

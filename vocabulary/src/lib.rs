@@ -1,7 +1,8 @@
 //! The facts the stack's crates share, each stated once: [`wrap_angle_rad`] (angles into
 //! (-pi, pi]), [`euler_rates`] (zyx Euler angle rates from body rates), [`MAX_OBSTACLES`] (the
 //! capacity of every obstacle and track array), [`FIN_HARDWARE_LIMIT_DEG`] (the fins' hard
-//! stop) and [`log_metadata`] (the names of a log's metadata records and of their entries, which
+//! stop), [`paper`] (the paper's vehicle, obstacle and actuator figures, the defaults of the
+//! configurations that take them) and [`log_metadata`] (the names of a log's metadata records and of their entries, which
 //! the supervisor and logger write and the report and replay read). No dependencies, no IO: the
 //! pure libraries and the IPC types both use it.
 
@@ -24,6 +25,27 @@ pub mod log_metadata {
     pub const LAUNCH_FILE: &str = "launch_file";
     /// [`RUN`]: the launch file's text, from which the run can be flown again.
     pub const LAUNCH_TEXT: &str = "launch_text";
+}
+
+pub mod paper {
+    //! The paper's figures (section 5 and its Figs. 16 and 17), stated once: the defaults of the
+    //! plant, autopilot and planner configurations and the yardsticks of the campaign's
+    //! encounters. A launch file may set other values; these say what the paper flew.
+
+    /// The vehicle's surge speed, m/s.
+    pub const SURGE_SPEED_MPS: f64 = 3.0;
+    /// The fins' angle limit, deg.
+    pub const FIN_LIMIT_DEG: f64 = 23.0;
+    /// The fins' rate limit, deg/s.
+    pub const FIN_RATE_LIMIT_DPS: f64 = 10.0;
+    /// The radius of the circle about the vehicle that must not meet an obstacle, m.
+    pub const VEHICLE_RADIUS_M: f64 = 20.0;
+    /// The radius of the obstacles' spheres, m.
+    pub const OBSTACLE_RADIUS_M: f64 = 60.0;
+    /// The avoidance onset (centre to centre) the stack's planner defaults to, m: the paper's
+    /// 80 m collision distance ([`VEHICLE_RADIUS_M`] + [`OBSTACLE_RADIUS_M`]) plus 70 m, about
+    /// half a minute of travel at [`SURGE_SPEED_MPS`], for the turn.
+    pub const AVOIDANCE_ONSET_M: f64 = 150.0;
 }
 
 /// Capacity of every obstacle and track array: the IPC samples', the planner's input. A world

@@ -29,10 +29,9 @@ pub struct LoopConfig {
     pub rate_limit_dps: f64,
 }
 
-/// Paper section 5: fin angle limit, deg.
-const PAPER_FIN_LIMIT_DEG: f64 = 23.0;
-/// Paper section 5: fin rate limit, deg/s.
-const PAPER_FIN_RATE_LIMIT_DPS: f64 = 10.0;
+use auv_vocabulary::paper::{
+    FIN_LIMIT_DEG as PAPER_FIN_LIMIT_DEG, FIN_RATE_LIMIT_DPS as PAPER_FIN_RATE_LIMIT_DPS,
+};
 /// Paper section 5, rudder (heading) loop: K_pDR, K_dDR, K_iDR.
 const PAPER_RUDDER_KP: f64 = -1.3;
 const PAPER_RUDDER_KD_S: f64 = -2.7;

@@ -312,8 +312,8 @@ impl Default for PlannerConfig {
         Self {
             waypoints_m: PAPER_WAYPOINTS_NED_M.to_vec(),
             acceptance_radius_m: 10.0,
-            vehicle_radius_m: 20.0,
-            avoidance_radius_m: 150.0,
+            vehicle_radius_m: auv_vocabulary::paper::VEHICLE_RADIUS_M,
+            avoidance_radius_m: auv_vocabulary::paper::AVOIDANCE_ONSET_M,
             max_pitch_cmd_deg: 45.0,
             algorithm: Algorithm::default(),
             extensions: ExtensionsConfig::default(),

@@ -94,12 +94,10 @@ pub struct PlantConfig {
     pub speed_loop_ki_rpm_per_m: f64,
 }
 
-/// Paper section 5: fin angle limit, deg.
-const PAPER_FIN_LIMIT_DEG: f64 = 23.0;
-/// Paper section 5: fin rate limit, deg/s.
-const PAPER_FIN_RATE_LIMIT_DPS: f64 = 10.0;
-/// Paper section 5: surge speed, m/s.
-const PAPER_SURGE_SPEED_MPS: f64 = 3.0;
+use auv_vocabulary::paper::{
+    FIN_LIMIT_DEG as PAPER_FIN_LIMIT_DEG, FIN_RATE_LIMIT_DPS as PAPER_FIN_RATE_LIMIT_DPS,
+    SURGE_SPEED_MPS as PAPER_SURGE_SPEED_MPS,
+};
 /// Default RK4 substep, s.
 const DEFAULT_RK4_SUBSTEP_S: f64 = 0.01;
 /// Default longest step, s.

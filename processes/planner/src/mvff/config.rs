@@ -69,14 +69,11 @@ pub struct PlaneScaling {
     pub gamma_gain: f64,
 }
 
-/// The paper's surge speed, the yardstick of every speed scale, m/s.
-const VEHICLE_SPEED_MPS: f64 = 3.0;
-/// The paper's obstacle sphere, m.
-const OBSTACLE_RADIUS_M: f64 = 60.0;
-/// The paper's vehicle circle, m.
-const VEHICLE_RADIUS_M: f64 = 20.0;
-/// The default avoidance onset (centre to centre), m; see `PlannerConfig::default`.
-const AVOIDANCE_ONSET_M: f64 = 150.0;
+// The paper's surge speed (the yardstick of every speed scale), obstacle sphere, vehicle
+// circle and the default avoidance onset (see `PlannerConfig::default`).
+use auv_vocabulary::paper::{
+    AVOIDANCE_ONSET_M, OBSTACLE_RADIUS_M, SURGE_SPEED_MPS as VEHICLE_SPEED_MPS, VEHICLE_RADIUS_M,
+};
 
 /// d_alpha fully "B" at the avoidance onset's distance: a detour around an obstacle stays
 /// inside its avoidance sphere, so alpha never falls to "Z" during one, m.
