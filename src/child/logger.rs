@@ -8,6 +8,7 @@
 //! standard input.
 
 use anyhow::Context;
+use auv_logger::observer::{event_line, interval_ns, CycleFilter, FlushSchedule, OwnTiming};
 use auv_logger::scene::Scene;
 use auv_logger::time::{LogClock, TimeBase, TIME_METADATA};
 use auv_logger::{foxglove, ChannelId, LoggerProcessConfig, McapSink, SceneLog, SinkOptions};
@@ -15,15 +16,12 @@ use auv_runtime::{
     monotonic_ns, observer_behind, realtime_minus_monotonic_ns, stop_requested, wait_any, Input,
     Node, Output, WaitOutcome, Wakeable,
 };
-use ipc_types::{
-    Header, NavState, ProcessKind, Severity, StageTiming, SupervisorEvent, Topic, TopicVisitor,
-};
+use ipc_types::{Header, NavState, ProcessKind, StageTiming, SupervisorEvent, Topic, TopicVisitor};
 use std::any::TypeId;
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
 use std::process::ExitCode;
-use std::time::Duration;
 
 type Sink = McapSink<BufWriter<File>>;
 
@@ -60,10 +58,8 @@ struct TopicTap<T: Topic> {
     channel: ChannelId,
     sequence: u32,
     time: TimeBase,
-    /// The newest cycle written: on a topic with one sample per cycle
-    /// ([`Topic::ONE_PER_CYCLE`]), a process restarted where the run stood publishes that
-    /// cycle again, and the log keeps it once.
-    newest_cycle: Option<u64>,
+    /// On a topic with one sample per cycle ([`Topic::ONE_PER_CYCLE`]), each cycle once.
+    cycles: CycleFilter,
 }
 
 /// The simulation time of a sample, ns.
@@ -85,7 +81,7 @@ impl<T: Topic> TopicTap<T> {
             channel,
             sequence: 0,
             time,
-            newest_cycle: None,
+            cycles: CycleFilter::default(),
         }))
     }
 }
@@ -99,16 +95,15 @@ impl<T: Topic> Tap for TopicTap<T> {
     ) -> anyhow::Result<usize> {
         let mut result = Ok(());
         let (channel, sequence, base) = (self.channel, &mut self.sequence, self.time);
-        let newest_cycle = &mut self.newest_cycle;
+        let cycles = &mut self.cycles;
         let count = self.input.receive_each(|sample| {
             if result.is_err() {
                 return;
             }
             let header = sample.header();
-            if T::ONE_PER_CYCLE && newest_cycle.is_some_and(|n| header.cycle <= n) {
+            if T::ONE_PER_CYCLE && !cycles.admit(header.cycle) {
                 return;
             }
-            *newest_cycle = Some(header.cycle);
             let time = base.log_time_ns(header);
             result = sink.write_json(channel, *sequence, time, time, sample);
             *sequence = sequence.wrapping_add(1);
@@ -180,21 +175,7 @@ impl Tap for EventTap {
                 return;
             }
             let time = base.log_time_ns(&event.header);
-            let level = match ipc_types::event_kind::severity(event.kind) {
-                Severity::Info => foxglove::LogLevel::Info,
-                Severity::Warning => foxglove::LogLevel::Warning,
-                Severity::Error => foxglove::LogLevel::Error,
-                Severity::Fatal => foxglove::LogLevel::Fatal,
-            };
-            let process = ProcessKind::from_u32(event.process).map_or("unknown", ProcessKind::name);
-            let line = foxglove::LogLine {
-                timestamp: foxglove::FoxgloveTime::from_ns(time),
-                level,
-                message: format!("cycle {}: {}", event.header.cycle, event.text()),
-                name: process.to_string(),
-                file: String::new(),
-                line: 0,
-            };
+            let line = event_line(event, time);
             result = sink
                 .write_json(channel, *sequence, time, time, event)
                 .and_then(|()| sink.write_json(log_channel, *sequence, time, time, &line));
@@ -246,47 +227,12 @@ fn open_taps(node: &Node, sink: &mut Sink, time: TimeBase) -> anyhow::Result<Vec
 }
 
 /// The logger's own timing: published for the supervisor and written to the file directly.
-struct OwnTiming {
+struct Timing {
     output: Output<StageTiming>,
     channel: ChannelId,
     sequence: u32,
     time: TimeBase,
-    /// The newest navigation cycle written: a later one that is not the next says how many
-    /// the logger never received.
-    newest_nav: Option<u64>,
-}
-
-/// When the logger flushes: at least every `wall_ns` of wall time and every `sim_ns` of
-/// simulation time of the navigation states it writes.
-struct Flushing {
-    wall_ns: u64,
-    sim_ns: u64,
-    last_ns: u64,
-    /// The simulation time up to which every navigation state written is in the file, ns.
-    flushed_to_ns: u64,
-    newest_ns: u64,
-}
-
-impl Flushing {
-    /// Flushes when one of the intervals has passed since the last flush.
-    fn flush_if_due(&mut self, sink: &mut Sink, newest_ns: Option<u64>) -> anyhow::Result<()> {
-        self.newest_ns = self.newest_ns.max(newest_ns.unwrap_or(0));
-        let now = monotonic_ns();
-        if now.saturating_sub(self.last_ns) >= self.wall_ns
-            || self.newest_ns.saturating_sub(self.flushed_to_ns) >= self.sim_ns
-        {
-            sink.flush()?;
-            self.last_ns = now;
-            self.flushed_to_ns = self.newest_ns;
-        }
-        Ok(())
-    }
-
-    /// Wall time until the next flush is due.
-    fn until_due(&self) -> Duration {
-        let since = monotonic_ns().saturating_sub(self.last_ns);
-        Duration::from_nanos(self.wall_ns.saturating_sub(since).max(1))
-    }
+    samples: OwnTiming,
 }
 
 /// Writes everything queued and the scene updates it completes, flushes when a flush is due,
@@ -297,8 +243,8 @@ fn drain_all(
     taps: &mut [Box<dyn Tap>],
     sink: &mut Sink,
     scene: &mut Option<SceneLog>,
-    timing: &mut OwnTiming,
-    flushing: &mut Flushing,
+    timing: &mut Timing,
+    flushing: &mut FlushSchedule,
     received_ns: u64,
 ) -> anyhow::Result<Batch> {
     let mut batch = Batch::default();
@@ -309,27 +255,14 @@ fn drain_all(
     if let Some(scene) = scene.as_mut() {
         scene.write_ready(sink)?;
     }
-    flushing.flush_if_due(sink, batch.newest_nav_sim_ns)?;
+    if flushing.due(monotonic_ns(), batch.newest_nav_sim_ns) {
+        sink.flush()?;
+    }
     let sent = monotonic_ns();
     // One batch may hold many cycles: each is charged its share of the batch's time.
     batch.cycles = batch.nav_cycles.len();
-    let per_cycle_ns = sent.saturating_sub(received_ns) / (batch.cycles as u64).max(1);
-    for header in std::mem::take(&mut batch.nav_cycles) {
-        let mut sample = StageTiming {
-            header: Header::new(header.cycle, header.sim_time_s),
-            process: ProcessKind::Logger as u32,
-            input_received_ns: received_ns,
-            output_sent_ns: sent,
-            exec_ns: per_cycle_ns,
-            input_published_ns: header.publish_ns,
-            skipped: timing.newest_nav.map_or(0, |n| {
-                u32::try_from(header.cycle.saturating_sub(n + 1)).unwrap_or(u32::MAX)
-            }),
-            ..StageTiming::default()
-        };
-        timing.newest_nav = Some(header.cycle);
-        // Written as published, about now.
-        sample.header.publish_ns = sent;
+    let nav_cycles = std::mem::take(&mut batch.nav_cycles);
+    for sample in timing.samples.samples(&nav_cycles, received_ns, sent) {
         let time = timing.time.log_time_ns(&sample.header);
         sink.write_json(timing.channel, timing.sequence, time, time, &sample)?;
         timing.sequence = timing.sequence.wrapping_add(1);
@@ -337,14 +270,6 @@ fn drain_all(
     }
     batch.total = total;
     Ok(batch)
-}
-
-/// A positive, finite interval in s, as ns.
-fn interval_ns(key: &str, value_s: f64) -> anyhow::Result<u64> {
-    if !(value_s.is_finite() && value_s > 0.0) {
-        anyhow::bail!("{key} must be positive, not {value_s}");
-    }
-    Ok((value_s * 1e9) as u64)
 }
 
 fn run(node: &Node, config: LoggerProcessConfig) -> anyhow::Result<()> {
@@ -378,20 +303,14 @@ fn log(node: &Node, config: LoggerProcessConfig) -> anyhow::Result<()> {
     };
     let output = node.publisher::<StageTiming>()?;
     let channel = sink.add_json_topic_for::<StageTiming>(output.name())?;
-    let mut timing = OwnTiming {
+    let mut timing = Timing {
         output,
         channel,
         sequence: 0,
         time,
-        newest_nav: None,
+        samples: OwnTiming::default(),
     };
-    let mut flushing = Flushing {
-        wall_ns: flush_ns,
-        sim_ns: flush_sim_ns,
-        last_ns: monotonic_ns(),
-        flushed_to_ns: 0,
-        newest_ns: 0,
-    };
+    let mut flushing = FlushSchedule::new(flush_ns, flush_sim_ns, monotonic_ns());
     loop {
         let received = monotonic_ns();
         let batch = drain_all(
@@ -406,7 +325,7 @@ fn log(node: &Node, config: LoggerProcessConfig) -> anyhow::Result<()> {
             // Behind the loop: read on rather than sleep while it fills the buffers.
             continue;
         }
-        let mut wait = flushing.until_due();
+        let mut wait = flushing.until_due(monotonic_ns());
         if let Some(poll) = node.settings().poll_interval() {
             wait = wait.min(poll);
         }

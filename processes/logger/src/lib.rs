@@ -11,7 +11,9 @@
 //! `foxglove.SceneUpdate`, `foxglove.FrameTransform`, `foxglove.PoseInFrame`), and [`scene`]
 //! computes the run's 3D scene from the samples ([`scene::Scene`]), which [`SceneLog`] writes
 //! into a sink. [`time::TimeBase`] puts log times on the simulation clock (lockstep) or the
-//! wall clock (real time).
+//! wall clock (real time). [`observer`] holds the logger process's decisions (when to flush,
+//! which samples to keep, its own timing, the log line of an event), so the process only reads
+//! topics and writes.
 //!
 //! ```
 //! use std::io::Cursor;
@@ -32,6 +34,7 @@
 
 mod error;
 pub mod foxglove;
+pub mod observer;
 mod process;
 mod read;
 mod recover;
