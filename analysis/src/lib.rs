@@ -4,7 +4,7 @@
 //! [`Metrics`] is fed every cycle's samples in order and yields the run's [`Summary`] (least
 //! clearance per obstacle, the goal, the course swing, cross-track error inside and outside
 //! avoidance, the track regained, fin activity, the tracks' estimation error); [`MetricsSetup`]
-//! is what it needs to know of the run. [`TimingReport`] checks every stage's timing sample
+//! is what it needs to know of the run, and a [`Cycle`] the samples of one cycle it reads. [`TimingReport`] checks every stage's timing sample
 //! against the [`Budgets`] as it arrives (a [`timing::Miss`]) and summarises the run as a
 //! [`TimingSummary`], its distributions kept in fixed-size [`histogram::LatencyHistogram`]s. No IO,
 //! no clock, no IPC: the samples are all it reads.
@@ -13,5 +13,5 @@ pub mod histogram;
 pub mod metrics;
 pub mod timing;
 
-pub use metrics::{Metrics, MetricsSetup, Summary};
+pub use metrics::{Cycle, Metrics, MetricsSetup, Summary};
 pub use timing::{Budgets, TimingReport, TimingSummary};

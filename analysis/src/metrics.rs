@@ -9,6 +9,26 @@ use ipc_types::{
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
+/// The samples of one control cycle the metrics read, as the supervisor gathers them live and
+/// the report reads them from a log; a sample the cycle lacks (a stage skipped it, was down or
+/// the log lost it) is `None`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Cycle {
+    pub nav: Option<NavState>,
+    pub truth: Option<ObstacleTruth>,
+    pub tracks: Option<ObstacleTracks>,
+    pub guidance: Option<Guidance>,
+    pub fin: Option<FinCommand>,
+}
+
+impl Cycle {
+    /// Whether the four samples the loop produces every cycle are there (the tracks may
+    /// legitimately be absent of a log written before they were logged).
+    pub fn complete(&self) -> bool {
+        self.nav.is_some() && self.truth.is_some() && self.guidance.is_some() && self.fin.is_some()
+    }
+}
+
 /// Fixed facts of the run the metrics need.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MetricsSetup {
@@ -322,6 +342,20 @@ impl Metrics {
                 sum.last_cmd_rad = cmd;
             }
         }
+    }
+
+    /// Adds a cycle: [`Metrics::observe`] and [`Metrics::observe_tracks`] on its samples. A
+    /// cycle without its navigation state or its truth says nothing of the run and is left
+    /// out; returns whether it was taken.
+    pub fn observe_cycle(&mut self, cycle: &Cycle) -> bool {
+        let (Some(nav), Some(truth)) = (&cycle.nav, &cycle.truth) else {
+            return false;
+        };
+        self.observe(nav, truth, cycle.guidance.as_ref(), cycle.fin.as_ref());
+        if let Some(tracks) = &cycle.tracks {
+            self.observe_tracks(truth, tracks);
+        }
+        true
     }
 
     /// Adds the obstacle estimates of one cycle against the truth of the same cycle.

@@ -17,15 +17,8 @@ use std::path::{Path, PathBuf};
 /// The name of the metadata record that holds the run's facts (`launch_text`, `mission`, ...).
 pub use auv_vocabulary::log_metadata::RUN as RUN_METADATA;
 
-/// The samples of one control cycle; a sample the log lacks is `None`.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Cycle {
-    pub nav: Option<NavState>,
-    pub truth: Option<ObstacleTruth>,
-    pub tracks: Option<ObstacleTracks>,
-    pub guidance: Option<Guidance>,
-    pub fin: Option<FinCommand>,
-}
+/// The samples of one control cycle, as the metrics read them; a sample the log lacks is `None`.
+pub use auv_analysis::Cycle;
 
 /// One run as its logs hold it.
 #[derive(Debug, Clone)]

@@ -70,13 +70,7 @@ pub fn analyse(run: &RunLog) -> Analysis {
     let setup = metrics_setup(run);
     let mut metrics = Metrics::new(setup.clone());
     for cycle in run.cycles.values() {
-        let (Some(nav), Some(truth)) = (&cycle.nav, &cycle.truth) else {
-            continue;
-        };
-        metrics.observe(nav, truth, cycle.guidance.as_ref(), cycle.fin.as_ref());
-        if let Some(tracks) = &cycle.tracks {
-            metrics.observe_tracks(truth, tracks);
-        }
+        metrics.observe_cycle(cycle);
     }
     let period_s = run.launch.control_period_s();
     let mut timing = TimingReport::new(run.launch.deadlines.budgets(period_s)).keeping_end_to_end();

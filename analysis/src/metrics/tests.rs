@@ -256,3 +256,62 @@ fn polyline_distance() {
         );
     }
 }
+
+#[test]
+fn a_cycle_counts_when_it_has_its_navigation_state_and_truth() {
+    let mut metrics = Metrics::new(setup());
+    let header = |k| Header::new(k, k as f64 * 0.1);
+    let full = |k: u64| Cycle {
+        nav: Some(nav(k, [k as f64, 0.0, 0.0], 0.0)),
+        truth: Some(one_obstacle(header(k))),
+        tracks: Some(ObstacleTracks {
+            header: header(k),
+            ..Default::default()
+        }),
+        guidance: Some(Guidance::default()),
+        fin: Some(FinCommand::default()),
+    };
+    // (cycle, taken, complete)
+    let cases = [
+        (full(0), true, true),
+        (
+            Cycle {
+                tracks: None,
+                ..full(1)
+            },
+            true,
+            true,
+        ),
+        (
+            Cycle {
+                guidance: None,
+                fin: None,
+                ..full(2)
+            },
+            true,
+            false,
+        ),
+        (
+            Cycle {
+                truth: None,
+                ..full(3)
+            },
+            false,
+            false,
+        ),
+        (
+            Cycle {
+                nav: None,
+                ..full(4)
+            },
+            false,
+            false,
+        ),
+        (Cycle::default(), false, false),
+    ];
+    for (i, (cycle, taken, complete)) in cases.iter().enumerate() {
+        assert_eq!(metrics.observe_cycle(cycle), *taken, "case {i}");
+        assert_eq!(cycle.complete(), *complete, "case {i}");
+    }
+    assert_eq!(metrics.summary().cycles, 3);
+}

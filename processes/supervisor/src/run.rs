@@ -5,7 +5,7 @@ use crate::children::{ChildProcess, Programs};
 use crate::config::{child_config, Restart, RunContext};
 use crate::decide::{self, ExitResponse, PlannedFault, CYCLES_BEFORE_CLOSING};
 use auv_analysis::timing::{MissEvent, MissEvents, TimingReport, TimingSummary};
-use auv_analysis::{Metrics, Summary};
+use auv_analysis::{Cycle, Metrics, Summary};
 use auv_launch::{Action, ClockMode, FaultKind, LaunchFile};
 use auv_plant::ResumePoint;
 use auv_runtime::{
@@ -150,16 +150,6 @@ impl Drop for RunFiles {
     }
 }
 
-/// The samples of one cycle, gathered until all four are there.
-#[derive(Default)]
-struct CycleSamples {
-    nav: Option<NavState>,
-    truth: Option<ObstacleTruth>,
-    tracks: Option<ObstacleTracks>,
-    guidance: Option<Guidance>,
-    fin: Option<FinCommand>,
-}
-
 /// What one [`Supervisor::drain`] read.
 struct Drained {
     /// A cycle closed or a timing sample came.
@@ -203,7 +193,7 @@ struct Supervisor<'a> {
     miss_events: MissEvents,
     /// The samples of the cycles not yet handed to the metrics, boxed: a cycle's samples are
     /// kilobytes, and a map node moves its values on every insert and removal.
-    pending: BTreeMap<u64, Box<CycleSamples>>,
+    pending: BTreeMap<u64, Box<Cycle>>,
     /// The next cycle to hand to the metrics.
     next_cycle: u64,
     last_header: Header,
@@ -814,10 +804,7 @@ impl<'a> Supervisor<'a> {
         // stage skipped it or was down), once the navigation state two cycles later is.
         let newest_nav = self.last_nav.map_or(0, |n| n.header.cycle);
         while let Some((&cycle, samples)) = self.pending.first_key_value() {
-            let complete = samples.nav.is_some()
-                && samples.truth.is_some()
-                && samples.guidance.is_some()
-                && samples.fin.is_some();
+            let complete = samples.complete();
             let closed = newest_nav >= cycle + CYCLES_BEFORE_CLOSING;
             if !complete && !closed {
                 break;
@@ -835,23 +822,12 @@ impl<'a> Supervisor<'a> {
     }
 
     /// Hands a cycle's samples to the metrics.
-    fn close_cycle(&mut self, samples: CycleSamples) {
-        let CycleSamples {
-            nav: Some(nav),
-            truth: Some(truth),
-            tracks,
-            guidance,
-            fin,
-        } = samples
-        else {
-            return;
-        };
-        self.metrics
-            .observe(&nav, &truth, guidance.as_ref(), fin.as_ref());
-        if let Some(tracks) = &tracks {
-            self.metrics.observe_tracks(&truth, tracks);
+    fn close_cycle(&mut self, samples: Cycle) {
+        if self.metrics.observe_cycle(&samples) {
+            if let Some(nav) = samples.nav {
+                self.last_header = nav.header;
+            }
         }
-        self.last_header = nav.header;
     }
 
     /// Logs in-process faults as their cycle comes, refused samples and dropped outputs.
