@@ -208,7 +208,6 @@ const STILL_TOO_LONG: &[&str] = &[
     "processes/planner/src/extensions/guard.rs",
     "processes/planner/src/fuzzy.rs",
     "processes/runtime/src/node.rs",
-    "processes/supervisor/src/run.rs",
     "report/src/missing.rs",
     "report/src/plot.rs",
     "tests/src/lib.rs",
