@@ -1,7 +1,8 @@
 //! The facts the stack's crates share, each stated once: [`wrap_angle_rad`] (angles into
 //! (-pi, pi]), [`euler_rates`] (zyx Euler angle rates from body rates), [`MAX_OBSTACLES`] (the
 //! capacity of every obstacle and track array), [`FIN_HARDWARE_LIMIT_DEG`] (the fins' hard
-//! stop), [`paper`] (the paper's vehicle, obstacle and actuator figures, the defaults of the
+//! stop), [`check`] (the checks of a configuration's numbers and their error), [`paper`] (the
+//! paper's vehicle, obstacle and actuator figures, the defaults of the
 //! configurations that take them) and [`log_metadata`] (the names of a log's metadata records and of their entries, which
 //! the supervisor and logger write and the report and replay read). No dependencies, no IO: the
 //! pure libraries and the IPC types both use it.
@@ -25,6 +26,70 @@ pub mod log_metadata {
     pub const LAUNCH_FILE: &str = "launch_file";
     /// [`RUN`]: the launch file's text, from which the run can be flown again.
     pub const LAUNCH_TEXT: &str = "launch_text";
+}
+
+pub mod check {
+    //! The checks every configuration makes of its numbers, and the one error they give: a
+    //! [`ValueError`] names the key and the value. A crate's own error wraps it with what the
+    //! configuration is ("plant config `rk4_substep_s` is NaN, not a finite number").
+
+    /// A configuration number that is not what its key needs.
+    #[derive(Debug, Clone, PartialEq)]
+    pub enum ValueError {
+        NotFinite { field: String, value: f64 },
+        NotPositive { field: String, value: f64 },
+    }
+
+    impl ValueError {
+        /// The key the error is about.
+        pub fn field(&self) -> &str {
+            match self {
+                ValueError::NotFinite { field, .. } | ValueError::NotPositive { field, .. } => {
+                    field
+                }
+            }
+        }
+    }
+
+    impl std::fmt::Display for ValueError {
+        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            match self {
+                ValueError::NotFinite { field, value } => {
+                    write!(f, "`{field}` is {value}, not a finite number")
+                }
+                ValueError::NotPositive { field, value } => {
+                    write!(f, "`{field}` is {value}, must be positive")
+                }
+            }
+        }
+    }
+
+    impl std::error::Error for ValueError {}
+
+    /// `value` of key `field` is a finite number.
+    pub fn finite(field: &str, value: f64) -> Result<(), ValueError> {
+        if value.is_finite() {
+            Ok(())
+        } else {
+            Err(ValueError::NotFinite {
+                field: field.to_string(),
+                value,
+            })
+        }
+    }
+
+    /// `value` of key `field` is a finite number above 0.
+    pub fn positive(field: &str, value: f64) -> Result<(), ValueError> {
+        finite(field, value)?;
+        if value > 0.0 {
+            Ok(())
+        } else {
+            Err(ValueError::NotPositive {
+                field: field.to_string(),
+                value,
+            })
+        }
+    }
 }
 
 pub mod paper {
@@ -95,6 +160,65 @@ mod tests {
         assert!(
             got > -PI && got <= PI,
             "wrap({angle}) = {got} outside (-pi, pi]"
+        );
+    }
+
+    #[test]
+    fn a_number_is_checked_finite_and_positive_with_its_key() {
+        use check::{finite, positive, ValueError};
+        type Checked = Result<(), ValueError>;
+        let cases: [(f64, Checked, Checked); 6] = [
+            (1.5, Ok(()), Ok(())),
+            (1e-300, Ok(()), Ok(())),
+            (
+                0.0,
+                Ok(()),
+                Err(ValueError::NotPositive {
+                    field: "a.b".into(),
+                    value: 0.0,
+                }),
+            ),
+            (
+                -2.0,
+                Ok(()),
+                Err(ValueError::NotPositive {
+                    field: "a.b".into(),
+                    value: -2.0,
+                }),
+            ),
+            (
+                f64::INFINITY,
+                Err(ValueError::NotFinite {
+                    field: "a.b".into(),
+                    value: f64::INFINITY,
+                }),
+                Err(ValueError::NotFinite {
+                    field: "a.b".into(),
+                    value: f64::INFINITY,
+                }),
+            ),
+            (
+                f64::NEG_INFINITY,
+                Err(ValueError::NotFinite {
+                    field: "a.b".into(),
+                    value: f64::NEG_INFINITY,
+                }),
+                Err(ValueError::NotFinite {
+                    field: "a.b".into(),
+                    value: f64::NEG_INFINITY,
+                }),
+            ),
+        ];
+        for (value, is_finite, is_positive) in cases {
+            assert_eq!(finite("a.b", value), is_finite, "{value}");
+            assert_eq!(positive("a.b", value), is_positive, "{value}");
+        }
+        let nan = positive("a.b", f64::NAN).expect_err("NaN");
+        assert_eq!(nan.field(), "a.b");
+        assert_eq!(nan.to_string(), "`a.b` is NaN, not a finite number");
+        assert_eq!(
+            positive("x_s", -1.0).expect_err("negative").to_string(),
+            "`x_s` is -1, must be positive"
         );
     }
 

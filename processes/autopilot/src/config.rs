@@ -1,6 +1,7 @@
 //! The autopilot's tunables ([`AutopilotConfig`], one [`LoopConfig`] per fin) and their
 //! validation ([`AutopilotConfigError`]).
 
+use auv_vocabulary::check::{finite, positive, ValueError};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -108,13 +109,7 @@ impl CommandFilter {
             ("natural_frequency_radps", self.natural_frequency_radps),
             ("rate_limit_dps", self.rate_limit_dps),
         ] {
-            let field = format!("{name}.{field}");
-            if !value.is_finite() {
-                return Err(AutopilotConfigError::NotFinite { field, value });
-            }
-            if value <= 0.0 {
-                return Err(AutopilotConfigError::NotPositive { field, value });
-            }
+            positive(&format!("{name}.{field}"), value)?;
         }
         Ok(())
     }
@@ -150,10 +145,8 @@ impl Default for AutopilotConfig {
 /// Why an [`AutopilotConfig`] was refused. `field` is the full path, e.g. `rudder.kp`.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum AutopilotConfigError {
-    #[error("autopilot config `{field}` is {value}, not a finite number")]
-    NotFinite { field: String, value: f64 },
-    #[error("autopilot config `{field}` is {value}, must be positive")]
-    NotPositive { field: String, value: f64 },
+    #[error("autopilot config {0}")]
+    Value(#[from] ValueError),
     #[error(
         "autopilot config `{field}` is {value}, must be {required}: with error = command - \
          measured the NPS AUV II needs negative gains (positive rudder turns to port, positive \
@@ -184,23 +177,13 @@ impl LoopConfig {
             ("output_limit_deg", self.output_limit_deg),
             ("rate_limit_dps", self.rate_limit_dps),
         ] {
-            if !value.is_finite() {
-                return Err(AutopilotConfigError::NotFinite {
-                    field: path(field),
-                    value,
-                });
-            }
+            finite(&path(field), value)?;
         }
         for (field, value) in [
             ("output_limit_deg", self.output_limit_deg),
             ("rate_limit_dps", self.rate_limit_dps),
         ] {
-            if value <= 0.0 {
-                return Err(AutopilotConfigError::NotPositive {
-                    field: path(field),
-                    value,
-                });
-            }
+            positive(&path(field), value)?;
         }
         if self.kp >= 0.0 {
             return Err(AutopilotConfigError::WrongSign {

@@ -16,18 +16,7 @@ pub struct AutopilotProcessConfig {
 
 impl AutopilotProcessConfig {
     pub fn validate(&self) -> Result<(), AutopilotConfigError> {
-        if !self.control_period_s.is_finite() {
-            return Err(AutopilotConfigError::NotFinite {
-                field: "control_period_s".into(),
-                value: self.control_period_s,
-            });
-        }
-        if self.control_period_s <= 0.0 {
-            return Err(AutopilotConfigError::NotPositive {
-                field: "control_period_s".into(),
-                value: self.control_period_s,
-            });
-        }
+        auv_vocabulary::check::positive("control_period_s", self.control_period_s)?;
         self.autopilot.validate()
     }
 }

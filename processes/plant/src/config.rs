@@ -134,10 +134,8 @@ pub enum PlantConfigError {
     /// A state to resume from holds a non-finite number.
     #[error("the state to resume from is not finite")]
     ResumeNotFinite,
-    #[error("plant config `{field}` is {value}, not a finite number")]
-    NotFinite { field: &'static str, value: f64 },
-    #[error("plant config `{field}` is {value}, must be positive")]
-    NotPositive { field: &'static str, value: f64 },
+    #[error("plant config {0}")]
+    Value(#[from] auv_vocabulary::check::ValueError),
     #[error(
         "plant config `fin_limit_deg` is {value_deg} deg, beyond the {max_deg} deg the fins can \
          deflect"
@@ -171,13 +169,7 @@ pub enum PlantConfigError {
 }
 
 fn finite_positive(field: &'static str, value: f64) -> Result<(), PlantConfigError> {
-    if !value.is_finite() {
-        Err(PlantConfigError::NotFinite { field, value })
-    } else if value <= 0.0 {
-        Err(PlantConfigError::NotPositive { field, value })
-    } else {
-        Ok(())
-    }
+    Ok(auv_vocabulary::check::positive(field, value)?)
 }
 
 impl PlantConfig {
