@@ -45,7 +45,7 @@ pub use run::{
     restrict_to_owner, run_is_alive, sweep_stale_runs, CleanupReport, RootError, RunId, RunIdError,
 };
 pub use signals::{install_stop_handlers, request_stop, stop_requested, stop_signal};
-pub use stage::{apply_fault, run_stage, Control};
+pub use stage::{apply_fault, run_stage, Control, StageCycles, StageInputs, StageStep};
 
 #[cfg(test)]
 mod tests;

@@ -65,9 +65,8 @@ pub fn run_stage<A: Topic, B: Topic, O: Topic>(
     let output = node.publisher::<O>()?;
     let timing = node.publisher::<StageTiming>()?;
     let timeout = node.settings().input_timeout();
-    let mut last_done: Option<u64> = None;
-    // When A of the cycle in waiting arrived, ns of CLOCK_MONOTONIC.
-    let mut waiting_since: Option<(u64, u64)> = None;
+    let period = node.settings().cycle_period();
+    let mut cycles = StageCycles::default();
     loop {
         if control.refresh()? {
             reconnect(&output, &timing)?;
@@ -79,108 +78,49 @@ pub fn run_stage<A: Topic, B: Topic, O: Topic>(
                 dropped_cycle = Some(t.header.cycle);
             }
         })?;
-        let now = monotonic_ns();
-        let ready = match (a.latest(), b.latest()) {
-            (Some(x), y) if last_done.is_none_or(|done| x.header().cycle > done) => {
-                let k = x.header().cycle;
-                // The wait for the second input counts from when the first was published: a
-                // stage that did not wake for it may see it late.
-                let since = match waiting_since {
-                    Some((cycle, t)) if cycle == k => t,
-                    _ => {
-                        let published = x.header().publish_ns;
-                        let t = if published == 0 || published > now {
-                            now
-                        } else {
-                            published
-                        };
-                        waiting_since = Some((k, t));
-                        t
-                    }
+        let inputs = StageInputs {
+            first: a.latest().map(|x| *x.header()),
+            second: b.latest().map(|y| *y.header()),
+            second_refused: b.rejected_cycle(),
+            second_dropped: dropped_cycle,
+        };
+        let (wait, wake_on_first) = match cycles.next(&inputs, monotonic_ns(), timeout, period) {
+            StageStep::Compute { held } => {
+                let (Some(x), Some(y)) = (a.latest().copied(), b.latest().copied()) else {
+                    continue;
                 };
-                match y {
-                    Some(y) if y.header().cycle == k => Some((*x, *y, 0)),
-                    Some(y)
-                        if b.rejected_cycle() == Some(k)
-                            || dropped_cycle == Some(k)
-                            || Duration::from_nanos(now.saturating_sub(since)) >= timeout =>
-                    {
-                        Some((*x, *y, timing_flags::INPUT_HELD))
-                    }
-                    _ => None,
+                let (hx, hy) = (*x.header(), *y.header());
+                let received = monotonic_ns();
+                let mut sample = step(&x, &y);
+                let mut flags = if held { timing_flags::INPUT_HELD } else { 0 };
+                if let Some(effect) = node.settings().fault_at(hx.cycle) {
+                    flags |= apply_fault(effect, &mut sample);
                 }
+                let computed = monotonic_ns();
+                if flags & timing_flags::OUTPUT_DROPPED == 0 {
+                    output.publish(&sample)?;
+                }
+                let sent = monotonic_ns();
+                let skipped = cycles.computed(hx.cycle);
+                timing.publish_timing(&StageTiming {
+                    header: Header::new(hx.cycle, hx.sim_time_s),
+                    process: node.process() as u32,
+                    input_received_ns: received,
+                    output_sent_ns: sent,
+                    exec_ns: computed.saturating_sub(received),
+                    input_published_ns: hx.publish_ns.max(hy.publish_ns),
+                    flags,
+                    skipped: u32::try_from(skipped).unwrap_or(u32::MAX),
+                    ..StageTiming::default()
+                })?;
+                continue;
             }
-            _ => None,
+            StageStep::Wait {
+                timeout,
+                wake_on_first,
+            } => (timeout, wake_on_first),
         };
-        if let Some((x, y, flags)) = ready {
-            let (hx, hy) = (*x.header(), *y.header());
-            let received = monotonic_ns();
-            let mut sample = step(&x, &y);
-            let mut flags = flags;
-            let fault = node.settings().fault_at(hx.cycle);
-            if let Some(effect) = fault {
-                flags |= apply_fault(effect, &mut sample);
-            }
-            let computed = monotonic_ns();
-            if flags & timing_flags::OUTPUT_DROPPED == 0 {
-                output.publish(&sample)?;
-            }
-            let sent = monotonic_ns();
-            // Cycles gone past since the last computed one (a late stage goes on with the
-            // newest input); a restarted stage does not know what its predecessor computed.
-            let skipped = last_done.map_or(0, |done| hx.cycle.saturating_sub(done + 1));
-            timing.publish_timing(&StageTiming {
-                header: Header::new(hx.cycle, hx.sim_time_s),
-                process: node.process() as u32,
-                input_received_ns: received,
-                output_sent_ns: sent,
-                exec_ns: computed.saturating_sub(received),
-                input_published_ns: hx.publish_ns.max(hy.publish_ns),
-                flags,
-                skipped: u32::try_from(skipped).unwrap_or(u32::MAX),
-                ..StageTiming::default()
-            })?;
-            last_done = Some(hx.cycle);
-            waiting_since = None;
-            continue;
-        }
-        // With a last good B to fall back on, wake when the timeout runs out; without one
-        // there is nothing to do but wait for B.
-        // The second input (the upstream stage's output) is what completes a cycle, so that is
-        // what wakes the stage; the first (the navigation state) was published before it and
-        // is read then. Only a second input ahead of the first makes the first worth a
-        // wake-up. Until a cycle's first input is seen the wait still ends after the input
-        // timeout, so a stage whose upstream died notices the new cycle and goes on without it.
-        let b_ahead = match (a.latest(), b.latest()) {
-            (Some(x), Some(y)) => y.header().cycle > x.header().cycle,
-            (None, Some(_)) => true,
-            _ => false,
-        };
-        let wait = match waiting_since.filter(|_| b.latest().is_some()) {
-            Some((_, since)) => {
-                timeout.saturating_sub(Duration::from_nanos(now.saturating_sub(since)))
-            }
-            // Between cycles: in real time the next first input is due a period after the
-            // last one was published, and only a first input that is later than that by the
-            // input timeout needs a look; in lockstep, look every input timeout.
-            None if b.latest().is_some() => {
-                let due = node
-                    .settings()
-                    .cycle_period()
-                    .zip(a.latest())
-                    .map(|(period, x)| {
-                        let due_ns = x
-                            .header()
-                            .publish_ns
-                            .saturating_add(period.as_nanos() as u64);
-                        Duration::from_nanos(due_ns.saturating_sub(now)) + timeout
-                    });
-                due.unwrap_or(timeout).max(timeout)
-            }
-            None => Duration::MAX,
-        };
-        let wait = (wait != Duration::MAX).then_some(wait);
-        let outcome = if b_ahead {
+        let outcome = if wake_on_first {
             wait_any(&[&a, &b, control.input(), &producer_timing], wait)?
         } else {
             wait_any(&[&b, control.input(), &producer_timing], wait)?
@@ -188,6 +128,125 @@ pub fn run_stage<A: Topic, B: Topic, O: Topic>(
         if outcome == WaitOutcome::Stop {
             return Ok(());
         }
+    }
+}
+
+/// The headers of a two-input stage's newest inputs, and what it knows of the second's cycles.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StageInputs {
+    /// The newest first input (the cycle's clock: the navigation state).
+    pub first: Option<Header>,
+    /// The newest second input (the upstream stage's output).
+    pub second: Option<Header>,
+    /// The cycle of the newest second input validation refused.
+    pub second_refused: Option<u64>,
+    /// The newest cycle whose second input its producer said it dropped.
+    pub second_dropped: Option<u64>,
+}
+
+/// What a two-input stage does next.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StageStep {
+    /// Compute the cycle of the newest first input with the newest second input; `held` when
+    /// that is not the same cycle's (refused, dropped or late: the last good one).
+    Compute { held: bool },
+    /// Sleep until an input wakes the stage or `timeout` passes (`None`: no timeout); the first
+    /// input wakes it only when `wake_on_first`.
+    Wait {
+        timeout: Option<Duration>,
+        wake_on_first: bool,
+    },
+}
+
+/// The decisions of [`run_stage`], cycle by cycle, without its topics or its clock.
+///
+/// Cycle `k` is computed once, as soon as the first and the second input of `k` are there.
+/// When the second input of `k` is refused, dropped by its producer, or has not come the input
+/// timeout after the first (counted from the first's publish stamp: a stage that did not wake
+/// for it may see it late), the last good second input is used and the cycle is held. A first
+/// input newer than the cycle in waiting skips that cycle. Between cycles the stage sleeps on
+/// the second input (what completes a cycle), with a timeout only when it has a second input to
+/// fall back on: in real time until the next first input is due (a period after the last one's
+/// publish stamp) plus the input timeout, in lockstep the input timeout.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct StageCycles {
+    last_done: Option<u64>,
+    /// The cycle in waiting and since when, ns of CLOCK_MONOTONIC.
+    waiting_since: Option<(u64, u64)>,
+}
+
+impl StageCycles {
+    /// What to do at `now_ns` with `inputs`, an input timeout of `timeout` and, in real time,
+    /// the control `period`.
+    pub fn next(
+        &mut self,
+        inputs: &StageInputs,
+        now_ns: u64,
+        timeout: Duration,
+        period: Option<Duration>,
+    ) -> StageStep {
+        if let Some(x) = inputs
+            .first
+            .filter(|x| self.last_done.is_none_or(|done| x.cycle > done))
+        {
+            let k = x.cycle;
+            let since = match self.waiting_since {
+                Some((cycle, t)) if cycle == k => t,
+                _ => {
+                    let t = if x.publish_ns == 0 || x.publish_ns > now_ns {
+                        now_ns
+                    } else {
+                        x.publish_ns
+                    };
+                    self.waiting_since = Some((k, t));
+                    t
+                }
+            };
+            if let Some(y) = inputs.second {
+                if y.cycle == k {
+                    return StageStep::Compute { held: false };
+                }
+                if inputs.second_refused == Some(k)
+                    || inputs.second_dropped == Some(k)
+                    || Duration::from_nanos(now_ns.saturating_sub(since)) >= timeout
+                {
+                    return StageStep::Compute { held: true };
+                }
+            }
+        }
+        let wake_on_first = match (inputs.first, inputs.second) {
+            (Some(x), Some(y)) => y.cycle > x.cycle,
+            (None, Some(_)) => true,
+            _ => false,
+        };
+        let wait = match self.waiting_since.filter(|_| inputs.second.is_some()) {
+            Some((_, since)) => {
+                timeout.saturating_sub(Duration::from_nanos(now_ns.saturating_sub(since)))
+            }
+            None if inputs.second.is_some() => {
+                let due = period.zip(inputs.first).map(|(period, x)| {
+                    let due_ns = x.publish_ns.saturating_add(period.as_nanos() as u64);
+                    Duration::from_nanos(due_ns.saturating_sub(now_ns)).saturating_add(timeout)
+                });
+                due.unwrap_or(timeout).max(timeout)
+            }
+            None => Duration::MAX,
+        };
+        let wait = (wait != Duration::MAX).then_some(wait);
+        StageStep::Wait {
+            timeout: wait,
+            wake_on_first,
+        }
+    }
+
+    /// Records that cycle `k` was computed; returns the cycles gone past since the last one
+    /// computed (a late stage goes on with the newest input; a restarted stage does not know
+    /// what its predecessor computed).
+    pub fn computed(&mut self, k: u64) -> u64 {
+        let skipped = self.last_done.map_or(0, |done| k.saturating_sub(done + 1));
+        self.last_done = Some(k);
+        self.waiting_since = None;
+        skipped
     }
 }
 
