@@ -208,6 +208,17 @@ fn validate_refuses_exactly_the_non_finite_and_out_of_range() {
             FIN_ANGLE_SANITY_LIMIT_RAD,
         )
     });
+    check::<Actuators>(CASES, |s| {
+        within(
+            &[
+                s.rudder_rad,
+                s.stern_rad,
+                s.rudder_demand_rad,
+                s.stern_demand_rad,
+            ],
+            FIN_ANGLE_SANITY_LIMIT_RAD,
+        ) && within(&[s.speed_reference_mps], MAX_SPEED_MPS)
+    });
     check::<StageTiming>(CASES, |_| true);
     check::<SupervisorEvent>(CASES, |_| true);
     check::<RunControl>(CASES, |_| true);
