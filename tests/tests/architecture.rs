@@ -207,7 +207,6 @@ const STILL_TOO_LONG: &[&str] = &[
     "ipc-types/src/lib.rs",
     "processes/planner/src/extensions/guard.rs",
     "processes/planner/src/fuzzy.rs",
-    "processes/runtime/src/node.rs",
     "report/src/missing.rs",
     "report/src/plot.rs",
     "tests/src/lib.rs",

@@ -34,7 +34,7 @@ pub fn realtime_minus_monotonic_ns() -> i64 {
 /// every wait: a stop that lands just before the sleep still ends it at once.
 pub fn sleep_until(deadline_ns: u64) -> bool {
     loop {
-        match crate::node::wait_any_until(&[], deadline_ns) {
+        match crate::wait::wait_any_until(&[], deadline_ns) {
             Ok(crate::WaitOutcome::Stop) => return false,
             Ok(crate::WaitOutcome::Timeout) if monotonic_ns() >= deadline_ns => return true,
             // Woken by nothing (a signal), a timeout a little early, or a failed poll: look at

@@ -22,6 +22,7 @@ mod pingpong;
 mod run;
 mod signals;
 mod stage;
+mod wait;
 
 /// A process's OS settings, which the runtime applies at start-up (`auv-os`).
 pub use auv_os::{
@@ -35,10 +36,7 @@ pub use child::{
     MULTI_CALL_COMMAND, PROCESS_TABLE,
 };
 pub use clock::{monotonic_ns, realtime_minus_monotonic_ns, sleep_until};
-pub use node::{
-    observer_behind, wait_any, wait_any_through_stop, wait_any_until, Input, Node, Output,
-    RuntimeError, Services, WaitOutcome, Wakeable,
-};
+pub use node::{observer_behind, Input, Node, Output, RuntimeError, Services};
 pub use pingpong::{FloorEnd, FloorRole, FloorWait, PING_SERVICE, PONG_SERVICE};
 pub use run::{
     claim_run, cleanup_run, ensure_iceoryx_root, iceoryx_config, iceoryx_root, iceoryx_root_of,
@@ -46,6 +44,7 @@ pub use run::{
 };
 pub use signals::{install_stop_handlers, request_stop, stop_requested, stop_signal};
 pub use stage::{apply_fault, run_stage, Control, StageCycles, StageInputs, StageStep};
+pub use wait::{wait_any, wait_any_through_stop, wait_any_until, WaitOutcome, Wakeable};
 
 #[cfg(test)]
 mod tests;
