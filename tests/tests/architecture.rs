@@ -204,7 +204,6 @@ const MAX_LINES: usize = 600;
 const STILL_TOO_LONG: &[&str] = &[
     "campaign/src/avoidability.rs",
     "campaign/src/plots.rs",
-    "ipc-types/src/lib.rs",
     "processes/planner/src/extensions/guard.rs",
     "processes/planner/src/fuzzy.rs",
     "report/src/missing.rs",
