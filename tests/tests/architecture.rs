@@ -205,7 +205,6 @@ const STILL_TOO_LONG: &[&str] = &[
     "campaign/src/avoidability.rs",
     "campaign/src/plots.rs",
     "processes/planner/src/extensions/guard.rs",
-    "processes/planner/src/fuzzy.rs",
     "report/src/missing.rs",
     "report/src/plot.rs",
     "tests/src/lib.rs",
