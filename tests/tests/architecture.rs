@@ -206,7 +206,6 @@ const STILL_TOO_LONG: &[&str] = &[
     "campaign/src/plots.rs",
     "report/src/missing.rs",
     "report/src/plot.rs",
-    "tests/src/lib.rs",
     "tests/src/soak.rs",
 ];
 

@@ -1,0 +1,280 @@
+//! What runs leave on the machine and how their processes are found, waited for and ended:
+//! files of a run in `/dev/shm` and the iceoryx2 root, a run's processes, orphans, signals.
+
+use super::*;
+
+/// What run `run_id` left behind: files in `/dev/shm` with its prefix and its iceoryx2 folder.
+pub fn leftovers(run_id: &str) -> Vec<PathBuf> {
+    leftovers_of(run_id, effective_uid())
+}
+
+/// What run `run_id` of user `uid` left behind.
+pub fn leftovers_of(run_id: &str, uid: u32) -> Vec<PathBuf> {
+    let prefix = format!("auv_{run_id}_");
+    let mut found: Vec<PathBuf> = std::fs::read_dir("/dev/shm")
+        .map(|d| {
+            d.flatten()
+                .filter(|e| e.file_name().to_string_lossy().starts_with(&prefix))
+                .map(|e| e.path())
+                .collect()
+        })
+        .unwrap_or_default();
+    let root = auv_runtime::iceoryx_root_of(uid).join(run_id);
+    if root.exists() {
+        found.push(root);
+    }
+    found
+}
+
+/// Every file of this stack in `/dev/shm` and every run folder in the iceoryx2 root, with the
+/// pid of the supervisor whose run it belongs to: run ids begin with the supervisor's pid
+/// (`<pid>-<nanoseconds>`).
+pub fn all_run_files() -> Vec<(u32, PathBuf)> {
+    let mut found = Vec::new();
+    let root = auv_runtime::iceoryx_root();
+    for (dir, strip) in [(Path::new("/dev/shm"), "auv_"), (root.as_path(), "")] {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            continue;
+        };
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            let pid = name
+                .strip_prefix(strip)
+                .and_then(|n| n.split_once('-'))
+                .and_then(|(pid, _)| pid.parse::<u32>().ok());
+            if let Some(pid) = pid {
+                found.push((pid, e.path()));
+            }
+        }
+    }
+    found.sort();
+    found
+}
+
+/// The iceoryx2 files of every run supervisor process `pid` started (see [`all_run_files`]).
+pub fn files_of_supervisor(pid: u32) -> Vec<PathBuf> {
+    files_of_supervisors(&[pid])
+}
+
+/// What the open file descriptors of process `pid` point at (`/proc/PID/fd`).
+pub fn open_files(pid: u32) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(format!("/proc/{pid}/fd")) else {
+        return Vec::new();
+    };
+    entries
+        .flatten()
+        .filter_map(|e| std::fs::read_link(e.path()).ok())
+        .collect()
+}
+
+/// The command lines of the live processes that belong to run `run_id` (its children are
+/// started with `--run-id RUN_ID`); a `run_id` ending in `-` matches every run id it begins.
+pub fn processes_of_run(run_id: &str) -> Vec<String> {
+    let needle = if run_id.ends_with('-') {
+        format!("--run-id\0{run_id}")
+    } else {
+        format!("--run-id\0{run_id}\0")
+    };
+    let Ok(entries) = std::fs::read_dir("/proc") else {
+        return Vec::new();
+    };
+    entries
+        .flatten()
+        .filter_map(|e| std::fs::read(e.path().join("cmdline")).ok())
+        .map(|c| String::from_utf8_lossy(&c).into_owned())
+        .filter(|c| c.contains(&needle))
+        .map(|c| c.replace('\0', " "))
+        .collect()
+}
+
+/// Waits up to `timeout` for process `pid` (any process, not only a child) to end; true when it
+/// has. Sleeps on the process's pidfd, no polling.
+pub fn wait_gone(pid: u32, timeout: std::time::Duration) -> bool {
+    let Ok(fd) = auv_os::pidfd_open(pid) else {
+        return true; // no such process
+    };
+    let mut pfd = libc::pollfd {
+        fd: std::os::fd::AsRawFd::as_raw_fd(&fd),
+        events: libc::POLLIN,
+        revents: 0,
+    };
+    // SAFETY: one valid pollfd, on a descriptor that lives until the end of the function.
+    let ready = unsafe { libc::poll(&mut pfd, 1, timeout.as_millis() as i32) };
+    ready == 1
+}
+
+/// What [`wait_in_dir`] wakes for, to be or-ed together (inotify's masks).
+pub mod dir_events {
+    /// A file created in the folder.
+    pub const CREATED: u32 = libc::IN_CREATE;
+    /// A file moved into it (a rename into place).
+    pub const MOVED_IN: u32 = libc::IN_MOVED_TO;
+    /// A file in it written to.
+    pub const WRITTEN: u32 = libc::IN_MODIFY;
+}
+
+/// Waits up to `timeout` until `done()` holds, woken by every `events` ([`dir_events`]) of
+/// the files in `dir` (created first when missing) instead of polling; true when it held.
+pub fn wait_in_dir(
+    dir: &Path,
+    events: u32,
+    timeout: std::time::Duration,
+    mut done: impl FnMut() -> bool,
+) -> bool {
+    use std::os::unix::ffi::OsStrExt;
+    std::fs::create_dir_all(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+    let path = std::ffi::CString::new(dir.as_os_str().as_bytes()).expect("a path without NUL");
+    // SAFETY: inotify_init1 takes flags and returns a new descriptor or -1.
+    let fd = unsafe { libc::inotify_init1(libc::IN_CLOEXEC) };
+    assert!(
+        fd >= 0,
+        "inotify_init1: {}",
+        std::io::Error::last_os_error()
+    );
+    // SAFETY: a valid descriptor and a NUL-terminated path.
+    let watch = unsafe { libc::inotify_add_watch(fd, path.as_ptr(), events) };
+    assert!(
+        watch >= 0,
+        "inotify_add_watch: {}",
+        std::io::Error::last_os_error()
+    );
+    // The watch is in place before the first look: no change between the two is missed.
+    let deadline = std::time::Instant::now() + timeout;
+    let held = loop {
+        if done() {
+            break true;
+        }
+        let left = deadline.saturating_duration_since(std::time::Instant::now());
+        if left.is_zero() {
+            break false;
+        }
+        let mut pfd = libc::pollfd {
+            fd,
+            events: libc::POLLIN,
+            revents: 0,
+        };
+        // SAFETY: one valid pollfd.
+        let ready =
+            unsafe { libc::poll(&mut pfd, 1, left.as_millis().min(i32::MAX as u128) as i32) };
+        if ready == 1 {
+            let mut events = [0u8; 4096];
+            // SAFETY: reads at most the buffer's length into it.
+            unsafe { libc::read(fd, events.as_mut_ptr().cast(), events.len()) };
+        }
+    };
+    // SAFETY: `fd` is ours to close.
+    unsafe { libc::close(fd) };
+    held
+}
+
+/// Makes this process the reaper of its orphaned descendants (`PR_SET_CHILD_SUBREAPER`): the
+/// children of a supervisor killed by a test become the test's, so [`orphans`] finds every one,
+/// even one started a moment before the kill.
+pub fn become_subreaper() {
+    // SAFETY: prctl with PR_SET_CHILD_SUBREAPER takes a flag and has no memory effects.
+    let result = unsafe { libc::prctl(libc::PR_SET_CHILD_SUBREAPER, 1 as libc::c_ulong) };
+    assert_eq!(result, 0, "prctl: {}", std::io::Error::last_os_error());
+}
+
+/// The processes whose parent is this process, except `except`: after a supervisor is killed,
+/// its orphaned children (see [`become_subreaper`]).
+pub fn orphans(except: &[u32]) -> Vec<u32> {
+    let me = std::process::id();
+    let Ok(entries) = std::fs::read_dir("/proc") else {
+        return Vec::new();
+    };
+    entries
+        .flatten()
+        .filter_map(|e| e.file_name().to_str()?.parse::<u32>().ok())
+        .filter(|pid| !except.contains(pid))
+        .filter(|pid| {
+            std::fs::read_to_string(format!("/proc/{pid}/status")).is_ok_and(|s| {
+                s.lines()
+                    .find_map(|l| l.strip_prefix("PPid:"))
+                    .and_then(|p| p.trim().parse::<u32>().ok())
+                    == Some(me)
+            })
+        })
+        .collect()
+}
+
+/// What process `pid` is and where it waits, for a failure message: its name, state, kernel
+/// wait channel, pending and caught signals, and each thread's kernel stack where readable.
+pub fn describe(pid: u32) -> String {
+    let read =
+        |what: &str| std::fs::read_to_string(format!("/proc/{pid}/{what}")).unwrap_or_default();
+    let status = read("status");
+    let field = |name: &str| {
+        status
+            .lines()
+            .find_map(|l| l.strip_prefix(name))
+            .map(str::trim)
+            .unwrap_or("?")
+            .to_string()
+    };
+    let mut text = format!(
+        "{} ({}), wchan {}, SigPnd {} ShdPnd {} SigBlk {} SigCgt {}",
+        read("cmdline").replace('\0', " ").trim(),
+        field("State:"),
+        read("wchan"),
+        field("SigPnd:"),
+        field("ShdPnd:"),
+        field("SigBlk:"),
+        field("SigCgt:"),
+    );
+    if let Ok(tasks) = std::fs::read_dir(format!("/proc/{pid}/task")) {
+        for task in tasks.flatten() {
+            let tid = task.file_name().to_string_lossy().into_owned();
+            let comm = read(&format!("task/{tid}/comm"));
+            let stack = read(&format!("task/{tid}/stack"));
+            let syscall = read(&format!("task/{tid}/syscall"));
+            text.push_str(&format!(
+                "\n  thread {tid} {}, syscall {}: {}",
+                comm.trim(),
+                syscall.trim(),
+                stack.trim().replace('\n', " | ")
+            ));
+        }
+    }
+    text
+}
+
+/// Collects the exit status of child `pid` that has ended (or ends it first with SIGKILL when
+/// `kill` is set), so no zombie is left.
+pub fn reap(pid: u32, kill: bool) {
+    let pid = pid as libc::pid_t;
+    if kill {
+        // SAFETY: kill sends a signal to a process of ours.
+        unsafe { libc::kill(pid, libc::SIGKILL) };
+    }
+    let mut status = 0;
+    // SAFETY: waitpid on our own child with a valid status pointer.
+    unsafe { libc::waitpid(pid, &mut status, 0) };
+}
+
+/// The effective user id of this process.
+pub fn effective_uid() -> u32 {
+    // SAFETY: geteuid cannot fail.
+    unsafe { libc::geteuid() }
+}
+
+/// Sends SIGTERM to process `pid`.
+pub fn terminate(pid: u32) {
+    // SAFETY: kill sends a signal and touches no memory.
+    unsafe { libc::kill(pid as libc::pid_t, libc::SIGTERM) };
+}
+
+/// Sends SIGINT to process `pid` (what Ctrl-C at a terminal sends).
+pub fn interrupt(pid: u32) {
+    // SAFETY: kill sends a signal and touches no memory.
+    unsafe { libc::kill(pid as libc::pid_t, libc::SIGINT) };
+}
+
+/// The iceoryx2 files of the runs of every supervisor in `pids` (see [`all_run_files`]).
+pub fn files_of_supervisors(pids: &[u32]) -> Vec<PathBuf> {
+    all_run_files()
+        .into_iter()
+        .filter(|(pid, _)| pids.contains(pid))
+        .map(|(_, path)| path)
+        .collect()
+}
