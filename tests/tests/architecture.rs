@@ -204,7 +204,6 @@ const MAX_LINES: usize = 600;
 const STILL_TOO_LONG: &[&str] = &[
     "campaign/src/avoidability.rs",
     "campaign/src/plots.rs",
-    "report/src/plot.rs",
     "tests/src/soak.rs",
 ];
 
