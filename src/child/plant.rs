@@ -38,17 +38,16 @@ fn run(node: &auv_runtime::Node, config: PlantProcessConfig) -> anyhow::Result<(
     let mut fins = node.subscriber::<FinCommand>()?;
     // The autopilot announces there when it dropped a fin command.
     let mut autopilot_timing = node.subscriber_of::<StageTiming>(ProcessKind::Autopilot)?;
+    let outputs: [&dyn Reconnect; 4] = [&nav_out, &truth_out, &actuators_out, &timing];
     let period_ns = (period_s * 1e9).round() as u64;
     let deadline_ns = (config.fin_deadline_s * 1e9).round() as u64;
     let first = stage.first_cycle();
     let mut start_ns: Option<u64> = None;
     for k in first..stage.end_cycle() {
         // Wait until the supervisor lets cycle k go (started, and not parked before it).
-        let Some(order) = wait_order(
-            &mut control,
-            &[&nav_out, &truth_out, &actuators_out, &timing],
-            |c| c.aborted != 0 || (c.started != 0 && c.run_until_cycle >= k),
-        )?
+        let Some(order) = wait_order(&mut control, &outputs, |c| {
+            c.aborted != 0 || (c.started != 0 && c.run_until_cycle >= k)
+        })?
         else {
             return Ok(());
         };
@@ -80,7 +79,7 @@ fn run(node: &auv_runtime::Node, config: PlantProcessConfig) -> anyhow::Result<(
             &mut fins,
             &mut autopilot_timing,
             &mut control,
-            &[&nav_out, &truth_out, &actuators_out, &timing],
+            &outputs,
             k,
             until,
         )? {
@@ -114,7 +113,7 @@ fn run(node: &auv_runtime::Node, config: PlantProcessConfig) -> anyhow::Result<(
     // The run is over; stay until the supervisor has collected everything and says stop.
     loop {
         if control.refresh()? {
-            reconnect(&[&nav_out, &truth_out, &actuators_out, &timing])?;
+            reconnect(&outputs)?;
         }
         if wait_any(&[control.input()], None)? == WaitOutcome::Stop {
             return Ok(());
@@ -131,13 +130,10 @@ fn safe_state(
     actuators_out: &Output<Actuators>,
     timing: &Output<StageTiming>,
 ) -> anyhow::Result<()> {
-    let (nav, end) = stage.safe_state(k)?;
-    nav_out.publish(&nav)?;
-    actuators_out.publish(&Actuators {
-        header: nav.header,
-        ..stage.actuators(k + 1)
-    })?;
-    timing.publish_timing(&end)?;
+    let end = stage.safe_state(k)?;
+    nav_out.publish(&end.nav)?;
+    actuators_out.publish(&end.actuators)?;
+    timing.publish_timing(&end.timing)?;
     Ok(())
 }
 

@@ -296,6 +296,11 @@ impl Model {
         self.surge_ref_mps = speed_mps;
     }
 
+    /// The surge speed the speed loop holds, m/s.
+    pub(crate) fn surge_ref(&self) -> f64 {
+        self.surge_ref_mps
+    }
+
     pub(crate) fn new(config: &crate::PlantConfig) -> Option<Model> {
         let inertia = inertia_tensor();
         let mass_inverse = mass_matrix(&inertia).try_inverse()?;

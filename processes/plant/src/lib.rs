@@ -85,7 +85,7 @@ pub use config::{
 pub use plant::{wrap_angle_rad, FinDemand, Plant, StepError, VehicleState};
 pub use process::{ClockMode, PlantProcessConfig, ProcessConfigError, ResumePoint, WorldObstacle};
 pub use samples::{nav_sample, truth_sample};
-pub use stage::{Advanced, FinHold, PlantStage, PlantStageError};
+pub use stage::{Advanced, FinHold, PlantStage, PlantStageError, SafeState};
 pub use world::{Obstacle, World, WorldError, WORLD_MAX_STEP_S};
 
 #[cfg(test)]

@@ -208,6 +208,26 @@ impl Plant {
         Ok(())
     }
 
+    /// The surge speed the propeller's speed loop holds, m/s (see
+    /// [`Plant::set_speed_reference`]).
+    pub fn speed_reference_mps(&self) -> f64 {
+        self.model.surge_ref()
+    }
+
+    /// The fin limit, rad: the largest angle a demand is taken as.
+    pub fn fin_limit_rad(&self) -> f64 {
+        self.fin_limit_rad
+    }
+
+    /// `demand` as the fins take it: each angle saturated at the fin limit.
+    pub fn saturate(&self, demand: FinDemand) -> FinDemand {
+        let limit = self.fin_limit_rad;
+        FinDemand {
+            rudder_rad: demand.rudder_rad.clamp(-limit, limit),
+            stern_rad: demand.stern_rad.clamp(-limit, limit),
+        }
+    }
+
     /// The state after the last step.
     pub fn state(&self) -> &VehicleState {
         &self.state
@@ -236,9 +256,10 @@ impl Plant {
             return Ok(());
         }
         let limit = self.fin_limit_rad;
+        let saturated = self.saturate(demand);
         let commands = Commands {
-            rudder_rad: demand.rudder_rad.clamp(-limit, limit),
-            stern_rad: demand.stern_rad.clamp(-limit, limit),
+            rudder_rad: saturated.rudder_rad,
+            stern_rad: saturated.stern_rad,
         };
         let substeps = (dt_s / self.config.rk4_substep_s - SUBSTEP_COUNT_TOLERANCE)
             .ceil()

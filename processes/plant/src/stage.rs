@@ -73,6 +73,15 @@ pub struct Advanced {
     pub flags: u32,
 }
 
+/// What the safe state leaves: the samples of the cycle after the abort, all of one header.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SafeState {
+    pub nav: NavState,
+    pub actuators: Actuators,
+    /// The timing sample that ends the run (`end_reason::ABORTED`).
+    pub timing: StageTiming,
+}
+
 /// The plant process's computation: the vehicle, the obstacles and the fin hold of a run, from
 /// the cycle it starts at (0, or where a restarted plant resumes) to the time limit. The
 /// process publishes [`PlantStage::nav`], [`PlantStage::truth`] and [`PlantStage::actuators`]
@@ -87,11 +96,8 @@ pub struct PlantStage {
     period_s: f64,
     first_cycle: u64,
     max_cycles: u64,
-    fin_limit_rad: f64,
     /// The fin demand the plant last stepped with, saturated at the fin limit.
     applied: FinDemand,
-    /// The surge speed the propeller's loop holds, m/s.
-    speed_reference_mps: f64,
 }
 
 impl PlantStage {
@@ -114,9 +120,7 @@ impl PlantStage {
             period_s,
             first_cycle,
             max_cycles: config.max_cycles(),
-            fin_limit_rad: config.plant.fin_limit_deg.to_radians(),
             applied: FinDemand::default(),
-            speed_reference_mps: config.plant.surge_speed_mps,
         })
     }
 
@@ -148,34 +152,30 @@ impl PlantStage {
     /// The actuators at the start of cycle `k`: the fins and the demand they move toward, the
     /// propeller and the speed its loop holds.
     pub fn actuators(&self, k: u64) -> Actuators {
+        self.actuators_at(self.header(k))
+    }
+
+    fn actuators_at(&self, header: Header) -> Actuators {
         let state = self.plant.state();
+        let limit = self.plant.fin_limit_rad();
         let saturated = |demand: f64, bit: u32| {
-            if demand.abs() >= self.fin_limit_rad {
+            if demand.abs() >= limit {
                 bit
             } else {
                 0
             }
         };
         Actuators {
-            header: self.header(k),
+            header,
             rudder_rad: state.rudder_rad,
             stern_rad: state.stern_rad,
             rudder_demand_rad: self.applied.rudder_rad,
             stern_demand_rad: self.applied.stern_rad,
             propeller_radps: state.propeller_radps,
-            speed_reference_mps: self.speed_reference_mps,
+            speed_reference_mps: self.plant.speed_reference_mps(),
             flags: saturated(self.applied.rudder_rad, actuator_flags::RUDDER_SATURATED)
                 | saturated(self.applied.stern_rad, actuator_flags::STERN_SATURATED),
             _reserved: 0,
-        }
-    }
-
-    /// The demand as the fins take it: saturated at the fin limit.
-    fn saturate(&self, demand: FinDemand) -> FinDemand {
-        let limit = self.fin_limit_rad;
-        FinDemand {
-            rudder_rad: demand.rudder_rad.clamp(-limit, limit),
-            stern_rad: demand.stern_rad.clamp(-limit, limit),
         }
     }
 
@@ -198,35 +198,37 @@ impl PlantStage {
         if end_reason == end_reason::NONE {
             self.plant.step(demand, self.period_s)?;
             self.world.step(self.period_s)?;
-            self.applied = self.saturate(demand);
+            self.applied = self.plant.saturate(demand);
         }
         Ok(Advanced { end_reason, flags })
     }
 
     /// The safe state of a mission aborted in cycle `k`: rudder amidships, stern plane to full
     /// rise (negative in the NPS AUV II convention: nose up), propeller push off, for one
-    /// control period. Returns where that leaves the vehicle at cycle `k + 1` and the timing
-    /// sample that ends the run.
-    pub fn safe_state(&mut self, k: u64) -> Result<(NavState, StageTiming), PlantStageError> {
+    /// control period. Returns the samples of cycle `k + 1` that say where that leaves the
+    /// vehicle and end the run.
+    pub fn safe_state(&mut self, k: u64) -> Result<SafeState, PlantStageError> {
         self.plant.set_speed_reference(0.0)?;
-        self.speed_reference_mps = 0.0;
         let demand = FinDemand {
             rudder_rad: 0.0,
-            stern_rad: -self.fin_limit_rad,
+            stern_rad: -self.plant.fin_limit_rad(),
         };
         self.plant.step(demand, self.period_s)?;
         self.world.step(self.period_s)?;
-        self.applied = self.saturate(demand);
+        self.applied = self.plant.saturate(demand);
         // The time of the cycle after `k` as the plant's clock counts it: `k`'s time plus one
         // period (not `(k + 1) * period`, which can differ in the last bit).
         let next = Header::new(k + 1, k as f64 * self.period_s + self.period_s);
-        let timing = StageTiming {
-            header: next,
-            process: ProcessKind::Plant as u32,
-            end_reason: end_reason::ABORTED,
-            flags: timing_flags::SAFE_STATE,
-            ..StageTiming::default()
-        };
-        Ok((nav_sample(next, self.plant.state()), timing))
+        Ok(SafeState {
+            nav: nav_sample(next, self.plant.state()),
+            actuators: self.actuators_at(next),
+            timing: StageTiming {
+                header: next,
+                process: ProcessKind::Plant as u32,
+                end_reason: end_reason::ABORTED,
+                flags: timing_flags::SAFE_STATE,
+                ..StageTiming::default()
+            },
+        })
     }
 }

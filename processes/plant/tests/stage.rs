@@ -165,7 +165,9 @@ fn an_abort_applies_the_safe_state_and_ends_the_run_a_cycle_later() {
             .expect("step");
     }
     let before = stage.nav(20);
-    let (nav, timing) = stage.safe_state(20).expect("safe state");
+    let end = stage.safe_state(20).expect("safe state");
+    let (nav, timing) = (end.nav, end.timing);
+    assert_eq!(end.actuators.header, nav.header);
     assert_eq!(nav.header.cycle, 21);
     assert_eq!(nav.header.sim_time_s, 20.0 * PERIOD_S + PERIOD_S);
     assert_eq!(timing.header, nav.header);
