@@ -27,10 +27,30 @@ impl Cycle {
     pub fn complete(&self) -> bool {
         self.nav.is_some() && self.truth.is_some() && self.guidance.is_some() && self.fin.is_some()
     }
+
+    /// Takes any topic's sample into the cycle if it is one of the cycle's (true), so a reader
+    /// can hand it every topic it reads without knowing which the metrics use.
+    pub fn feed<T: ipc_types::Topic>(&mut self, sample: &T) -> bool {
+        let sample: &dyn std::any::Any = sample;
+        if let Some(s) = sample.downcast_ref::<NavState>() {
+            self.nav = Some(*s);
+        } else if let Some(s) = sample.downcast_ref::<ObstacleTruth>() {
+            self.truth = Some(*s);
+        } else if let Some(s) = sample.downcast_ref::<ObstacleTracks>() {
+            self.tracks = Some(*s);
+        } else if let Some(s) = sample.downcast_ref::<Guidance>() {
+            self.guidance = Some(*s);
+        } else if let Some(s) = sample.downcast_ref::<FinCommand>() {
+            self.fin = Some(*s);
+        } else {
+            return false;
+        }
+        true
+    }
 }
 
 /// Fixed facts of the run the metrics need.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MetricsSetup {
     /// The track's waypoints, NED, m.
     pub waypoints_m: Vec<[f64; 3]>,

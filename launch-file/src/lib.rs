@@ -220,6 +220,15 @@ impl LaunchFile {
         }
     }
 
+    /// What the analysis of the run needs of it, as the run records it in its log.
+    pub fn run_setup(&self) -> auv_analysis::RunSetup {
+        auv_analysis::RunSetup {
+            mission: self.mission.name.clone(),
+            metrics: self.metrics_setup(),
+            budgets: self.deadlines.budgets(self.control_period_s()),
+        }
+    }
+
     /// Reads and validates `path`.
     pub fn load(path: &Path) -> Result<LaunchFile, LaunchError> {
         let text = read_launch_text(path).map_err(|e| LaunchError::Unreadable {

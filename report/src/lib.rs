@@ -37,10 +37,10 @@ pub enum ReportError {
     },
     #[error("{}: not a readable MCAP file: {message}", path.display())]
     Mcap { path: PathBuf, message: String },
-    #[error("{}: no `run` metadata record with the launch file (not a log of `auv run`?)", .0.display())]
+    #[error("{}: no `run` metadata record with the run's setup (not a log of `auv run`?)", .0.display())]
     NoRunMetadata(PathBuf),
-    #[error("{}: the launch file in its metadata is refused: {message}", path.display())]
-    Launch { path: PathBuf, message: String },
+    #[error("{}: the run's setup in its metadata does not read: {message}", path.display())]
+    Setup { path: PathBuf, message: String },
     #[error("{}: no navigation state in the log", .0.display())]
     Empty(PathBuf),
     #[error("the embedded font does not load")]
@@ -378,7 +378,7 @@ algorithm = { kind = "vff", attract_magnitude = 1.0, track_magnitude = 0.5, repu
         RunLog {
             files: vec![PathBuf::from("unit.mcap")],
             metadata: BTreeMap::new(),
-            launch,
+            setup: launch.run_setup(),
             cycles: cycles
                 .into_iter()
                 .enumerate()

@@ -3,7 +3,7 @@
 //! continuations, each sample once.
 
 use crate::ReportError;
-use auv_launch::LaunchFile;
+use auv_analysis::RunSetup;
 use auv_logger::LogFile;
 use auv_vocabulary::log_metadata;
 use ipc_types::{
@@ -27,8 +27,8 @@ pub struct RunLog {
     pub files: Vec<PathBuf>,
     /// The `run` metadata record of the first file.
     pub metadata: BTreeMap<String, String>,
-    /// The launch file the run was started with, from `launch_text`.
-    pub launch: LaunchFile,
+    /// What the run's numbers are computed with, as the run recorded it (`run_setup`).
+    pub setup: RunSetup,
     /// Every cycle any pipeline sample was logged for.
     pub cycles: BTreeMap<u64, Cycle>,
     /// Stage timings in file order, one per process and cycle.
@@ -131,19 +131,16 @@ impl RunLog {
         }
         let metadata = metadata.ok_or_else(|| ReportError::NoRunMetadata(first.clone()))?;
         let text = metadata
-            .get(log_metadata::LAUNCH_TEXT)
+            .get(log_metadata::RUN_SETUP)
             .ok_or_else(|| ReportError::NoRunMetadata(first.clone()))?;
-        let name = metadata
-            .get(log_metadata::LAUNCH_FILE)
-            .map_or_else(|| first.clone(), PathBuf::from);
-        let launch = LaunchFile::parse(&name, text).map_err(|e| ReportError::Launch {
+        let setup = serde_json::from_str(text).map_err(|e| ReportError::Setup {
             path: first.clone(),
             message: e.to_string(),
         })?;
         Ok(RunLog {
             files,
             metadata,
-            launch,
+            setup,
             cycles: run.cycles,
             timings: run.timings,
             events: run.events,
@@ -153,11 +150,11 @@ impl RunLog {
         })
     }
 
-    /// The run's mission name (from the metadata, else the launch file).
+    /// The run's mission name (from the metadata, else the run's setup).
     pub fn mission(&self) -> &str {
         self.metadata
             .get(log_metadata::MISSION)
-            .map_or(self.launch.mission.name.as_str(), String::as_str)
+            .map_or(self.setup.mission.as_str(), String::as_str)
     }
 
     /// The run id, when the metadata has one.

@@ -60,9 +60,9 @@ pub struct Analysis {
     pub vehicle_radius_m: f64,
 }
 
-/// The setup of the run's metrics, from its launch file, as the supervisor makes it.
+/// The setup of the run's metrics, as the run recorded it.
 pub fn metrics_setup(run: &RunLog) -> MetricsSetup {
-    run.launch.metrics_setup()
+    run.setup.metrics.clone()
 }
 
 /// The run's metrics, timing, series and closest approaches.
@@ -72,8 +72,7 @@ pub fn analyse(run: &RunLog) -> Analysis {
     for cycle in run.cycles.values() {
         metrics.observe_cycle(cycle);
     }
-    let period_s = run.launch.control_period_s();
-    let mut timing = TimingReport::new(run.launch.deadlines.budgets(period_s)).keeping_end_to_end();
+    let mut timing = TimingReport::new(run.setup.budgets.clone()).keeping_end_to_end();
     for nav in run.cycles.values().filter_map(|c| c.nav.as_ref()) {
         timing.observe_nav(nav.header.cycle, nav.header.publish_ns);
     }

@@ -26,6 +26,9 @@ pub mod log_metadata {
     pub const LAUNCH_FILE: &str = "launch_file";
     /// [`RUN`]: the launch file's text, from which the run can be flown again.
     pub const LAUNCH_TEXT: &str = "launch_text";
+    /// [`RUN`]: what the run's metrics and timing are computed with, as JSON (an
+    /// `auv_analysis::RunSetup`): a reader needs no launch file to recompute them.
+    pub const RUN_SETUP: &str = "run_setup";
 }
 
 pub mod check {

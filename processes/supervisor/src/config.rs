@@ -81,6 +81,8 @@ pub fn child_config(
         ClockMode::Lockstep => "lockstep",
         ClockMode::Realtime => "realtime",
     };
+    let setup = serde_json::to_string(&launch.run_setup())
+        .map_err(|e| format!("writing the run's setup: {e}"))?;
     let metadata: BTreeMap<String, String> = [
         (log_metadata::RUN_ID, run.to_string()),
         (log_metadata::MISSION, launch.mission.name.clone()),
@@ -91,6 +93,7 @@ pub fn child_config(
         ),
         (log_metadata::LAUNCH_FILE, launch_path.display().to_string()),
         (log_metadata::LAUNCH_TEXT, launch_text.to_string()),
+        (log_metadata::RUN_SETUP, setup),
     ]
     .into_iter()
     .map(|(key, value)| (key.to_string(), value))

@@ -6,13 +6,17 @@
 //! every cycle's samples to the run's `auv_analysis::Metrics`, notices a child that dies or a
 //! run that stalls, stops the children in order (logger last to see data, first to be stopped)
 //! and returns a [`RunOutcome`] with the [`Summary`]. Whatever happens, a run leaves no process
-//! and no iceoryx2 file behind. [`run_and_report`] is `auv run`: the run and its printed
+//! and no iceoryx2 file behind. What the run does is decided by [`engine::Engine`], a state
+//! machine fed with what `run` reads and sees (samples, timing, deaths, joins, the time) and
+//! answering with [`engine::Effect`]s that `run` carries out; its decisions are
+//! [`decide`]'s pure functions. [`run_and_report`] is `auv run`: the run and its printed
 //! summary.
 
 mod children;
 pub mod config;
 pub mod cpu_claim;
 pub mod decide;
+pub mod engine;
 mod run;
 
 use auv_analysis::Summary;

@@ -1,20 +1,18 @@
-//! One run of a launch file: services, children, the monitoring loop, fault injection and
-//! responses, and the orderly stop.
+//! One run of a launch file, its IO: services, children, the monitoring loop that feeds the
+//! [`Engine`] what it reads and carries out what the engine decides, and the orderly stop.
 
 use crate::children::{ChildProcess, Programs};
 use crate::config::{child_config, Restart, RunContext};
-use crate::decide::{self, ExitResponse, PlannedFault, CYCLES_BEFORE_CLOSING};
-use auv_analysis::timing::{MissEvent, MissEvents, TimingReport, TimingSummary};
-use auv_analysis::{Cycle, Metrics, Summary};
-use auv_launch::{Action, ClockMode, FaultKind, LaunchFile};
-use auv_plant::ResumePoint;
+use crate::engine::{Effect, Engine, EngineOptions, Joined, Signal};
+use auv_analysis::timing::TimingSummary;
+use auv_analysis::Summary;
+use auv_launch::{ClockMode, LaunchFile};
 use auv_runtime::{
     cleanup_run, observer_behind, stop_requested, wait_any, wait_any_through_stop, Input, Node,
     Output, RunId, RuntimeError, Services, WaitOutcome, Wakeable,
 };
 use ipc_types::{
-    end_reason, event_kind, FinCommand, Guidance, Header, NavState, ObstacleTracks, ObstacleTruth,
-    ProcessKind, RunControl, StageTiming, SupervisorEvent, Topic,
+    ProcessKind, Publisher, RunControl, StageTiming, SupervisorEvent, Topic, TopicVisitor,
 };
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -22,7 +20,6 @@ use std::time::{Duration, Instant};
 
 mod follow;
 mod lifecycle;
-mod respond;
 
 /// Told the run's id and every child's pid once all have joined.
 pub type StartedHook = fn(&RunId, &[(ProcessKind, u32)]);
@@ -154,25 +151,52 @@ impl Drop for RunFiles {
     }
 }
 
-/// What one [`Supervisor::drain`] read.
-struct Drained {
-    /// A cycle closed or a timing sample came.
-    moved: bool,
-    /// Navigation states read: how far behind the loop the supervisor's poll is.
-    nav_samples: usize,
+/// A per-cycle topic the supervisor reads: every topic of `ipc_types::for_each_topic` with one
+/// sample a cycle, a single publisher, and the supervisor among its readers.
+trait Watched {
+    /// Reads everything queued into `engine`; how many samples there were.
+    fn drain(&mut self, engine: &mut Engine, at: Instant) -> Result<usize, RuntimeError>;
+    /// The topic, its publisher and how many samples it refused so far.
+    fn refused(&self) -> (&'static str, ProcessKind, u64);
+    fn wakeable(&self) -> &dyn Wakeable;
 }
 
-/// The supervisor's view of the topics.
-struct Watch {
-    nav: Input<NavState>,
-    truth: Input<ObstacleTruth>,
-    tracks: Input<ObstacleTracks>,
-    guidance: Input<Guidance>,
-    fin: Input<FinCommand>,
-    timing: Vec<Input<StageTiming>>,
+impl<T: Topic> Watched for Input<T> {
+    fn drain(&mut self, engine: &mut Engine, at: Instant) -> Result<usize, RuntimeError> {
+        self.receive_each(|s| engine.sample(s, at))
+    }
+    fn refused(&self) -> (&'static str, ProcessKind, u64) {
+        let publisher = match T::PUBLISHER {
+            Publisher::One(p) => p,
+            Publisher::EachChild => ProcessKind::Supervisor,
+        };
+        (T::NAME, publisher, self.rejected())
+    }
+    fn wakeable(&self) -> &dyn Wakeable {
+        self
+    }
 }
 
-/// Everything the supervisor holds while a run goes on.
+/// Opens the supervisor's [`Watched`] topics.
+struct OpenWatched<'n> {
+    node: &'n Node,
+    watched: Vec<Box<dyn Watched>>,
+}
+
+impl TopicVisitor for OpenWatched<'_> {
+    type Error = RuntimeError;
+    fn visit<T: Topic>(&mut self) -> Result<(), RuntimeError> {
+        let read = T::ONE_PER_CYCLE
+            && matches!(T::PUBLISHER, Publisher::One(_))
+            && T::SUBSCRIBERS.contains(&ProcessKind::Supervisor);
+        if read {
+            self.watched.push(Box::new(self.node.subscriber::<T>()?));
+        }
+        Ok(())
+    }
+}
+
+/// The IO of a run: the topics, the children and the engine that decides what to do with them.
 struct Supervisor<'a> {
     launch: &'a LaunchFile,
     launch_path: &'a Path,
@@ -184,55 +208,12 @@ struct Supervisor<'a> {
     node: Node,
     services: Services,
     control: Output<RunControl>,
-    /// In lockstep, a cycle the run is held at until the logger has written it (see
-    /// [`Self::held_until`]).
-    logger_hold: Option<u64>,
-    order: RunControl,
     events: Output<SupervisorEvent>,
-    watch: Watch,
+    /// The per-cycle topics, the control loop's first first.
+    watched: Vec<Box<dyn Watched>>,
+    timing: Vec<Input<StageTiming>>,
     children: Vec<ChildProcess>,
-    metrics: Metrics,
-    timing: TimingReport,
-    /// The deadline-miss events, at most [`MISS_EVENTS_PER_S`] a second per process.
-    miss_events: MissEvents,
-    /// The samples of the cycles not yet handed to the metrics, boxed: a cycle's samples are
-    /// kilobytes, and a map node moves its values on every insert and removal.
-    pending: BTreeMap<u64, Box<Cycle>>,
-    /// The next cycle to hand to the metrics.
-    next_cycle: u64,
-    last_header: Header,
-    /// The newest navigation state: where a restarted plant resumes.
-    last_nav: Option<NavState>,
-    /// The plant's last cycle and why it ended there.
-    end: Option<(u64, u32)>,
-    /// When the supervisor learnt of the end.
-    end_seen: Option<Instant>,
-    /// Cycles each process has reported, and when it last did (wall time).
-    answered: BTreeMap<ProcessKind, u64>,
-    last_report: BTreeMap<ProcessKind, Instant>,
-    restarts: BTreeMap<ProcessKind, u32>,
-    faults: Vec<PlannedFault>,
-    /// In-process faults (slow, corrupt, drop) to log when their cycle comes.
-    announced: Vec<(u64, ProcessKind, String)>,
-    /// Refused samples reported so far per topic, and the cycle of the last report.
-    seen_rejected: BTreeMap<&'static str, (u64, Option<u64>)>,
-    /// Processes whose last timing said they dropped their output.
-    dropping: BTreeMap<&'static str, bool>,
-    /// Processes stopped by an injected hang and when to let them go on.
-    stopped: Vec<(ProcessKind, Instant)>,
-    /// Processes reported hung, and when, until they report again.
-    hung: Vec<(ProcessKind, Instant)>,
-    /// When each recent navigation state arrived: from then on its cycle is expected of every
-    /// process.
-    nav_arrival: BTreeMap<u64, Instant>,
-    /// No process is expected to have answered anything it received before this (the run was
-    /// held for a fault or a restart).
-    expect_from: Instant,
-    /// When iceoryx2 was last asked for dead nodes.
-    dead_node_check: Instant,
-    log_paths: Vec<PathBuf>,
-    incidents: Vec<Incident>,
-    started_at: Instant,
+    engine: Engine,
 }
 
 /// Runs `launch` (read from `launch_path`, whose text is `launch_text`) to its end.
@@ -308,45 +289,58 @@ impl<'a> Supervisor<'a> {
         self.launch.mission.clock == ClockMode::Lockstep
     }
 
-    fn period(&self) -> Duration {
-        Duration::from_secs_f64(self.launch.control_period_s())
+    /// The children running.
+    fn running(&self) -> Vec<ProcessKind> {
+        self.children.iter().map(|c| c.kind).collect()
     }
 
-    /// How long a process may answer nothing before it counts as hung.
-    fn hang_limit(&self) -> Duration {
-        decide::hang_limit(&self.launch.deadlines, self.lockstep(), self.period())
+    fn child(&mut self, kind: ProcessKind) -> Option<&mut ChildProcess> {
+        self.children.iter_mut().find(|c| c.kind == kind)
     }
 
-    fn publish_order(&mut self) -> Result<(), RunError> {
-        self.order.header = Header::new(self.last_header.cycle, self.last_header.sim_time_s);
-        self.control.publish(&self.order)?;
-        Ok(())
-    }
-
-    /// Records and logs an incident at the current cycle.
-    fn incident(
-        &mut self,
-        kind: u32,
-        process: ProcessKind,
-        value: f64,
-        text: String,
-    ) -> Result<(), RunError> {
-        let cycle = self.last_nav.map_or(0, |n| n.header.cycle);
-        tracing::info!(process = process.name(), cycle, "{text}");
-        self.events.publish(&SupervisorEvent::new(
-            Header::new(cycle, cycle as f64 * self.launch.control_period_s()),
-            kind,
-            process,
-            value,
-            &text,
-        ))?;
-        self.incidents.push(Incident {
-            cycle,
-            kind,
-            process,
-            text,
-        });
-        Ok(())
+    /// Carries out what the engine asked, in order; true when there was anything to do.
+    fn apply(&mut self, effects: Vec<Effect>) -> Result<bool, RunError> {
+        let any = !effects.is_empty();
+        for effect in effects {
+            match effect {
+                Effect::Order(order) => self.control.publish(&order)?,
+                Effect::Incident(event) => {
+                    tracing::info!(
+                        process =
+                            ProcessKind::from_u32(event.process).map_or("?", ProcessKind::name),
+                        cycle = event.header.cycle,
+                        "{}",
+                        event.text()
+                    );
+                    self.events.publish(&event)?;
+                }
+                Effect::Miss(event) => self.events.publish(&event)?,
+                Effect::Signal(kind, signal) => {
+                    let signal = match signal {
+                        Signal::Kill => libc::SIGKILL,
+                        Signal::Stop => libc::SIGSTOP,
+                        Signal::Continue => libc::SIGCONT,
+                    };
+                    if let Some(child) = self.child(kind) {
+                        child.signal(signal);
+                    }
+                }
+                Effect::Reap {
+                    process,
+                    within,
+                    answer,
+                } => {
+                    if let Some(child) = self.child(process) {
+                        child.wait_for(within);
+                    }
+                    if answer {
+                        self.handle_exits()?;
+                    }
+                }
+                Effect::Restart { process, backoff } => self.restart(process, backoff)?,
+            }
+        }
+        Ok(any)
     }
 
     fn run(&mut self) -> Result<RunOutcome, RunError> {
@@ -359,36 +353,13 @@ impl<'a> Supervisor<'a> {
                 self.children.iter().map(|c| (c.kind, c.pid())).collect();
             report(&self.run_id, &pids);
         }
-        self.started_at = Instant::now();
-        let text = format!("run {} started", self.run_id);
-        self.incident(event_kind::RUN_STARTED, ProcessKind::Supervisor, 0.0, text)?;
-        if self.lockstep() {
-            // Held at cycle 0 until the logger has written it: a subscriber connects to a
-            // publisher when it first reads, and a lockstep loop could otherwise fill a
-            // buffer the logger has not connected to yet, whose samples no wait can save.
-            self.logger_hold = Some(0);
-            self.order.run_until_cycle = self.held_until();
-        }
-        self.order.started = 1;
-        self.publish_order()?;
+        let started_at = Instant::now();
+        let effects = self.engine.started(&self.run_id.to_string(), started_at);
+        self.apply(effects)?;
         let end = self.follow()?;
-        let wall_time = self.started_at.elapsed();
-        let (kind, text) = match end {
-            RunEnd::MissionComplete => (event_kind::MISSION_COMPLETE, "mission complete"),
-            RunEnd::WaypointMissed => (
-                event_kind::WAYPOINT_MISSED,
-                "the planner gave up on a waypoint it kept missing",
-            ),
-            RunEnd::TimeLimit => (event_kind::TIME_LIMIT, "time limit reached"),
-            RunEnd::Aborted => (
-                event_kind::RUN_ABORTED,
-                "mission aborted; vehicle in its safe state",
-            ),
-            RunEnd::Interrupted { .. } => (event_kind::RUN_INTERRUPTED, "stopped by a signal"),
-        };
-        let held = self.miss_events.flush();
-        self.publish_misses(held)?;
-        self.incident(kind, ProcessKind::Supervisor, 0.0, text.to_string())?;
+        let wall_time = started_at.elapsed();
+        let effects = self.engine.ended(end);
+        self.apply(effects)?;
         // The logger first: every sample is published by now, and it drains its queues on
         // SIGTERM.
         let logger = self.stop_logger(self.options.logger_grace)?;
@@ -397,41 +368,20 @@ impl<'a> Supervisor<'a> {
         // outcome as it was: the summary still goes out, and the exit code says the log is
         // incomplete.
         if let Some(Err(why)) = &logger {
-            let text = format!("the logger did not finish the log ({why})");
-            self.incident(event_kind::PROCESS_EXITED, ProcessKind::Logger, 0.0, text)?;
+            let effect = self.engine.log_unfinished(why);
+            self.apply(vec![effect])?;
         }
+        let (summary, cycles_per_process, timing, incidents) = self.engine.results();
         Ok(RunOutcome {
             run_id: self.run_id.clone(),
             end,
-            summary: self.metrics.summary(),
-            log_paths: self.log_paths.clone(),
+            summary,
+            log_paths: self.engine.log_paths().to_vec(),
             wall_time,
-            cycles_per_process: self.answered.clone(),
-            timing: self.timing.summary(),
-            incidents: self.incidents.clone(),
+            cycles_per_process,
+            timing,
+            incidents,
             log_complete: matches!(logger, Some(Ok(()))),
         })
     }
-
-    /// The last cycle a lockstep run may go to: the [`Self::barrier`], or before it the cycle
-    /// the run waits at for the logger.
-    fn held_until(&self) -> u64 {
-        self.logger_hold
-            .map_or(self.barrier(), |h| h.min(self.barrier()))
-    }
-
-    /// The cycle before the next planned fault: a lockstep run is held there while the fault is
-    /// injected.
-    fn barrier(&self) -> u64 {
-        self.faults
-            .first()
-            .map_or(u64::MAX, |f| f.cycle.saturating_sub(1))
-    }
 }
-
-/// Deadline misses published one by one per process and second; the rest of the second's go
-/// out in one event. Above 50 Hz a stage can miss more deadlines than this.
-const MISS_EVENTS_PER_S: u32 = 50;
-
-/// How often iceoryx2 is asked for the run's dead nodes.
-const DEAD_NODE_CHECK: Duration = Duration::from_millis(500);

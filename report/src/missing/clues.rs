@@ -121,7 +121,7 @@ const END_KINDS: [u32; 5] = [
 
 impl Clues {
     pub(super) fn of(run: &RunLog) -> Clues {
-        let period_s = run.launch.control_period_s();
+        let period_s = run.setup.control_period_s();
         // Whole cycles covering `s` seconds (a non-finite or negative span covers none).
         let cycles_in = |s: f64| (s / period_s).ceil() as u64;
         let reach = cycles_in(EVENT_REACH_S).max(1);

@@ -1,5 +1,5 @@
-//! Following a run: reading every topic, closing cycles into the metrics, reporting refused
-//! samples, dropped outputs and deadline misses, and noticing the end.
+//! Following a run: reading every topic into the engine, watching the children, and carrying
+//! out the restarts the engine decides.
 
 use super::*;
 
@@ -8,63 +8,55 @@ impl<'a> Supervisor<'a> {
     pub(super) fn follow(&mut self) -> Result<RunEnd, RunError> {
         /// Longest sleep between checks of the children.
         const TICK: Duration = Duration::from_millis(20);
-        let mut last_progress = Instant::now();
         // Lockstep runs go as fast as they can: show how far, in cycles of the time limit.
         let mut bar = self.lockstep().then(|| {
             let cycles = self.launch.mission.time_limit_s / self.launch.control_period_s();
             auv_console::progress::Progress::new(cycles.ceil() as u64, "lockstep run", "cycles")
         });
         loop {
-            let drained = self.drain()?;
-            if drained.moved {
-                last_progress = Instant::now();
-            }
+            let backlog = self.drain()?;
             if let Some(bar) = &mut bar {
-                bar.set(self.next_cycle);
+                bar.set(self.engine.next_cycle());
             }
-            // Released once the logger has written the held cycle, or when there is no logger
-            // to wait for (it died, or hangs and the launch file lets the run go on without it).
-            let logger = ProcessKind::Logger;
-            let released = self.logger_hold.is_some_and(|hold| {
-                self.answered.get(&logger).is_some_and(|n| *n > hold)
-                    || !self.children.iter().any(|c| c.kind == logger)
-                    || self.hung.iter().any(|(p, _)| *p == logger)
-            });
-            if released {
-                self.logger_hold = None;
-                if self.order.aborted == 0 {
-                    self.order.run_until_cycle = self.held_until();
-                    self.publish_order()?;
-                }
-            }
-            if let Some(end) = self.finished() {
+            let effects = self.engine.release_logger(&self.running());
+            self.apply(effects)?;
+            if let Some(end) = self.engine.finished(Instant::now()) {
                 return Ok(end);
             }
-            if self.inject_due_faults()? {
-                last_progress = Instant::now();
+            let running = self.running();
+            if let Some(effects) = self.engine.due_fault(&running, Instant::now()) {
+                self.apply(effects)?;
+                let effects = self.engine.fault_settled(Instant::now());
+                self.apply(effects)?;
             }
             if self.check_dead_nodes()? {
-                last_progress = Instant::now();
+                self.engine.moved(Instant::now());
             }
-            if self.handle_exits()? || self.resume_hangs()? || self.detect_hangs()? {
-                last_progress = Instant::now();
+            let moved = self.handle_exits()?
+                || {
+                    let effects = self.engine.resume_hangs(Instant::now());
+                    self.apply(effects)?
+                }
+                || {
+                    let effects = self.engine.detect_hang(&self.running(), Instant::now());
+                    self.apply(effects)?
+                };
+            if moved {
+                self.engine.moved(Instant::now());
             }
-            if last_progress.elapsed() > self.options.stall_timeout {
-                return Err(RunError::Stall(
-                    self.options.stall_timeout,
-                    self.next_cycle.saturating_sub(1),
-                ));
+            if let Some((timeout, cycle)) = self.engine.stalled(Instant::now()) {
+                return Err(RunError::Stall(timeout, cycle));
             }
-            if observer_behind(drained.nav_samples) && !stop_requested() {
+            if observer_behind(backlog) && !stop_requested() {
                 // Behind the loop: read on rather than sleep while it fills the buffers.
                 continue;
             }
             let tick = TICK
-                .min(self.hang_limit())
+                .min(self.engine.hang_limit())
                 .min(self.node.settings().poll_interval().unwrap_or(TICK));
-            let w = &self.watch;
-            let mut wakeables: Vec<&dyn Wakeable> = vec![&w.nav, &w.truth, &w.guidance, &w.fin];
-            wakeables.extend(w.timing.iter().map(|t| t as &dyn Wakeable));
+            let mut wakeables: Vec<&dyn Wakeable> =
+                self.watched.iter().map(|w| w.wakeable()).collect();
+            wakeables.extend(self.timing.iter().map(|t| t as &dyn Wakeable));
             wakeables.extend(self.children.iter().map(|c| c as &dyn Wakeable));
             if wait_any(&wakeables, Some(tick))? == WaitOutcome::Stop {
                 // The run ends here, and like any other end.
@@ -75,216 +67,126 @@ impl<'a> Supervisor<'a> {
         }
     }
 
-    /// Publishes deadline-miss events.
-    pub(super) fn publish_misses(&mut self, events: Vec<MissEvent>) -> Result<(), RunError> {
-        for event in events {
-            let (cycle, process, seconds, text) = match event {
-                // The time taken, s; for a command that never came, the deadline it missed.
-                MissEvent::One(miss) => (
-                    miss.cycle,
-                    miss.process,
-                    miss.took_ns.unwrap_or(miss.budget_ns) as f64 / 1e9,
-                    miss.to_string(),
-                ),
-                MissEvent::Many(batch) => (
-                    batch.first_cycle,
-                    batch.process,
-                    batch.worst_ns.unwrap_or(0) as f64 / 1e9,
-                    batch.to_string(),
-                ),
-            };
-            self.events.publish(&SupervisorEvent::new(
-                Header::new(cycle, cycle as f64 * self.launch.control_period_s()),
-                event_kind::DEADLINE_MISS,
-                process,
-                seconds,
-                &text,
-            ))?;
+    /// Reads everything queued into the engine and carries out what it answers; the most
+    /// samples one topic had queued (how far behind the loop the supervisor's poll is).
+    pub(super) fn drain(&mut self) -> Result<usize, RunError> {
+        let arrived = Instant::now();
+        let mut backlog = 0;
+        for watched in &mut self.watched {
+            backlog = backlog.max(watched.drain(&mut self.engine, arrived)?);
         }
-        Ok(())
+        let now = Instant::now();
+        for input in &mut self.timing {
+            let engine = &mut self.engine;
+            input.receive_each(|t| engine.timing(t, now))?;
+        }
+        let refused: Vec<(&'static str, ProcessKind, u64)> =
+            self.watched.iter().map(|w| w.refused()).collect();
+        let (effects, _moved) =
+            self.engine
+                .drained(Instant::now(), auv_runtime::monotonic_ns(), &refused);
+        self.apply(effects)?;
+        Ok(backlog)
     }
 
-    /// Reads everything queued.
-    pub(super) fn drain(&mut self) -> Result<Drained, RunError> {
-        let (pending, timing) = (&mut self.pending, &mut self.timing);
-        let mut misses = Vec::new();
-        let last_nav = &mut self.last_nav;
-        let nav_arrival = &mut self.nav_arrival;
-        let arrived = Instant::now();
-        let nav_samples = self.watch.nav.receive_each(|s| {
-            nav_arrival.entry(s.header.cycle).or_insert(arrived);
-            misses.extend(timing.observe_nav(s.header.cycle, s.header.publish_ns));
-            pending.entry(s.header.cycle).or_default().nav = Some(*s);
-            if last_nav.is_none_or(|n| n.header.cycle <= s.header.cycle) {
-                *last_nav = Some(*s);
-            }
-        })?;
-        self.watch
-            .truth
-            .receive_each(|s| pending.entry(s.header.cycle).or_default().truth = Some(*s))?;
-        self.watch
-            .guidance
-            .receive_each(|s| pending.entry(s.header.cycle).or_default().guidance = Some(*s))?;
-        self.watch
-            .fin
-            .receive_each(|s| pending.entry(s.header.cycle).or_default().fin = Some(*s))?;
-        self.watch
-            .tracks
-            .receive_each(|s| pending.entry(s.header.cycle).or_default().tracks = Some(*s))?;
-        let (answered, end, last_report) =
-            (&mut self.answered, &mut self.end, &mut self.last_report);
-        let now = Instant::now();
-        let mut got_timing = false;
-        let mut drops: Vec<(ProcessKind, u64, bool)> = Vec::new();
-        for input in &mut self.watch.timing {
-            got_timing |= input.receive_each(|t| {
-                misses.extend(timing.observe_stage(t));
-                if let Some(kind) = ProcessKind::from_u32(t.process) {
-                    let dropped = t.flags & ipc_types::timing_flags::OUTPUT_DROPPED != 0;
-                    drops.push((kind, t.header.cycle, dropped));
-                    let count = answered.entry(kind).or_default();
-                    *count = (*count).max(t.header.cycle + 1);
-                    last_report.insert(kind, now);
-                    if kind == ProcessKind::Plant && t.end_reason != end_reason::NONE {
-                        *end = Some((t.header.cycle, t.end_reason));
-                    }
-                }
-            })? > 0;
+    /// Asks iceoryx2 for dead nodes of the run when it is time: a process that is not a child
+    /// of this supervisor (a tool attached to the run) is seen dying only this way. Its
+    /// resources are cleaned up; true when there were any.
+    fn check_dead_nodes(&mut self) -> Result<bool, RunError> {
+        if !self.engine.dead_node_check_due(Instant::now()) {
+            return Ok(false);
         }
-        let now_ns = auv_runtime::monotonic_ns();
-        let mut events = self.miss_events.due(now_ns);
-        for miss in misses {
-            events.extend(self.miss_events.admit(miss, now_ns));
+        // A child's death is handled through its pidfd first; what is left is someone else's.
+        if self.children.iter_mut().any(|c| c.has_exited()) {
+            return Ok(false);
         }
-        self.hung
-            .retain(|(p, at)| last_report.get(p).is_none_or(|t| t <= at));
-        self.publish_misses(events)?;
-        self.report_faults(&drops)?;
-        // Arrival times older than every process's next cycle are no longer needed.
-        let oldest = ProcessKind::CHILDREN
-            .iter()
-            .map(|p| self.answered.get(p).copied().unwrap_or(0))
-            .min()
-            .unwrap_or(0);
-        self.nav_arrival = self.nav_arrival.split_off(&oldest);
-        let mut progressed = false;
-        // A cycle goes to the metrics when its four samples are there, or, short of them (a
-        // stage skipped it or was down), once the navigation state two cycles later is.
-        let newest_nav = self.last_nav.map_or(0, |n| n.header.cycle);
-        while let Some((&cycle, samples)) = self.pending.first_key_value() {
-            let complete = samples.complete();
-            let closed = newest_nav >= cycle + CYCLES_BEFORE_CLOSING;
-            if !complete && !closed {
+        let dead = self.node.dead_nodes();
+        if dead.is_empty() {
+            return Ok(false);
+        }
+        let cleaned = self.node.cleanup_dead_nodes();
+        let effects = self.engine.dead_nodes(&dead, cleaned, Instant::now());
+        self.apply(effects)
+    }
+
+    /// Tells the engine of every child that has exited and carries out its answer; true when
+    /// one had.
+    pub(super) fn handle_exits(&mut self) -> Result<bool, RunError> {
+        let mut any = false;
+        while let Some(index) = self.children.iter_mut().position(|c| c.has_exited()) {
+            any = true;
+            let mut child = self.children.remove(index);
+            let kind = child.kind;
+            let status = child.exited();
+            let how = child.describe_end(status);
+            drop(child);
+            let effects = self
+                .engine
+                .exited(kind, &how, &self.running(), Instant::now());
+            self.apply(effects)?;
+        }
+        Ok(any)
+    }
+
+    /// Starts `kind` again after `backoff`: cleans up what the dead one left, starts the new
+    /// one where the run stands, waits until it has joined and tells the engine.
+    pub(super) fn restart(&mut self, kind: ProcessKind, backoff: Duration) -> Result<(), RunError> {
+        // The configured back-off itself: the restart waits on purpose, for nothing but a stop
+        // (then the run ends as stopped, without the restart).
+        let until = Instant::now() + backoff;
+        loop {
+            let left = until.saturating_duration_since(Instant::now());
+            if left.is_zero() {
                 break;
             }
-            if let Some(samples) = self.pending.remove(&cycle) {
-                self.close_cycle(*samples);
-            }
-            self.next_cycle = cycle + 1;
-            progressed = true;
-        }
-        Ok(Drained {
-            moved: progressed || got_timing,
-            nav_samples,
-        })
-    }
-
-    /// Hands a cycle's samples to the metrics.
-    pub(super) fn close_cycle(&mut self, samples: Cycle) {
-        if self.metrics.observe_cycle(&samples) {
-            if let Some(nav) = samples.nav {
-                self.last_header = nav.header;
+            if wait_any(&[], Some(left))? == WaitOutcome::Stop {
+                return Ok(());
             }
         }
-    }
-
-    /// Logs in-process faults as their cycle comes, refused samples and dropped outputs.
-    pub(super) fn report_faults(
-        &mut self,
-        drops: &[(ProcessKind, u64, bool)],
-    ) -> Result<(), RunError> {
-        let current = self.last_nav.map_or(0, |n| n.header.cycle);
-        while self.announced.first().is_some_and(|a| a.0 <= current) {
-            let (cycle, process, text) = self.announced.remove(0);
-            self.incident(event_kind::FAULT_INJECTED, process, cycle as f64, text)?;
+        let cleaned = self.node.cleanup_dead_nodes();
+        let plan = self.engine.restart_begins(kind);
+        // What the dead logger wrote becomes a finished file first; a logger that could not
+        // start its file (a full disk) left none.
+        if let Some(dead) = plan.recover.filter(|dead| dead.exists()) {
+            let text =
+                match auv_logger::recover_in_place(&dead, &auv_logger::SinkOptions::default()) {
+                    Ok(r) => format!(
+                        "recovered {}: {} messages spanning {:.2} s",
+                        dead.display(),
+                        r.messages,
+                        r.span_s()
+                    ),
+                    Err(e) => format!("could not recover {}: {e}", dead.display()),
+                };
+            let effect = self.engine.log_recovered(text);
+            self.apply(vec![effect])?;
         }
-        let rejected = [
-            (
-                NavState::NAME,
-                ProcessKind::Plant,
-                self.watch.nav.rejected(),
-            ),
-            (
-                ObstacleTruth::NAME,
-                ProcessKind::Plant,
-                self.watch.truth.rejected(),
-            ),
-            (
-                ObstacleTracks::NAME,
-                ProcessKind::Sonar,
-                self.watch.tracks.rejected(),
-            ),
-            (
-                Guidance::NAME,
-                ProcessKind::Planner,
-                self.watch.guidance.rejected(),
-            ),
-            (
-                FinCommand::NAME,
-                ProcessKind::Autopilot,
-                self.watch.fin.rejected(),
-            ),
-        ];
-        // The first refused sample of a topic is reported at once, later ones at most once a
-        // second of simulation time, with their count.
-        let every = (1.0 / self.launch.control_period_s()).ceil() as u64;
-        for (topic, publisher, count) in rejected {
-            let (seen, reported_at) = self.seen_rejected.entry(topic).or_insert((0, None));
-            let due = reported_at.is_none_or(|at| current >= at + every);
-            if count > *seen && due {
-                let new = count - *seen;
-                *seen = count;
-                *reported_at = Some(current);
-                let text = format!(
-                    "{} published {new} invalid sample(s) on {topic}",
-                    publisher.name()
-                );
-                self.incident(event_kind::INVALID_OUTPUT, publisher, new as f64, text)?;
+        let effects = self.engine.restart_starts();
+        self.apply(effects)?;
+        self.spawn(kind, &plan.restart)?;
+        let joined = match self.wait_for_join(self.options.startup_timeout) {
+            Ok(()) => Joined::Yes,
+            // A process that ends while the new one joins (the new one itself, when it cannot
+            // start: a logger on a full disk) is one more death, for its response; a stop
+            // (SIGTERM, SIGINT) while it joins ends the run as a stop at any other moment does:
+            // the loop sees it next, and the newcomer is stopped with the others.
+            Err(RunError::ChildExited { .. } | RunError::Interrupted) => Joined::Ended,
+            // A newcomer that does not join in time (a machine too busy to start it) is
+            // stopped.
+            Err(RunError::StartupTimeout(timeout, missing)) => {
+                Joined::TimedOut { timeout, missing }
             }
+            Err(e) => return Err(e),
+        };
+        if joined != Joined::Yes {
+            let effects = self.engine.restart_failed(kind, &joined);
+            self.apply(effects)?;
+            return Ok(());
         }
-        for (process, cycle, dropped) in drops {
-            let was = self
-                .dropping
-                .insert(process.name(), *dropped)
-                .unwrap_or(false);
-            if *dropped && !was {
-                let text = format!("{} dropped its output from cycle {cycle}", process.name());
-                self.incident(event_kind::OUTPUT_DROPPED, *process, *cycle as f64, text)?;
-            }
-        }
+        let effects = self
+            .engine
+            .restart_joined(kind, plan.count, cleaned, Instant::now());
+        self.apply(effects)?;
         Ok(())
-    }
-
-    /// How the run ended, once the plant has reported its last cycle and every stage answered it
-    /// (in real time a stage that is down or late is not waited for beyond a few periods).
-    pub(super) fn finished(&mut self) -> Option<RunEnd> {
-        let end = self.end?;
-        let end_seen = *self.end_seen.get_or_insert_with(Instant::now);
-        let done = decide::finished(
-            end,
-            &self.answered,
-            self.next_cycle,
-            self.lockstep(),
-            end_seen.elapsed(),
-            self.period(),
-        );
-        if !done {
-            return None;
-        }
-        // Whatever is still open goes to the metrics as it is.
-        for (_, samples) in std::mem::take(&mut self.pending) {
-            self.close_cycle(*samples);
-        }
-        Some(decide::run_end(end.1))
     }
 }

@@ -25,59 +25,29 @@ impl<'a> Supervisor<'a> {
         node.create_every_topic(&mut services)?;
         let control = node.publisher::<RunControl>()?;
         let events = node.publisher::<SupervisorEvent>()?;
-        let watch = Watch {
-            nav: node.subscriber()?,
-            truth: node.subscriber()?,
-            tracks: node.subscriber()?,
-            guidance: node.subscriber()?,
-            fin: node.subscriber()?,
-            timing: ProcessKind::CHILDREN
-                .iter()
-                .map(|p| node.subscriber_of::<StageTiming>(*p))
-                .collect::<Result<_, _>>()?,
+        let mut open = OpenWatched {
+            node: &node,
+            watched: Vec::new(),
         };
-        let period_s = launch.control_period_s();
-        let mut faults: Vec<PlannedFault> = launch
-            .faults
+        ipc_types::for_each_topic(&mut open)?;
+        let watched = open.watched;
+        let timing = ProcessKind::CHILDREN
             .iter()
-            .filter(|f| matches!(f.kind, FaultKind::Kill | FaultKind::Hang))
-            .map(|f| PlannedFault {
-                cycle: (f.at_s / period_s).round() as u64,
-                process: f.process.kind(),
-                kind: f.kind,
-                duration: Duration::from_secs_f64(f.duration_s),
-            })
-            .collect();
-        faults.sort_by_key(|f| f.cycle);
-        let mut announced: Vec<(u64, ProcessKind, String)> = launch
-            .faults
-            .iter()
-            .filter(|f| !matches!(f.kind, FaultKind::Kill | FaultKind::Hang))
-            .map(|f| {
-                let cycle = (f.at_s / period_s).round() as u64;
-                let what = match f.kind {
-                    FaultKind::Slow => format!("slow by {} ms", f.latency_s * 1e3),
-                    FaultKind::Corrupt => match f.value {
-                        ipc_types::Corruption::Nan => "corruption (NaN)".to_string(),
-                        ipc_types::Corruption::OutOfRange => {
-                            "corruption (out of range)".to_string()
-                        }
-                    },
-                    _ => "drop".to_string(),
-                };
-                let text = format!(
-                    "injected {what} of {} at cycle {cycle} for {} s",
-                    f.process.kind().name(),
-                    f.duration_s
-                );
-                (cycle, f.process.kind(), text)
-            })
-            .collect();
-        announced.sort_by_key(|a| a.0);
-        let log_path = launch
+            .map(|p| node.subscriber_of::<StageTiming>(*p))
+            .collect::<Result<_, _>>()?;
+        let first_log = launch
             .logger
             .dir
             .join(format!("{}-{}.mcap", launch.mission.name, run_id));
+        let engine = Engine::new(
+            launch,
+            EngineOptions {
+                stall_timeout: options.stall_timeout,
+                stop_grace: options.stop_grace,
+                first_log,
+            },
+            Instant::now(),
+        );
         Ok(Supervisor {
             launch,
             launch_path,
@@ -87,38 +57,11 @@ impl<'a> Supervisor<'a> {
             node,
             services,
             control,
-            order: RunControl {
-                run_until_cycle: u64::MAX,
-                ..RunControl::default()
-            },
-            logger_hold: None,
             events,
-            watch,
+            watched,
+            timing,
             children: Vec::new(),
-            metrics: Metrics::new(launch.metrics_setup()),
-            timing: TimingReport::new(launch.deadlines.budgets(period_s)),
-            miss_events: MissEvents::new(MISS_EVENTS_PER_S),
-            pending: BTreeMap::new(),
-            next_cycle: 0,
-            last_header: Header::default(),
-            last_nav: None,
-            end: None,
-            end_seen: None,
-            answered: BTreeMap::new(),
-            last_report: BTreeMap::new(),
-            restarts: BTreeMap::new(),
-            faults,
-            announced,
-            seen_rejected: BTreeMap::new(),
-            dropping: BTreeMap::new(),
-            stopped: Vec::new(),
-            hung: Vec::new(),
-            nav_arrival: BTreeMap::new(),
-            expect_from: Instant::now(),
-            dead_node_check: Instant::now(),
-            log_paths: vec![log_path],
-            incidents: Vec::new(),
-            started_at: Instant::now(),
+            engine,
             run_id,
         })
     }
@@ -131,7 +74,7 @@ impl<'a> Supervisor<'a> {
         let context = RunContext {
             launch: self.launch,
             run: &self.run_id,
-            log_path: &self.log_paths[0],
+            log_path: &self.engine.log_paths()[0],
             launch_path: self.launch_path,
             launch_text: self.launch_text,
             machine: &self.machine,
@@ -179,7 +122,7 @@ impl<'a> Supervisor<'a> {
             }
             self.drain()?;
             let mut wakeables: Vec<&dyn Wakeable> = vec![&self.children[index]];
-            wakeables.extend(self.watch.timing.iter().map(|t| t as &dyn Wakeable));
+            wakeables.extend(self.timing.iter().map(|t| t as &dyn Wakeable));
             // Through a stop request: a run stopped by a signal still lets the logger finish.
             wait_any_through_stop(&wakeables, POLL.min(deadline - now))?;
         }
