@@ -8,8 +8,8 @@
 
 use crate::foxglove::{
     ArrowPrimitive, Color, FoxgloveTime, FrameTransform, KeyValuePair, LinePrimitive, LineType,
-    Pose, PoseInFrame, Quaternion, SceneEntity, SceneUpdate, SpherePrimitive, TextPrimitive,
-    Vector3,
+    Point3, Pose, PoseInFrame, Quaternion, SceneEntity, SceneUpdate, SpherePrimitive,
+    TextPrimitive, Vector3,
 };
 use crate::time::TimeBase;
 use ipc_types::{track_status, Guidance, Header, NavState, ObstacleTracks, ObstacleTruth};
@@ -261,7 +261,7 @@ fn line(points: &[[f64; 3]], color: Color) -> LinePrimitive {
         pose: Pose::at(Vector3::default()),
         thickness: LINE_THICKNESS_M,
         scale_invariant: false,
-        points: points.iter().map(|p| Vector3::from(*p)).collect(),
+        points: points.iter().map(|p| Point3::from(*p)).collect(),
         color,
         colors: Vec::new(),
         indices: Vec::new(),
