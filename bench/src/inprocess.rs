@@ -6,13 +6,13 @@
 
 use auv_autopilot::{AutopilotProcessConfig, AutopilotStage};
 use auv_launch::LaunchFile;
+use auv_launch::{child_config, Restart, RunContext};
 use auv_logger::scene::Scene;
 use auv_logger::{ChannelId, LoggerProcessConfig, McapSink, SceneLog};
 use auv_planner::{PlannerConfig, PlannerStage};
 use auv_plant::{PlantProcessConfig, PlantStage};
 use auv_runtime::{monotonic_ns, RunId};
 use auv_sonar::{SonarConfig, SonarStage};
-use auv_supervisor::config::{child_config, Restart, RunContext};
 use ipc_types::{
     end_reason, FinCommand, Guidance, Header, NavState, ObstacleTracks, ObstacleTruth, ProcessKind,
     StageTiming, Topic,
@@ -55,7 +55,7 @@ fn config<C: serde::de::DeserializeOwned>(
     let machine = auv_launch::Machine::this();
     let context = RunContext {
         launch,
-        run: &run,
+        run: run.as_str(),
         log_path: Path::new("unused.mcap"),
         launch_path,
         launch_text: "",

@@ -13,11 +13,11 @@ use auv_analysis::{Metrics, Summary};
 use auv_autopilot::{AutopilotProcessConfig, AutopilotStage};
 use auv_launch::LaunchFile;
 use auv_launch::Machine;
+use auv_launch::{child_config, Restart, RunContext};
 use auv_planner::{PlannerConfig, PlannerStage};
 use auv_plant::{ClockMode, PlantProcessConfig, PlantStage};
 use auv_runtime::RunId;
 use auv_sonar::{SonarConfig, SonarStage};
-use auv_supervisor::config::{child_config, Restart, RunContext};
 use ipc_types::{end_reason, ProcessKind};
 use std::path::Path;
 
@@ -82,7 +82,7 @@ pub fn fly(path: &Path, text: &str) -> Result<(i32, Summary), InProcessError> {
     let machine = Machine::this();
     let context = RunContext {
         launch: &launch,
-        run: &run,
+        run: run.as_str(),
         log_path: Path::new("inprocess.mcap"),
         launch_path: path,
         launch_text: "",

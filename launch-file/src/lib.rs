@@ -55,11 +55,13 @@ pub struct LaunchFile {
 
 pub use auv_plant::ClockMode;
 
+mod child;
 mod deadlines;
 mod edit;
 mod placement;
 mod responses;
 
+pub use child::{child_config, injected_faults, observer_poll_interval_s, Restart, RunContext};
 pub use deadlines::DeadlineSettings;
 use deadlines::MAX_DEADLINE_S;
 pub use edit::{key_at, line_of, locate, set_key, MissingTables};

@@ -101,7 +101,7 @@ pub fn replay(options: &ReplayOptions) -> Result<ReplayReport, ReplayError> {
     let machine = auv_launch::Machine::this();
     let context = RunContext {
         launch: &launch,
-        run: &run,
+        run: run.as_str(),
         // Only the logger writes a log; a replay starts no logger.
         log_path: std::path::Path::new(""),
         launch_path: &launch_path,

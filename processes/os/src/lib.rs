@@ -15,7 +15,7 @@ pub use os::{
     allowed_cpus, available_cpus, cpu_wake_latency_us, fifo_permitted, OsOptions, WakeLatencyBound,
     CPU_WAKE_LATENCY_DEVICE, MAX_FIFO_PRIORITY,
 };
-pub use settings::{Delivery, FaultEffect, InjectedFault, ProcessSettings};
+pub use settings::{Delivery, FaultEffect, InjectedFault, ProcessSettings, PROCESS_TABLE};
 
 /// A descriptor that becomes readable when process `pid` ends (`pidfd_open(2)`): a wait for any
 /// process the caller can see, its own child or not, without polling and without the race of a

@@ -5,6 +5,10 @@ use crate::os::OsOptions;
 use serde::{Deserialize, Serialize};
 use std::time::Duration;
 
+/// The table of a child's configuration (TOML on its standard input) that holds its
+/// [`ProcessSettings`].
+pub const PROCESS_TABLE: &str = "process";
+
 /// A child's process settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]

@@ -117,8 +117,7 @@ pub fn parse_config<C: DeserializeOwned>(
     Ok((config, os))
 }
 
-/// The table of a child's configuration that holds its [`crate::ProcessSettings`].
-pub const PROCESS_TABLE: &str = "process";
+pub use auv_os::PROCESS_TABLE;
 
 /// The `main` of every child: parses the arguments, reads the configuration `C` from standard
 /// input, applies its `[process]` table ([`crate::ProcessSettings`]), joins the run and calls `body` until it returns. Maps every failure to a one-line

@@ -11,11 +11,11 @@
 //! decision is unit-tested cycle by cycle without a process or a clock. The decisions
 //! themselves are the pure functions of [`crate::decide`].
 
-use crate::config::Restart;
 use crate::decide::{self, ExitResponse, PlannedFault, CYCLES_BEFORE_CLOSING};
 use crate::{Incident, RunEnd};
 use auv_analysis::timing::{Miss, MissEvent, MissEvents, TimingReport, TimingSummary};
 use auv_analysis::{Cycle, Metrics, Summary};
+use auv_launch::Restart;
 use auv_launch::{Action, ClockMode, FaultKind, LaunchFile, Responses};
 use auv_plant::ResumePoint;
 use ipc_types::{

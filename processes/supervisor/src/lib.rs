@@ -13,7 +13,6 @@
 //! summary.
 
 mod children;
-pub mod config;
 pub mod cpu_claim;
 pub mod decide;
 pub mod engine;
@@ -21,8 +20,8 @@ mod run;
 
 use auv_analysis::Summary;
 use auv_launch::LaunchFile;
+pub use auv_launch::{child_config, Restart, RunContext};
 pub use children::{per_process_supervisor, ChildProcess, Programs};
-pub use config::{child_config, Restart, RunContext};
 pub use run::{run, Incident, RunEnd, RunError, RunOptions, RunOutcome};
 
 /// Exit code of a run that reached its last waypoint.

@@ -2,10 +2,10 @@
 //! [`Engine`] what it reads and carries out what the engine decides, and the orderly stop.
 
 use crate::children::{ChildProcess, Programs};
-use crate::config::{child_config, Restart, RunContext};
 use crate::engine::{Effect, Engine, EngineOptions, Joined, Signal};
 use auv_analysis::timing::TimingSummary;
 use auv_analysis::Summary;
+use auv_launch::{child_config, Restart, RunContext};
 use auv_launch::{ClockMode, LaunchFile};
 use auv_runtime::{
     cleanup_run, observer_behind, stop_requested, wait_any, wait_any_through_stop, Input, Node,

@@ -17,7 +17,7 @@ impl<'a> Supervisor<'a> {
             ProcessKind::Supervisor,
             &run_id,
             auv_runtime::ProcessSettings {
-                poll_interval_s: crate::config::observer_poll_interval_s(launch),
+                poll_interval_s: auv_launch::observer_poll_interval_s(launch),
                 ..Default::default()
             },
         )?;
@@ -73,7 +73,7 @@ impl<'a> Supervisor<'a> {
     ) -> Result<String, RunError> {
         let context = RunContext {
             launch: self.launch,
-            run: &self.run_id,
+            run: self.run_id.as_str(),
             log_path: &self.engine.log_paths()[0],
             launch_path: self.launch_path,
             launch_text: self.launch_text,

@@ -1,10 +1,11 @@
-//! What each child is started with: its part of the launch file, as TOML on standard input.
+//! What each child of a run is started with ([`child_config`]): its part of the launch file,
+//! with the run's context ([`RunContext`]) and, for a child started again, where the run
+//! stands ([`Restart`]), as TOML on standard input.
 
+use crate::LaunchFile;
 use auv_autopilot::AutopilotProcessConfig;
-use auv_launch::LaunchFile;
 use auv_logger::LoggerProcessConfig;
 use auv_plant::{ClockMode, InitialCondition, PlantProcessConfig, ResumePoint, WorldObstacle};
-use auv_runtime::RunId;
 use auv_vocabulary::log_metadata;
 use ipc_types::ProcessKind;
 use std::collections::BTreeMap;
@@ -23,14 +24,15 @@ pub struct Restart {
 #[derive(Debug, Clone, Copy)]
 pub struct RunContext<'a> {
     pub launch: &'a LaunchFile,
-    pub run: &'a RunId,
+    /// The run's id.
+    pub run: &'a str,
     /// The logger's first file.
     pub log_path: &'a Path,
     /// The launch file, and its text, for the log's metadata.
     pub launch_path: &'a Path,
     pub launch_text: &'a str,
     /// The machine the children are placed on.
-    pub machine: &'a auv_launch::Machine,
+    pub machine: &'a crate::Machine,
 }
 
 /// The configuration text of `process` in a run (`restart`: when it is started again).
@@ -118,7 +120,7 @@ pub fn child_config(
         },
         metadata,
     };
-    let settings = auv_runtime::ProcessSettings {
+    let settings = auv_os::ProcessSettings {
         os: launch
             .realtime
             .placed(process, machine, launch.mission.clock),
@@ -127,8 +129,8 @@ pub fn child_config(
             ClockMode::Realtime => REALTIME_INPUT_TIMEOUT_SHARE * period_s,
         },
         delivery: match launch.mission.clock {
-            ClockMode::Lockstep => auv_runtime::Delivery::Wait,
-            ClockMode::Realtime => auv_runtime::Delivery::Drop,
+            ClockMode::Lockstep => auv_os::Delivery::Wait,
+            ClockMode::Realtime => auv_os::Delivery::Drop,
         },
         faults: injected_faults(launch, process),
         cycle_period_s: match launch.mission.clock {
@@ -157,7 +159,7 @@ pub fn child_config(
             }
         };
         table.insert(
-            auv_runtime::PROCESS_TABLE.to_string(),
+            auv_os::PROCESS_TABLE.to_string(),
             toml::Value::try_from(&settings)?,
         );
         toml::to_string(&table)
@@ -166,12 +168,9 @@ pub fn child_config(
 }
 
 /// The faults of the launch file that `process` injects into itself.
-pub fn injected_faults(
-    launch: &LaunchFile,
-    process: ProcessKind,
-) -> Vec<auv_runtime::InjectedFault> {
-    use auv_launch::FaultKind;
-    use auv_runtime::FaultEffect;
+pub fn injected_faults(launch: &LaunchFile, process: ProcessKind) -> Vec<auv_os::InjectedFault> {
+    use crate::FaultKind;
+    use auv_os::FaultEffect;
     let period_s = launch.control_period_s();
     let cycle = |t: f64| (t / period_s).round() as u64;
     launch
@@ -187,7 +186,7 @@ pub fn injected_faults(
                 FaultKind::Drop => FaultEffect::Drop,
                 FaultKind::Kill | FaultKind::Hang => return None,
             };
-            Some(auv_runtime::InjectedFault {
+            Some(auv_os::InjectedFault {
                 from_cycle: cycle(f.at_s),
                 until_cycle: cycle(f.at_s + f.duration_s).max(cycle(f.at_s) + 1),
                 effect,
