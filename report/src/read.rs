@@ -316,9 +316,12 @@ mod tests {
             let mut sink = McapSink::create(&path, SinkOptions::default()).expect("sink");
             let mut run = BTreeMap::new();
             run.insert(log_metadata::MISSION.to_string(), "unit".to_string());
+            let launch =
+                auv_launch::LaunchFile::parse(Path::new("unit.toml"), crate::tests::LAUNCH)
+                    .expect("launch");
             run.insert(
-                log_metadata::LAUNCH_TEXT.to_string(),
-                crate::tests::LAUNCH.to_string(),
+                log_metadata::RUN_SETUP.to_string(),
+                serde_json::to_string(&launch.run_setup()).expect("setup"),
             );
             sink.add_metadata(RUN_METADATA, run).expect("metadata");
             let nav = sink
