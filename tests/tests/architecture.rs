@@ -2,8 +2,7 @@
 //! name spelt only in `ipc-types`; the pure libraries' dependency trees free of the runtime,
 //! iceoryx2, `anyhow` and `tracing`, and the readers of logs and launch files free of iceoryx2;
 //! no `thread::sleep` in the code of a run's processes (every wait watches the stop); no source
-//! file over 600 lines outside tests, but for the listed ones still to be split. One `check`
-//! helper per invariant, each fed a table.
+//! file over 600 lines outside tests. One `check` helper per invariant, each fed a table.
 
 use ipc_types::{Topic, TopicVisitor};
 use std::collections::BTreeSet;
@@ -198,36 +197,17 @@ fn pure_libraries_and_readers_depend_on_no_transport() {
 /// The longest a source file may be, lines, outside tests and data tables.
 const MAX_LINES: usize = 600;
 
-/// The files still longer than [`MAX_LINES`], to be split. A file leaves the list when it is
-/// split; the test fails when a listed file is short enough to leave it, so the list only
-/// shrinks.
-const STILL_TOO_LONG: &[&str] = &[
-    "campaign/src/avoidability.rs",
-    "campaign/src/plots.rs",
-    "tests/src/soak.rs",
-];
-
 #[test]
-fn no_source_file_is_over_600_lines_but_the_listed_ones() {
+fn no_source_file_is_over_600_lines() {
     let mut long = Vec::new();
     for path in sources() {
         if is_test(&path) {
             continue;
         }
         let lines = code_lines(&path).len();
-        let listed = STILL_TOO_LONG.contains(&path.to_string_lossy().as_ref());
-        if lines > MAX_LINES && !listed {
+        if lines > MAX_LINES {
             long.push(format!("{}: {lines} lines", path.display()));
         }
-        if lines <= MAX_LINES && listed {
-            long.push(format!(
-                "{}: {lines} lines, off the list now",
-                path.display()
-            ));
-        }
-    }
-    for listed in STILL_TOO_LONG {
-        assert!(root().join(listed).is_file(), "{listed} is listed but gone");
     }
     assert!(long.is_empty(), "{}", long.join("\n"));
 }
