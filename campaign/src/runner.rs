@@ -166,11 +166,9 @@ fn remove_logs(dir: &Path) {
 
 /// Sends SIGTERM to process `pid`.
 fn terminate(pid: u32) {
-    if let Ok(pid) = libc::pid_t::try_from(pid) {
-        // SAFETY: kill(2) with a pid of a child of ours and a valid signal number.
-        unsafe {
-            libc::kill(pid, libc::SIGTERM);
-        }
+    use rustix::process::{kill_process, Pid, Signal};
+    if let Some(pid) = i32::try_from(pid).ok().and_then(Pid::from_raw) {
+        let _ = kill_process(pid, Signal::TERM);
     }
 }
 

@@ -2,6 +2,10 @@
 //! files of a run in `/dev/shm` and the iceoryx2 root, a run's processes, orphans, signals.
 
 use super::*;
+use rustix::fs::inotify;
+use rustix::process::{kill_process, Pid, Signal};
+use std::os::fd::AsFd;
+use std::time::Duration;
 
 /// What run `run_id` left behind: files in `/dev/shm` with its prefix and its iceoryx2 folder.
 pub fn leftovers(run_id: &str) -> Vec<PathBuf> {
@@ -93,24 +97,34 @@ pub fn wait_gone(pid: u32, timeout: std::time::Duration) -> bool {
     let Ok(fd) = auv_os::pidfd_open(pid) else {
         return true; // no such process
     };
-    let mut pfd = libc::pollfd {
-        fd: std::os::fd::AsRawFd::as_raw_fd(&fd),
-        events: libc::POLLIN,
-        revents: 0,
+    readable_within(&fd, timeout).unwrap_or(false)
+}
+
+/// Sleeps until `fd` is readable (true) or `timeout` has passed (false, and so when a signal
+/// ended the sleep first).
+pub(crate) fn readable_within(fd: impl AsFd, timeout: Duration) -> std::io::Result<bool> {
+    use rustix::event::{poll, PollFd, PollFlags, Timespec};
+    let mut fds = [PollFd::new(&fd, PollFlags::IN)];
+    let timeout = Timespec {
+        tv_sec: timeout.as_secs().min(i64::MAX as u64) as i64,
+        tv_nsec: timeout.subsec_nanos().into(),
     };
-    // SAFETY: one valid pollfd, on a descriptor that lives until the end of the function.
-    let ready = unsafe { libc::poll(&mut pfd, 1, timeout.as_millis() as i32) };
-    ready == 1
+    match poll(&mut fds, Some(&timeout)) {
+        Ok(ready) => Ok(ready > 0),
+        Err(rustix::io::Errno::INTR) => Ok(false),
+        Err(e) => Err(e.into()),
+    }
 }
 
 /// What [`wait_in_dir`] wakes for, to be or-ed together (inotify's masks).
 pub mod dir_events {
+    use rustix::fs::inotify::WatchFlags;
     /// A file created in the folder.
-    pub const CREATED: u32 = libc::IN_CREATE;
+    pub const CREATED: u32 = WatchFlags::CREATE.bits();
     /// A file moved into it (a rename into place).
-    pub const MOVED_IN: u32 = libc::IN_MOVED_TO;
+    pub const MOVED_IN: u32 = WatchFlags::MOVED_TO.bits();
     /// A file in it written to.
-    pub const WRITTEN: u32 = libc::IN_MODIFY;
+    pub const WRITTEN: u32 = WatchFlags::MODIFY.bits();
 }
 
 /// Waits up to `timeout` until `done()` holds, woken by every `events` ([`dir_events`]) of
@@ -121,26 +135,14 @@ pub fn wait_in_dir(
     timeout: std::time::Duration,
     mut done: impl FnMut() -> bool,
 ) -> bool {
-    use std::os::unix::ffi::OsStrExt;
     std::fs::create_dir_all(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
-    let path = std::ffi::CString::new(dir.as_os_str().as_bytes()).expect("a path without NUL");
-    // SAFETY: inotify_init1 takes flags and returns a new descriptor or -1.
-    let fd = unsafe { libc::inotify_init1(libc::IN_CLOEXEC) };
-    assert!(
-        fd >= 0,
-        "inotify_init1: {}",
-        std::io::Error::last_os_error()
-    );
-    // SAFETY: a valid descriptor and a NUL-terminated path.
-    let watch = unsafe { libc::inotify_add_watch(fd, path.as_ptr(), events) };
-    assert!(
-        watch >= 0,
-        "inotify_add_watch: {}",
-        std::io::Error::last_os_error()
-    );
+    let fd = inotify::init(inotify::CreateFlags::CLOEXEC)
+        .unwrap_or_else(|e| panic!("inotify_init1: {e}"));
+    inotify::add_watch(&fd, dir, inotify::WatchFlags::from_bits_retain(events))
+        .unwrap_or_else(|e| panic!("inotify_add_watch: {e}"));
     // The watch is in place before the first look: no change between the two is missed.
     let deadline = std::time::Instant::now() + timeout;
-    let held = loop {
+    loop {
         if done() {
             break true;
         }
@@ -148,32 +150,19 @@ pub fn wait_in_dir(
         if left.is_zero() {
             break false;
         }
-        let mut pfd = libc::pollfd {
-            fd,
-            events: libc::POLLIN,
-            revents: 0,
-        };
-        // SAFETY: one valid pollfd.
-        let ready =
-            unsafe { libc::poll(&mut pfd, 1, left.as_millis().min(i32::MAX as u128) as i32) };
-        if ready == 1 {
+        if readable_within(&fd, left).unwrap_or(false) {
             let mut events = [0u8; 4096];
-            // SAFETY: reads at most the buffer's length into it.
-            unsafe { libc::read(fd, events.as_mut_ptr().cast(), events.len()) };
+            let _ = rustix::io::read(&fd, &mut events);
         }
-    };
-    // SAFETY: `fd` is ours to close.
-    unsafe { libc::close(fd) };
-    held
+    }
 }
 
 /// Makes this process the reaper of its orphaned descendants (`PR_SET_CHILD_SUBREAPER`): the
 /// children of a supervisor killed by a test become the test's, so [`orphans`] finds every one,
 /// even one started a moment before the kill.
 pub fn become_subreaper() {
-    // SAFETY: prctl with PR_SET_CHILD_SUBREAPER takes a flag and has no memory effects.
-    let result = unsafe { libc::prctl(libc::PR_SET_CHILD_SUBREAPER, 1 as libc::c_ulong) };
-    assert_eq!(result, 0, "prctl: {}", std::io::Error::last_os_error());
+    // The flag is any non-zero argument: 1, as `Pid::INIT`.
+    rustix::process::set_child_subreaper(Some(Pid::INIT)).unwrap_or_else(|e| panic!("prctl: {e}"));
 }
 
 /// The processes whose parent is this process, except `except`: after a supervisor is killed,
@@ -242,32 +231,38 @@ pub fn describe(pid: u32) -> String {
 /// Collects the exit status of child `pid` that has ended (or ends it first with SIGKILL when
 /// `kill` is set), so no zombie is left.
 pub fn reap(pid: u32, kill: bool) {
-    let pid = pid as libc::pid_t;
+    let Some(pid) = as_pid(pid) else {
+        return;
+    };
     if kill {
-        // SAFETY: kill sends a signal to a process of ours.
-        unsafe { libc::kill(pid, libc::SIGKILL) };
+        let _ = kill_process(pid, Signal::KILL);
     }
-    let mut status = 0;
-    // SAFETY: waitpid on our own child with a valid status pointer.
-    unsafe { libc::waitpid(pid, &mut status, 0) };
+    let _ = rustix::process::waitpid(Some(pid), rustix::process::WaitOptions::empty());
 }
 
 /// The effective user id of this process.
 pub fn effective_uid() -> u32 {
-    // SAFETY: geteuid cannot fail.
-    unsafe { libc::geteuid() }
+    rustix::process::geteuid().as_raw()
 }
 
 /// Sends SIGTERM to process `pid`.
 pub fn terminate(pid: u32) {
-    // SAFETY: kill sends a signal and touches no memory.
-    unsafe { libc::kill(pid as libc::pid_t, libc::SIGTERM) };
+    if let Some(pid) = as_pid(pid) {
+        let _ = kill_process(pid, Signal::TERM);
+    }
 }
 
 /// Sends SIGINT to process `pid` (what Ctrl-C at a terminal sends).
 pub fn interrupt(pid: u32) {
-    // SAFETY: kill sends a signal and touches no memory.
-    unsafe { libc::kill(pid as libc::pid_t, libc::SIGINT) };
+    if let Some(pid) = as_pid(pid) {
+        let _ = kill_process(pid, Signal::INT);
+    }
+}
+
+/// `pid` as one process's id: `None` for 0 and for numbers beyond `i32`, which would name a
+/// process group or every process to `kill(2)` and `waitpid(2)`.
+fn as_pid(pid: u32) -> Option<Pid> {
+    i32::try_from(pid).ok().and_then(Pid::from_raw)
 }
 
 /// The iceoryx2 files of the runs of every supervisor in `pids` (see [`all_run_files`]).

@@ -2,6 +2,8 @@
 //! scheduling and locked memory ([`OsOptions`]), and the machine-wide bound on how long an idle
 //! CPU may take to wake ([`WakeLatencyBound`]).
 
+use rustix::mm::MlockAllFlags;
+use rustix::thread::CpuSet;
 use serde::{Deserialize, Serialize};
 
 /// The `[os]` table a child may find in its configuration.
@@ -56,21 +58,13 @@ impl OsOptions {
     pub fn apply(&self) -> Result<Vec<String>, String> {
         let mut warnings = Vec::new();
         if !self.cpus.is_empty() {
-            // SAFETY: a zeroed cpu_set_t is empty; CPU_SET writes inside it for valid indices,
-            // which `validate` checked.
-            let result = unsafe {
-                let mut set: libc::cpu_set_t = core::mem::zeroed();
-                for cpu in &self.cpus {
-                    libc::CPU_SET(*cpu, &mut set);
-                }
-                libc::sched_setaffinity(0, core::mem::size_of::<libc::cpu_set_t>(), &set)
-            };
-            if result != 0 {
-                return Err(format!(
-                    "CPU affinity {:?}: {}",
-                    self.cpus,
-                    std::io::Error::last_os_error()
-                ));
+            // Indices below the CPUs the machine has, which `validate` checked.
+            let mut set = CpuSet::new();
+            for cpu in &self.cpus {
+                set.set(*cpu);
+            }
+            if let Err(e) = rustix::thread::sched_setaffinity(None, &set) {
+                return Err(format!("CPU affinity {:?}: {e}", self.cpus));
             }
         }
         if let Some(priority) = self.priority {
@@ -96,21 +90,15 @@ impl OsOptions {
             }
         }
         if let Some(nice) = self.nice {
-            // SAFETY: setpriority on the calling process with a checked value.
-            if unsafe { libc::setpriority(libc::PRIO_PROCESS, 0, nice) } != 0 {
+            if let Err(e) = rustix::process::setpriority_process(None, nice) {
                 warnings.push(format!(
-                    "nice {nice} refused ({}); running at the default niceness",
-                    std::io::Error::last_os_error()
+                    "nice {nice} refused ({e}); running at the default niceness"
                 ));
             }
         }
         if self.lock_memory {
-            // SAFETY: mlockall takes flags only.
-            if unsafe { libc::mlockall(libc::MCL_CURRENT | libc::MCL_FUTURE) } != 0 {
-                warnings.push(format!(
-                    "locking memory refused ({}); memory may be paged",
-                    std::io::Error::last_os_error()
-                ));
+            if let Err(e) = rustix::mm::mlockall(MlockAllFlags::CURRENT | MlockAllFlags::FUTURE) {
+                warnings.push(format!("locking memory refused ({e}); memory may be paged"));
             }
         }
         Ok(warnings)
@@ -178,20 +166,11 @@ pub fn cpu_wake_latency_us() -> std::io::Result<u32> {
 /// The CPUs this process may run on (its affinity mask, which a cpuset or `taskset` narrows),
 /// in ascending order; every configured CPU when the mask cannot be read.
 pub fn allowed_cpus() -> Vec<usize> {
-    // SAFETY: a zeroed cpu_set_t is a valid empty set; sched_getaffinity writes at most its size.
-    let (result, set) = unsafe {
-        let mut set: libc::cpu_set_t = core::mem::zeroed();
-        let result = libc::sched_getaffinity(0, core::mem::size_of::<libc::cpu_set_t>(), &mut set);
-        (result, set)
-    };
-    let limit = available_cpus().min(libc::CPU_SETSIZE as usize);
-    if result != 0 {
-        return (0..limit).collect();
+    let limit = available_cpus().min(CpuSet::MAX_CPU);
+    match rustix::thread::sched_getaffinity(None) {
+        Ok(set) => (0..limit).filter(|cpu| set.is_set(*cpu)).collect(),
+        Err(_) => (0..limit).collect(),
     }
-    // SAFETY: CPU_ISSET reads a bit of a valid set for an index below CPU_SETSIZE.
-    (0..limit)
-        .filter(|cpu| unsafe { libc::CPU_ISSET(*cpu, &set) })
-        .collect()
 }
 
 /// The number of CPUs the system has configured.

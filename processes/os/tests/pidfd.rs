@@ -1,18 +1,15 @@
 //! `pidfd_open`: the descriptor of a running process becomes readable when it ends, and a pid
 //! that cannot be one is refused.
 
-use std::os::fd::AsRawFd;
+use rustix::event::{poll, PollFd, PollFlags, Timespec};
+use std::os::fd::AsFd;
 use std::time::Duration;
 
 /// Whether `fd` is readable within `timeout`.
-fn readable(fd: &impl AsRawFd, timeout: Duration) -> bool {
-    let mut pfd = libc::pollfd {
-        fd: fd.as_raw_fd(),
-        events: libc::POLLIN,
-        revents: 0,
-    };
-    // SAFETY: one valid pollfd on a descriptor the caller keeps open.
-    unsafe { libc::poll(&mut pfd, 1, timeout.as_millis() as i32) == 1 }
+fn readable(fd: &impl AsFd, timeout: Duration) -> bool {
+    let mut fds = [PollFd::new(fd, PollFlags::IN)];
+    let timeout = Timespec::try_from(timeout).expect("a timeout within i64 seconds");
+    poll(&mut fds, Some(&timeout)) == Ok(1)
 }
 
 #[test]

@@ -52,13 +52,10 @@ impl ChildArgs {
 /// Makes the kernel send SIGTERM to this process when its parent dies, and ends at once if the
 /// parent is already gone.
 fn follow_parent(parent_pid: i32) -> Result<(), String> {
-    // SAFETY: prctl with PR_SET_PDEATHSIG takes a signal number and has no memory effects.
-    let result = unsafe { libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM as libc::c_ulong) };
-    if result != 0 {
-        return Err(format!("prctl: {}", std::io::Error::last_os_error()));
-    }
-    // SAFETY: getppid cannot fail.
-    if unsafe { libc::getppid() } != parent_pid {
+    use rustix::process::{getppid, set_parent_process_death_signal, Pid, Signal};
+    set_parent_process_death_signal(Some(Signal::TERM)).map_err(|e| format!("prctl: {e}"))?;
+    // No parent pid (0): a parent outside this process's pid namespace.
+    if Pid::as_raw(getppid()) != parent_pid {
         return Err("the supervisor is gone".to_string());
     }
     Ok(())
@@ -85,8 +82,10 @@ fn name_thread(name: &str) {
     let mut bytes = [0u8; 16];
     let len = name.len().min(15);
     bytes[..len].copy_from_slice(&name.as_bytes()[..len]);
-    // SAFETY: PR_SET_NAME reads a NUL-terminated string of at most 16 bytes.
-    unsafe { libc::prctl(libc::PR_SET_NAME, bytes.as_ptr() as libc::c_ulong) };
+    // The last byte stays NUL, so the name ends at the first NUL within the 16 bytes.
+    if let Ok(name) = std::ffi::CStr::from_bytes_until_nul(&bytes) {
+        let _ = rustix::thread::set_name(name);
+    }
 }
 
 /// Sets up logging to standard error, filtered by `RUST_LOG` (default: warnings).

@@ -1,14 +1,11 @@
 //! The shared wall clock.
 
+use rustix::time::{clock_gettime, ClockId};
+
 /// Nanoseconds of `CLOCK_MONOTONIC`, the clock every process on the machine shares, so stamps
 /// taken in two processes can be subtracted.
 pub fn monotonic_ns() -> u64 {
-    let mut ts = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: `ts` is a valid, writable timespec; CLOCK_MONOTONIC always exists on Linux.
-    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
+    let ts = clock_gettime(ClockId::Monotonic);
     (ts.tv_sec as u64) * 1_000_000_000 + ts.tv_nsec as u64
 }
 
@@ -16,12 +13,7 @@ pub fn monotonic_ns() -> u64 {
 /// time since the UNIX epoch. Read between two monotonic readings and taken at their midpoint.
 pub fn realtime_minus_monotonic_ns() -> i64 {
     let before = monotonic_ns();
-    let mut ts = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: `ts` is a valid, writable timespec; CLOCK_REALTIME always exists on Linux.
-    unsafe { libc::clock_gettime(libc::CLOCK_REALTIME, &mut ts) };
+    let ts = clock_gettime(ClockId::Realtime);
     let after = monotonic_ns();
     let realtime = i128::from(ts.tv_sec) * 1_000_000_000 + i128::from(ts.tv_nsec);
     let monotonic = (i128::from(before) + i128::from(after)) / 2;

@@ -409,15 +409,14 @@ pub struct Input<T: Topic> {
 }
 
 impl<T: Topic> Wakeable for Input<T> {
-    fn wake_fd(&self) -> i32 {
+    fn wake_fd(&self) -> Option<std::os::fd::BorrowedFd<'_>> {
         use iceoryx2::prelude::FileDescriptorBased;
-        match &self.listener {
-            // SAFETY: the descriptor is only passed to poll(2); the listener owns and outlives
-            // it.
-            Some(listener) => unsafe { listener.file_descriptor().native_handle() },
-            // poll(2) ignores a negative descriptor.
-            None => -1,
-        }
+        let listener = self.listener.as_ref()?;
+        // SAFETY: the listener owns the descriptor and keeps it open while it lives, which is
+        // longer than this borrow of the input that holds it.
+        Some(unsafe {
+            std::os::fd::BorrowedFd::borrow_raw(listener.file_descriptor().native_handle())
+        })
     }
 
     fn woken(&self) {

@@ -64,8 +64,7 @@ impl RunId {
 /// The folder holding this user's runs, one folder per run below it: `/tmp/auv-iceoryx2-<uid>`
 /// for the effective user, so that users never share (or fight over) a folder.
 pub fn iceoryx_root() -> PathBuf {
-    // SAFETY: geteuid has no preconditions and cannot fail.
-    iceoryx_root_of(unsafe { libc::geteuid() })
+    iceoryx_root_of(rustix::process::geteuid().as_raw())
 }
 
 /// The folder holding the runs of user `uid`.
@@ -94,8 +93,7 @@ pub enum RootError {
 pub fn ensure_iceoryx_root() -> Result<PathBuf, RootError> {
     use std::os::unix::fs::{DirBuilderExt, MetadataExt, PermissionsExt};
     const OWNER_ONLY: u32 = 0o700;
-    // SAFETY: geteuid has no preconditions and cannot fail.
-    let me = unsafe { libc::geteuid() };
+    let me = rustix::process::geteuid().as_raw();
     let path = iceoryx_root_of(me);
     let io = |source| RootError::Io {
         path: path.clone(),

@@ -3,25 +3,23 @@
 //! beside its inputs, so a signal that arrives between a wait's check of the flag and its
 //! sleep still ends the wait: the descriptor stays readable from the first stop on.
 
+use std::os::fd::{AsRawFd, BorrowedFd, IntoRawFd};
 use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 
 static STOP: AtomicBool = AtomicBool::new(false);
 /// The first stop signal that arrived, or 0 (none, or a [`request_stop`]).
 static SIGNAL: AtomicI32 = AtomicI32::new(0);
-/// The stop eventfd, or -1 before [`install_stop_handlers`] (a negative descriptor is one
-/// `poll` leaves out).
+/// The stop eventfd, or -1 before [`install_stop_handlers`]. Once published it is never
+/// closed.
 static STOP_FD: AtomicI32 = AtomicI32::new(-1);
 
 /// Raises the flag and makes the stop descriptor readable. Async-signal-safe: an atomic store,
-/// an atomic load and `write`.
+/// an atomic load and one `write(2)` (rustix's system call: no allocation, no lock, no errno).
 fn raise() {
     STOP.store(true, Ordering::SeqCst);
-    let fd = STOP_FD.load(Ordering::SeqCst);
-    if fd >= 0 {
-        let one: u64 = 1;
-        // SAFETY: writes 8 bytes from a live u64 to an eventfd; write is async-signal-safe. A
-        // failure (the counter full) leaves the descriptor readable, which is all that counts.
-        unsafe { libc::write(fd, (&one as *const u64).cast(), 8) };
+    if let Some(fd) = stop_fd() {
+        // A failure (the counter full) leaves the descriptor readable, which is all that counts.
+        let _ = rustix::io::write(fd, &1u64.to_ne_bytes());
     }
 }
 
@@ -35,18 +33,16 @@ extern "C" fn on_signal(signal: libc::c_int) {
 /// `SA_RESTART`, so a blocked `poll` also returns).
 pub fn install_stop_handlers() -> std::io::Result<()> {
     if STOP_FD.load(Ordering::SeqCst) < 0 {
-        // SAFETY: eventfd takes an initial value and flags and returns a new descriptor or -1.
-        let fd = unsafe { libc::eventfd(0, libc::EFD_CLOEXEC | libc::EFD_NONBLOCK) };
-        if fd < 0 {
-            return Err(std::io::Error::last_os_error());
-        }
+        use rustix::event::{eventfd, EventfdFlags};
+        let fd = eventfd(0, EventfdFlags::CLOEXEC | EventfdFlags::NONBLOCK)?;
         if STOP_FD
-            .compare_exchange(-1, fd, Ordering::SeqCst, Ordering::SeqCst)
-            .is_err()
+            .compare_exchange(-1, fd.as_raw_fd(), Ordering::SeqCst, Ordering::SeqCst)
+            .is_ok()
         {
-            // SAFETY: `fd` is ours and was not published.
-            unsafe { libc::close(fd) };
+            // Published: open for the rest of the process.
+            let _ = fd.into_raw_fd();
         }
+        // Otherwise another thread published its own first, and this one closes when dropped.
     }
     if stop_requested() {
         raise();
@@ -86,8 +82,10 @@ pub fn request_stop() {
     raise();
 }
 
-/// The descriptor that becomes readable at the first stop and stays so, or -1 when the stop
+/// The descriptor that becomes readable at the first stop and stays so, or `None` when the stop
 /// handlers are not installed.
-pub(crate) fn stop_fd() -> i32 {
-    STOP_FD.load(Ordering::SeqCst)
+pub(crate) fn stop_fd() -> Option<BorrowedFd<'static>> {
+    let fd = STOP_FD.load(Ordering::SeqCst);
+    // SAFETY: a published stop descriptor is open and is never closed.
+    (fd >= 0).then(|| unsafe { BorrowedFd::borrow_raw(fd) })
 }

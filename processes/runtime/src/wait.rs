@@ -4,13 +4,15 @@
 
 use crate::node::RuntimeError;
 use crate::signals::stop_requested;
+use rustix::event::{PollFd, PollFlags, Timespec};
+use std::os::fd::BorrowedFd;
 use std::time::Duration;
 
 /// Something [`wait_any`] can sleep on.
 pub trait Wakeable {
-    /// The file descriptor that becomes readable when a sample was published (negative: none,
-    /// the input never wakes a wait).
-    fn wake_fd(&self) -> i32;
+    /// The file descriptor that becomes readable when a sample was published (`None`: none, the
+    /// input never wakes a wait).
+    fn wake_fd(&self) -> Option<BorrowedFd<'_>>;
     /// Told by [`wait_any`] that its descriptor was readable: a wake-up is pending.
     fn woken(&self) {}
 }
@@ -29,23 +31,89 @@ pub enum WaitOutcome {
 /// Most inputs one wait takes.
 const MAX_INPUTS: usize = 16;
 
-/// The poll entries of `inputs` (room for one more after them).
-fn input_fds(inputs: &[&dyn Wakeable]) -> Result<[libc::pollfd; MAX_INPUTS + 1], RuntimeError> {
-    if inputs.len() > MAX_INPUTS {
-        return Err(RuntimeError::Setup(format!(
-            "at most {MAX_INPUTS} inputs per wait"
-        )));
+/// The descriptors one wait sleeps on: those of its inputs that have one, in the inputs' order,
+/// then the stop descriptor when it is watched, each with the index of its input (`None`: the
+/// stop descriptor). A fixed array, so a wait allocates nothing.
+struct PollSet<'a> {
+    /// `None` when there is no descriptor to watch: a wait then sleeps out its timeout.
+    fds: Option<[PollFd<'a>; MAX_INPUTS + 1]>,
+    owners: [Option<usize>; MAX_INPUTS + 1],
+    len: usize,
+}
+
+impl<'a> PollSet<'a> {
+    /// The set of `inputs` and, when given, `stop`.
+    fn new(
+        inputs: &[&'a dyn Wakeable],
+        stop: Option<BorrowedFd<'a>>,
+    ) -> Result<PollSet<'a>, RuntimeError> {
+        if inputs.len() > MAX_INPUTS {
+            return Err(RuntimeError::Setup(format!(
+                "at most {MAX_INPUTS} inputs per wait"
+            )));
+        }
+        let mut entries = inputs
+            .iter()
+            .enumerate()
+            .filter_map(|(i, input)| Some((Some(i), input.wake_fd()?)))
+            .chain(stop.map(|fd| (None, fd)));
+        let mut set = PollSet {
+            fds: None,
+            owners: [None; MAX_INPUTS + 1],
+            len: 0,
+        };
+        let Some((owner, fd)) = entries.next() else {
+            return Ok(set);
+        };
+        // Every slot holds a descriptor: the first entry's until it is filled. Only the first
+        // `len` reach poll(2).
+        let fds = set.fds.insert(core::array::from_fn(|_| {
+            PollFd::from_borrowed_fd(fd, PollFlags::IN)
+        }));
+        set.owners[0] = owner;
+        set.len = 1;
+        for (owner, fd) in entries {
+            fds[set.len] = PollFd::from_borrowed_fd(fd, PollFlags::IN);
+            set.owners[set.len] = owner;
+            set.len += 1;
+        }
+        Ok(set)
     }
-    let mut fds = [libc::pollfd {
-        fd: -1,
-        events: 0,
-        revents: 0,
-    }; MAX_INPUTS + 1];
-    for (slot, input) in fds.iter_mut().zip(inputs) {
-        slot.fd = input.wake_fd();
-        slot.events = libc::POLLIN;
+
+    /// The entries in use.
+    fn entries(&mut self) -> &mut [PollFd<'a>] {
+        match &mut self.fds {
+            Some(fds) => &mut fds[..self.len],
+            None => &mut [],
+        }
     }
-    Ok(fds)
+
+    /// `ppoll(2)` on the set (a null signal mask keeps the current one): how many descriptors
+    /// are readable, 0 when `timeout` (`None`: none) passed first.
+    fn poll(&mut self, timeout: Option<&Timespec>) -> std::io::Result<usize> {
+        Ok(rustix::event::poll(self.entries(), timeout)?)
+    }
+
+    /// Tells every input whose descriptor the last [`PollSet::poll`] found ready that it was
+    /// woken.
+    fn tell_woken(&mut self, inputs: &[&dyn Wakeable]) {
+        let owners = self.owners;
+        for (fd, owner) in self.entries().iter().zip(owners) {
+            if let Some(input) = owner.and_then(|i| inputs.get(i)) {
+                if !fd.revents().is_empty() {
+                    input.woken();
+                }
+            }
+        }
+    }
+}
+
+/// `t` as a timespec, its seconds clamped to `i64::MAX`.
+fn timespec(t: Duration) -> Timespec {
+    Timespec {
+        tv_sec: t.as_secs().min(i64::MAX as u64) as i64,
+        tv_nsec: t.subsec_nanos().into(),
+    }
 }
 
 /// Sleeps until one of `inputs` is woken, the timeout passes (`None`: no timeout; nanosecond
@@ -59,45 +127,20 @@ pub fn wait_any(
     }
     // The inputs, then the stop descriptor: a signal that came after the check above still
     // ends the wait.
-    let mut fds = input_fds(inputs)?;
-    fds[inputs.len()] = libc::pollfd {
-        fd: crate::signals::stop_fd(),
-        events: libc::POLLIN,
-        revents: 0,
-    };
-    let timespec = timeout.map(|t| libc::timespec {
-        tv_sec: t.as_secs().min(i64::MAX as u64) as libc::time_t,
-        tv_nsec: t.subsec_nanos() as libc::c_long,
-    });
-    let timeout_ptr = timespec
-        .as_ref()
-        .map_or(core::ptr::null(), |t| t as *const libc::timespec);
-    // SAFETY: `fds` holds `inputs.len() + 1` initialised pollfd entries; `timeout_ptr` is null or
-    // points to a timespec that outlives the call; a null signal mask keeps the current one.
-    let ready = unsafe {
-        libc::ppoll(
-            fds.as_mut_ptr(),
-            (inputs.len() + 1) as libc::nfds_t,
-            timeout_ptr,
-            core::ptr::null(),
-        )
-    };
-    if ready < 0 {
-        let error = std::io::Error::last_os_error();
-        if error.kind() == std::io::ErrorKind::Interrupted {
+    let mut set = PollSet::new(inputs, crate::signals::stop_fd())?;
+    let timespec = timeout.map(timespec);
+    let ready = match set.poll(timespec.as_ref()) {
+        Ok(ready) => ready,
+        Err(error) if error.kind() == std::io::ErrorKind::Interrupted => {
             return Ok(if stop_requested() {
                 WaitOutcome::Stop
             } else {
                 WaitOutcome::Woken
             });
         }
-        return Err(RuntimeError::Wait(error));
-    }
-    for (slot, input) in fds.iter().zip(inputs) {
-        if slot.revents != 0 {
-            input.woken();
-        }
-    }
+        Err(error) => return Err(RuntimeError::Wait(error)),
+    };
+    set.tell_woken(inputs);
     if stop_requested() {
         return Ok(WaitOutcome::Stop);
     }
@@ -116,37 +159,17 @@ pub fn wait_any_through_stop(
     inputs: &[&dyn Wakeable],
     timeout: Duration,
 ) -> Result<WaitOutcome, RuntimeError> {
-    let mut fds = input_fds(inputs)?;
+    let mut set = PollSet::new(inputs, None)?;
     let deadline = std::time::Instant::now() + timeout;
     loop {
         let left = deadline.saturating_duration_since(std::time::Instant::now());
-        let timespec = libc::timespec {
-            tv_sec: left.as_secs().min(i64::MAX as u64) as libc::time_t,
-            tv_nsec: left.subsec_nanos() as libc::c_long,
+        let ready = match set.poll(Some(&timespec(left))) {
+            Ok(ready) => ready,
+            // A signal (another SIGINT, a SIGCHLD): wait on for the time left.
+            Err(error) if error.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(error) => return Err(RuntimeError::Wait(error)),
         };
-        // SAFETY: `fds` holds `inputs.len()` initialised pollfd entries; `timespec` outlives
-        // the call; a null signal mask keeps the current one.
-        let ready = unsafe {
-            libc::ppoll(
-                fds.as_mut_ptr(),
-                inputs.len() as libc::nfds_t,
-                &timespec,
-                core::ptr::null(),
-            )
-        };
-        if ready < 0 {
-            let error = std::io::Error::last_os_error();
-            if error.kind() == std::io::ErrorKind::Interrupted {
-                // A signal (another SIGINT, a SIGCHLD): wait on for the time left.
-                continue;
-            }
-            return Err(RuntimeError::Wait(error));
-        }
-        for (slot, input) in fds.iter().zip(inputs) {
-            if slot.revents != 0 {
-                input.woken();
-            }
-        }
+        set.tell_woken(inputs);
         return Ok(if ready == 0 {
             WaitOutcome::Timeout
         } else {

@@ -2,8 +2,9 @@
 
 use auv_runtime::{BuildId, RunId, Wakeable};
 use ipc_types::ProcessKind;
+use rustix::process::{kill_process, Pid, Signal};
 use std::io::{BufRead, Write};
-use std::os::fd::{AsRawFd, OwnedFd};
+use std::os::fd::{AsFd, BorrowedFd, OwnedFd};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::sync::{Arc, Mutex};
@@ -87,8 +88,8 @@ pub struct ChildProcess {
 }
 
 impl Wakeable for ChildProcess {
-    fn wake_fd(&self) -> i32 {
-        self.pidfd.as_raw_fd()
+    fn wake_fd(&self) -> Option<BorrowedFd<'_>> {
+        Some(self.pidfd.as_fd())
     }
 }
 
@@ -161,11 +162,21 @@ impl ChildProcess {
         self.exited().is_some()
     }
 
-    /// Sends `signal` unless the child has already exited.
-    pub fn signal(&mut self, signal: i32) {
+    /// Sends `signal` (`Signal::TERM`, `KILL`, `STOP`, `CONT`) unless the child has already
+    /// exited.
+    pub fn send_signal(&mut self, signal: Signal) {
         if self.exited().is_none() {
-            // SAFETY: kill(2) on our own, not yet reaped child.
-            unsafe { libc::kill(self.child.id() as libc::pid_t, signal) };
+            // Our own child, not yet reaped: the pid is still its own (one that has just ended
+            // stays a zombie until reaped, and kill(2) on it succeeds).
+            let _ = kill_process(Pid::from_child(&self.child), signal);
+        }
+    }
+
+    /// [`ChildProcess::send_signal`] of the signal numbered `signal` (`libc::SIGKILL`, ...);
+    /// a number that names no signal sends nothing.
+    pub fn signal(&mut self, signal: i32) {
+        if let Some(signal) = Signal::from_named_raw(signal) {
+            self.send_signal(signal);
         }
     }
 
@@ -201,9 +212,9 @@ impl ChildProcess {
 
     /// SIGTERM, then SIGKILL after `grace`; returns how it ended.
     pub fn stop(&mut self, grace: Duration) -> Option<ExitStatus> {
-        self.signal(libc::SIGTERM);
+        self.send_signal(Signal::TERM);
         if self.wait_for(grace).is_none() {
-            self.signal(libc::SIGKILL);
+            self.send_signal(Signal::KILL);
             return self.wait_for(grace);
         }
         self.exited()

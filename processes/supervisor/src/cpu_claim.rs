@@ -44,8 +44,7 @@ impl CpuClaim {
 
 /// The abstract socket name of `cpu`'s claim: per user, so runs of two users do not meet.
 fn claim_name(cpu: usize) -> String {
-    // SAFETY: geteuid cannot fail.
-    let uid = unsafe { libc::geteuid() };
+    let uid = rustix::process::geteuid().as_raw();
     format!("auv-{uid}-lockstep-loop-cpu-{cpu}")
 }
 

@@ -48,7 +48,7 @@ pub const EXIT_TERMINATED: u8 = 143;
 
 /// The exit code of a process stopped by `signal` (see [`auv_runtime::stop_signal`]).
 pub fn stop_exit_code(signal: Option<i32>) -> u8 {
-    if signal == Some(libc::SIGTERM) {
+    if signal == Some(rustix::process::Signal::TERM.as_raw()) {
         EXIT_TERMINATED
     } else {
         EXIT_INTERRUPTED
@@ -269,21 +269,21 @@ mod tests {
             ),
             (
                 RunEnd::Interrupted {
-                    signal: Some(libc::SIGINT),
+                    signal: Some(rustix::process::Signal::INT.as_raw()),
                 },
                 100.0,
                 EXIT_INTERRUPTED,
             ),
             (
                 RunEnd::Interrupted {
-                    signal: Some(libc::SIGTERM),
+                    signal: Some(rustix::process::Signal::TERM.as_raw()),
                 },
                 100.0,
                 EXIT_TERMINATED,
             ),
             (
                 RunEnd::Interrupted {
-                    signal: Some(libc::SIGTERM),
+                    signal: Some(rustix::process::Signal::TERM.as_raw()),
                 },
                 50.0,
                 EXIT_COLLISION,

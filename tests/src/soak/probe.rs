@@ -4,6 +4,8 @@
 
 use super::report::CpuReport;
 use auv_runtime::monotonic_ns;
+use rustix::process::Pid;
+use rustix::thread::{clock_nanosleep_absolute, ClockId, CpuSet, Timespec};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
@@ -58,17 +60,15 @@ impl Probe {
         let stop = Arc::new(AtomicBool::new(false));
         let stopping = Arc::clone(&stop);
         let thread = std::thread::spawn(move || {
-            // SAFETY: a zeroed cpu_set_t is empty; CPU_SET and sched_setaffinity on the
-            // calling thread (0) with its size; sched_setscheduler on the calling thread.
-            let fifo = unsafe {
-                let mut set: libc::cpu_set_t = std::mem::zeroed();
-                libc::CPU_SET(cpu, &mut set);
-                libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &set);
-                let param = libc::sched_param {
-                    sched_priority: PROBE_PRIORITY,
-                };
-                libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) == 0
+            let mut set = CpuSet::new();
+            set.set(cpu);
+            // On the CPU if it may; measured wherever it runs otherwise.
+            let _ = rustix::thread::sched_setaffinity(None, &set);
+            let param = libc::sched_param {
+                sched_priority: PROBE_PRIORITY,
             };
+            // SAFETY: sched_setscheduler on the calling thread with a valid parameter.
+            let fifo = unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) == 0 };
             let mut result = ProbeResult {
                 fifo,
                 stalls: Vec::new(),
@@ -78,19 +78,12 @@ impl Probe {
             let mut next = monotonic_ns();
             while !stopping.load(Ordering::Relaxed) {
                 next += PROBE_PERIOD_NS;
-                let at = libc::timespec {
-                    tv_sec: (next / 1_000_000_000) as libc::time_t,
-                    tv_nsec: (next % 1_000_000_000) as libc::c_long,
+                let at = Timespec {
+                    tv_sec: (next / 1_000_000_000) as i64,
+                    tv_nsec: (next % 1_000_000_000) as i64,
                 };
-                // SAFETY: an absolute sleep on CLOCK_MONOTONIC with a valid timespec.
-                unsafe {
-                    libc::clock_nanosleep(
-                        libc::CLOCK_MONOTONIC,
-                        libc::TIMER_ABSTIME,
-                        &at,
-                        std::ptr::null_mut(),
-                    )
-                };
+                // An interrupted sleep wakes early, which is no stall.
+                let _ = clock_nanosleep_absolute(ClockId::Monotonic, &at);
                 let woke = monotonic_ns();
                 let late = woke.saturating_sub(next);
                 result.worst_ns = result.worst_ns.max(late);
@@ -124,8 +117,7 @@ impl Probe {
 
 /// Steal time of every CPU so far (`/proc/stat`), ms.
 pub(super) fn steal_ms() -> Vec<f64> {
-    // SAFETY: sysconf takes a name and returns a number.
-    let ticks_per_s = unsafe { libc::sysconf(libc::_SC_CLK_TCK) }.max(1) as f64;
+    let ticks_per_s = rustix::param::clock_ticks_per_second().max(1) as f64;
     let Ok(stat) = std::fs::read_to_string("/proc/stat") else {
         return Vec::new();
     };
@@ -144,18 +136,7 @@ pub(super) fn steal_ms() -> Vec<f64> {
 
 /// The first CPU process `pid` may run on.
 pub(super) fn cpu_of(pid: u32) -> Option<usize> {
-    // SAFETY: a zeroed cpu_set_t is valid; sched_getaffinity fills it for `pid`; CPU_ISSET
-    // reads it.
-    unsafe {
-        let mut set: libc::cpu_set_t = std::mem::zeroed();
-        if libc::sched_getaffinity(
-            pid as libc::pid_t,
-            std::mem::size_of::<libc::cpu_set_t>(),
-            &mut set,
-        ) != 0
-        {
-            return None;
-        }
-        (0..libc::CPU_SETSIZE as usize).find(|c| libc::CPU_ISSET(*c, &set))
-    }
+    let pid = Pid::from_raw(i32::try_from(pid).ok()?)?;
+    let set = rustix::thread::sched_getaffinity(Some(pid)).ok()?;
+    (0..CpuSet::MAX_CPU).find(|c| set.is_set(*c))
 }

@@ -3,8 +3,9 @@
 
 use super::launch::SoakOptions;
 use super::report::{MemorySample, ProcessReport};
-use std::os::fd::{AsRawFd, OwnedFd};
-use std::time::{Duration, Instant};
+use crate::machine::readable_within;
+use std::os::fd::OwnedFd;
+use std::time::Instant;
 
 /// VmRSS, RssAnon and the run-queue time of `pid`, or `None` once it is gone.
 pub(super) fn read_process(pid: u32, at_s: f64) -> Option<MemorySample> {
@@ -59,28 +60,6 @@ pub(super) fn child_of_run(run_id: &str, name: &str, known: &[u32]) -> Option<u3
                 && std::fs::read(format!("/proc/{pid}/cmdline"))
                     .is_ok_and(|c| String::from_utf8_lossy(&c).contains(&needle))
         })
-}
-
-/// Sleeps until `fd` is readable (true) or `timeout` has passed (false).
-pub(super) fn readable_within(fd: &OwnedFd, timeout: Duration) -> std::io::Result<bool> {
-    let mut pfd = libc::pollfd {
-        fd: fd.as_raw_fd(),
-        events: libc::POLLIN,
-        revents: 0,
-    };
-    let ms = timeout.as_millis().min(i32::MAX as u128) as i32;
-    // SAFETY: one valid pollfd.
-    match unsafe { libc::poll(&mut pfd, 1, ms) } {
-        r if r < 0 => {
-            let e = std::io::Error::last_os_error();
-            if e.kind() == std::io::ErrorKind::Interrupted {
-                Ok(false)
-            } else {
-                Err(e)
-            }
-        }
-        r => Ok(r > 0),
-    }
 }
 
 /// Samples every process in `processes` once per sample period from `origin` on, until
