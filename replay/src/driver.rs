@@ -2,8 +2,9 @@
 
 use crate::{apply_settings, compare_cycle, Recording, ReplayError, ReplayReport, REPLAYABLE};
 use auv_launch::LaunchFile;
+use auv_launch::{child_config, Restart, RunContext};
 use auv_runtime::{wait_any, Input, Node, RunId, Services, WaitOutcome, Wakeable};
-use auv_supervisor::{child_config, ChildProcess, Programs, Restart, RunContext};
+use auv_runtime::{ChildProcess, Programs};
 use ipc_types::{
     FinCommand, Guidance, NavState, ObstacleTracks, ObstacleTruth, ProcessKind, RunControl,
     StageTiming, Topic,

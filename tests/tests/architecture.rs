@@ -188,7 +188,23 @@ fn pure_libraries_and_readers_depend_on_no_transport() {
         ("auv-launch", READER),
         ("auv-console", READER),
         ("auv-logger", READER),
-        ("auv-report", READER),
+        // A log holds what its numbers were computed with: the report needs no launch file,
+        // and so neither the 6-DOF model nor the fuzzy engine behind its configurations.
+        (
+            "auv-report",
+            &[
+                "auv-runtime",
+                "auv-supervisor",
+                "iceoryx2",
+                "auv-launch",
+                "auv-plant",
+                "auv-planner",
+                "auv-sonar",
+                "auv-autopilot",
+            ],
+        ),
+        // A replay drives one stage through the runtime; the run engine is no part of it.
+        ("auv-replay", &["auv-supervisor"]),
     ]);
     // The check itself can fail: the runtime does depend on iceoryx2.
     assert!(dependencies("auv-runtime").contains("iceoryx2"));

@@ -16,6 +16,7 @@
 
 mod build_id;
 mod child;
+mod children;
 mod clock;
 mod node;
 mod pingpong;
@@ -35,6 +36,7 @@ pub use child::{
     child_main, init_tracing, parse_config, ChildArgs, ExitStatus, EXIT_CONFIG, EXIT_FAILURE,
     MULTI_CALL_COMMAND, PROCESS_TABLE,
 };
+pub use children::{describe, per_process_supervisor, ChildProcess, Programs};
 pub use clock::{monotonic_ns, realtime_minus_monotonic_ns, sleep_until};
 pub use node::{observer_behind, Input, Node, Output, RuntimeError, Services};
 pub use pingpong::{FloorEnd, FloorRole, FloorWait, PING_SERVICE, PONG_SERVICE};

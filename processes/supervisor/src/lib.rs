@@ -12,7 +12,6 @@
 //! [`decide`]'s pure functions. [`run_and_report`] is `auv run`: the run and its printed
 //! summary.
 
-mod children;
 pub mod cpu_claim;
 pub mod decide;
 pub mod engine;
@@ -21,7 +20,7 @@ mod run;
 use auv_analysis::Summary;
 use auv_launch::LaunchFile;
 pub use auv_launch::{child_config, Restart, RunContext};
-pub use children::{per_process_supervisor, ChildProcess, Programs};
+pub use auv_runtime::{per_process_supervisor, ChildProcess, Programs};
 pub use run::{run, Incident, RunEnd, RunError, RunOptions, RunOutcome};
 
 /// Exit code of a run that reached its last waypoint.

@@ -1,7 +1,6 @@
 //! One run of a launch file, its IO: services, children, the monitoring loop that feeds the
 //! [`Engine`] what it reads and carries out what the engine decides, and the orderly stop.
 
-use crate::children::{ChildProcess, Programs};
 use crate::engine::{Effect, Engine, EngineOptions, Joined, Signal};
 use auv_analysis::timing::TimingSummary;
 use auv_analysis::Summary;
@@ -11,6 +10,7 @@ use auv_runtime::{
     cleanup_run, observer_behind, stop_requested, wait_any, wait_any_through_stop, Input, Node,
     Output, RunId, RuntimeError, Services, WaitOutcome, Wakeable,
 };
+use auv_runtime::{ChildProcess, Programs};
 use ipc_types::{
     ProcessKind, Publisher, RunControl, StageTiming, SupervisorEvent, Topic, TopicVisitor,
 };
@@ -317,12 +317,12 @@ impl<'a> Supervisor<'a> {
                 Effect::Miss(event) => self.events.publish(&event)?,
                 Effect::Signal(kind, signal) => {
                     let signal = match signal {
-                        Signal::Kill => libc::SIGKILL,
-                        Signal::Stop => libc::SIGSTOP,
-                        Signal::Continue => libc::SIGCONT,
+                        Signal::Kill => rustix::process::Signal::KILL,
+                        Signal::Stop => rustix::process::Signal::STOP,
+                        Signal::Continue => rustix::process::Signal::CONT,
                     };
                     if let Some(child) = self.child(kind) {
-                        child.signal(signal);
+                        child.send_signal(signal);
                     }
                 }
                 Effect::Reap {

@@ -112,7 +112,7 @@ impl<'a> Supervisor<'a> {
         else {
             return Ok(None);
         };
-        self.children[index].signal(libc::SIGTERM);
+        self.children[index].send_signal(rustix::process::Signal::TERM);
         let deadline = Instant::now() + grace;
         while !self.children[index].has_exited() {
             let now = Instant::now();
@@ -172,8 +172,8 @@ impl<'a> Supervisor<'a> {
     pub(super) fn stop_all(&mut self) {
         let grace = self.options.stop_grace;
         for child in self.children.iter_mut() {
-            child.signal(libc::SIGCONT);
-            child.signal(libc::SIGTERM);
+            child.send_signal(rustix::process::Signal::CONT);
+            child.send_signal(rustix::process::Signal::TERM);
         }
         for child in self.children.iter_mut() {
             child.stop(grace);

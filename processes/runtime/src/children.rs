@@ -1,6 +1,7 @@
-//! The child processes of a run: starting them, watching them, stopping them.
+//! The child processes of a run, from the parent's side: [`Programs`] says what they are
+//! started from, [`ChildProcess`] starts one, watches it through its pidfd and stops it.
 
-use auv_runtime::{BuildId, RunId, Wakeable};
+use crate::{BuildId, RunId, Wakeable};
 use ipc_types::ProcessKind;
 use rustix::process::{kill_process, Pid, Signal};
 use std::io::{BufRead, Write};
@@ -30,7 +31,7 @@ impl Programs {
     fn command(&self, process: ProcessKind) -> Command {
         let mut command = Command::new(self.program(process));
         if let Programs::MultiCall(_) = self {
-            command.args([auv_runtime::MULTI_CALL_COMMAND, process.name()]);
+            command.args([crate::MULTI_CALL_COMMAND, process.name()]);
         }
         command
     }
@@ -52,7 +53,7 @@ impl Programs {
             Programs::Directory(_) => ProcessKind::CHILDREN
                 .iter()
                 .map(|p| self.program(*p))
-                .find(|path| auv_runtime::build_id_of(path).as_ref() != Some(id)),
+                .find(|path| crate::build_id_of(path).as_ref() != Some(id)),
         }
     }
 }
@@ -67,7 +68,7 @@ pub fn per_process_supervisor(exe: &Path, id: &BuildId) -> Option<PathBuf> {
     let complete = programs.missing().is_none() && is_executable(&supervisor);
     (complete
         && programs.other_build(id).is_none()
-        && auv_runtime::build_id_of(&supervisor).as_ref() == Some(id))
+        && crate::build_id_of(&supervisor).as_ref() == Some(id))
     .then_some(supervisor)
 }
 
@@ -172,20 +173,12 @@ impl ChildProcess {
         }
     }
 
-    /// [`ChildProcess::send_signal`] of the signal numbered `signal` (`libc::SIGKILL`, ...);
-    /// a number that names no signal sends nothing.
-    pub fn signal(&mut self, signal: i32) {
-        if let Some(signal) = Signal::from_named_raw(signal) {
-            self.send_signal(signal);
-        }
-    }
-
     /// Waits up to `timeout` for the child to exit, without spinning.
     pub fn wait_for(&mut self, timeout: Duration) -> Option<ExitStatus> {
         if self.exited().is_none() {
             // Through a stop request: a run asked to stop waits for its children to finish
             // their files within `timeout`, not a moment less.
-            let _ = auv_runtime::wait_any_through_stop(&[&*self], timeout);
+            let _ = crate::wait_any_through_stop(&[&*self], timeout);
         }
         self.exited()
     }
