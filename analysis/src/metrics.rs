@@ -28,6 +28,19 @@ impl Cycle {
         self.nav.is_some() && self.truth.is_some() && self.guidance.is_some() && self.fin.is_some()
     }
 
+    /// Whether samples of topic `T` belong to a cycle (see [`Cycle::feed`]).
+    pub fn takes<T: ipc_types::Topic>() -> bool {
+        let t = std::any::TypeId::of::<T>();
+        [
+            std::any::TypeId::of::<NavState>(),
+            std::any::TypeId::of::<ObstacleTruth>(),
+            std::any::TypeId::of::<ObstacleTracks>(),
+            std::any::TypeId::of::<Guidance>(),
+            std::any::TypeId::of::<FinCommand>(),
+        ]
+        .contains(&t)
+    }
+
     /// Takes any topic's sample into the cycle if it is one of the cycle's (true), so a reader
     /// can hand it every topic it reads without knowing which the metrics use.
     pub fn feed<T: ipc_types::Topic>(&mut self, sample: &T) -> bool {

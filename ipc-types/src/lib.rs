@@ -151,7 +151,15 @@ impl<T> Shareable for T {}
 /// The runtime opens services only through this trait, so a topic's name, type, publisher and
 /// readers are stated here and nowhere else.
 pub trait Topic:
-    Shareable + Copy + Default + core::fmt::Debug + Serialize + JsonSchema + Validate + 'static
+    Shareable
+    + Copy
+    + Default
+    + core::fmt::Debug
+    + Serialize
+    + serde::de::DeserializeOwned
+    + JsonSchema
+    + Validate
+    + 'static
 {
     /// Service name, also the MCAP topic name.
     const NAME: &'static str;

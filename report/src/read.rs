@@ -6,10 +6,7 @@ use crate::ReportError;
 use auv_analysis::RunSetup;
 use auv_logger::LogFile;
 use auv_vocabulary::log_metadata;
-use ipc_types::{
-    FinCommand, Guidance, NavState, ObstacleTracks, ObstacleTruth, ProcessKind, StageTiming,
-    SupervisorEvent, Topic, Validate,
-};
+use ipc_types::{ProcessKind, StageTiming, SupervisorEvent, Topic, TopicVisitor, Validate};
 use serde::de::DeserializeOwned;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -58,33 +55,38 @@ pub fn continuations(first: &Path) -> Vec<PathBuf> {
         .collect()
 }
 
-/// The topics a report reads, each with the index used for de-duplication.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-enum Kind {
-    Nav,
-    Truth,
-    Tracks,
-    Guidance,
-    Fin,
-    Timing(u32),
-    Event,
+/// How one topic instance's messages are kept: `Builder::add` for the topic's type.
+type Keep = fn(&mut Builder, usize, &str, &[u8]);
+
+/// The topics a report reads: those whose samples belong to a cycle (`Cycle::takes`), every
+/// stage's timing and the supervisor's events, from `ipc_types::for_each_topic`. Each instance
+/// has its index in the table, which de-duplication keys on.
+struct Routes(BTreeMap<String, (usize, Keep)>);
+
+impl TopicVisitor for Routes {
+    type Error = std::convert::Infallible;
+    fn visit<T: Topic>(&mut self) -> Result<(), Self::Error> {
+        let read = Cycle::takes::<T>() || is::<T, StageTiming>() || is::<T, SupervisorEvent>();
+        if read {
+            for (_, name) in T::instances() {
+                let index = self.0.len();
+                self.0.insert(name, (index, Builder::add::<T>));
+            }
+        }
+        Ok(())
+    }
 }
 
-fn kind_of(topic: &str) -> Option<Kind> {
-    Some(match topic {
-        NavState::NAME => Kind::Nav,
-        ObstacleTruth::NAME => Kind::Truth,
-        ObstacleTracks::NAME => Kind::Tracks,
-        Guidance::NAME => Kind::Guidance,
-        FinCommand::NAME => Kind::Fin,
-        SupervisorEvent::NAME => Kind::Event,
-        _ => {
-            let (process, _) = StageTiming::instances()
-                .into_iter()
-                .find(|(_, name)| name == topic)?;
-            Kind::Timing(process as u32)
-        }
-    })
+fn is<T: 'static, U: 'static>() -> bool {
+    std::any::TypeId::of::<T>() == std::any::TypeId::of::<U>()
+}
+
+fn routes() -> Routes {
+    let mut routes = Routes(BTreeMap::new());
+    match ipc_types::for_each_topic(&mut routes) {
+        Ok(()) => routes,
+        Err(never) => match never {},
+    }
 }
 
 impl RunLog {
@@ -106,7 +108,7 @@ impl RunLog {
             .map(|f| std::fs::metadata(f).map_or(0, |m| m.len()))
             .collect();
         let total: u64 = sizes.iter().sum();
-        let mut run = Builder::default();
+        let mut run = Builder::new();
         let mut metadata = None;
         let mut done = 0;
         for (file, size) in files.iter().zip(sizes) {
@@ -174,18 +176,31 @@ impl RunLog {
 }
 
 /// Collects samples file by file.
-#[derive(Default)]
 struct Builder {
+    routes: Routes,
     cycles: BTreeMap<u64, Cycle>,
     timings: Vec<StageTiming>,
     events: Vec<SupervisorEvent>,
-    seen: BTreeSet<(Kind, u64)>,
+    seen: BTreeSet<(usize, u64)>,
     duplicates: u64,
     refused: BTreeMap<String, u64>,
     refused_cycles: BTreeMap<String, BTreeSet<u64>>,
 }
 
 impl Builder {
+    fn new() -> Builder {
+        Builder {
+            routes: routes(),
+            cycles: BTreeMap::new(),
+            timings: Vec::new(),
+            events: Vec::new(),
+            seen: BTreeSet::new(),
+            duplicates: 0,
+            refused: BTreeMap::new(),
+            refused_cycles: BTreeMap::new(),
+        }
+    }
+
     fn add_file(&mut self, path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
         let stream = mcap::MessageStream::new(bytes).map_err(|e| ReportError::Mcap {
             path: path.to_path_buf(),
@@ -196,66 +211,52 @@ impl Builder {
                 path: path.to_path_buf(),
                 message: e.to_string(),
             })?;
-            let Some(kind) = kind_of(&message.channel.topic) else {
+            let Some(&(index, keep)) = self.routes.0.get(&message.channel.topic) else {
                 continue;
             };
-            self.add(kind, &message.channel.topic, &message.data);
+            keep(self, index, &message.channel.topic, &message.data);
         }
         Ok(())
     }
 
-    /// Decodes and keeps one sample unless it is refused or seen already.
-    fn add(&mut self, kind: Kind, topic: &str, data: &[u8]) {
-        match kind {
-            Kind::Nav => self.keep(kind, topic, data, |c, s: NavState| c.nav = Some(s)),
-            Kind::Truth => self.keep(kind, topic, data, |c, s: ObstacleTruth| c.truth = Some(s)),
-            Kind::Tracks => self.keep(kind, topic, data, |c, s: ObstacleTracks| c.tracks = Some(s)),
-            Kind::Guidance => self.keep(kind, topic, data, |c, s: Guidance| c.guidance = Some(s)),
-            Kind::Fin => self.keep(kind, topic, data, |c, s: FinCommand| c.fin = Some(s)),
-            Kind::Timing(_) => {
-                if let Some(t) = self.decode::<StageTiming>(topic, data) {
-                    if self.first_time(kind, t.header.cycle) {
-                        self.timings.push(t);
-                    }
-                }
-            }
-            Kind::Event => {
-                if let Some(e) = self.decode::<SupervisorEvent>(topic, data) {
-                    if self.events.contains(&e) {
-                        self.duplicates += 1;
-                    } else {
-                        self.events.push(e);
-                    }
-                }
-            }
-        }
-    }
-
-    fn keep<T: Topic + DeserializeOwned>(
-        &mut self,
-        kind: Kind,
-        topic: &str,
-        data: &[u8],
-        put: impl FnOnce(&mut Cycle, T),
-    ) {
+    /// Decodes and keeps one sample of instance `index` of topic `T` unless it is refused or
+    /// seen already.
+    fn add<T: Topic + DeserializeOwned>(&mut self, index: usize, topic: &str, data: &[u8]) {
         let Some(sample) = self.decode::<T>(topic, data) else {
-            // A corrupted sample keeps its header readable: the cycle it was of is known.
-            if let Some(cycle) = header_cycle(data) {
-                self.refused_cycles
-                    .entry(topic.to_string())
-                    .or_default()
-                    .insert(cycle);
+            // A corrupted per-cycle sample keeps its header readable: the cycle it was of is
+            // known.
+            if Cycle::takes::<T>() {
+                if let Some(cycle) = header_cycle(data) {
+                    self.refused_cycles
+                        .entry(topic.to_string())
+                        .or_default()
+                        .insert(cycle);
+                }
             }
             return;
         };
+        let any: &dyn std::any::Any = &sample;
+        if let Some(event) = any.downcast_ref::<SupervisorEvent>() {
+            if self.events.contains(event) {
+                self.duplicates += 1;
+            } else {
+                self.events.push(*event);
+            }
+            return;
+        }
         let cycle = sample.header().cycle;
-        if self.first_time(kind, cycle) {
-            put(self.cycles.entry(cycle).or_default(), sample);
+        if !self.first_time(index, cycle) {
+            return;
+        }
+        if let Some(timing) = any.downcast_ref::<StageTiming>() {
+            self.timings.push(*timing);
+        } else {
+            self.cycles.entry(cycle).or_default().feed(&sample);
         }
     }
 
-    fn first_time(&mut self, kind: Kind, cycle: u64) -> bool {
-        let new = self.seen.insert((kind, cycle));
+    fn first_time(&mut self, index: usize, cycle: u64) -> bool {
+        let new = self.seen.insert((index, cycle));
         if !new {
             self.duplicates += 1;
         }
@@ -291,7 +292,7 @@ pub fn process_of(t: &StageTiming) -> Option<ProcessKind> {
 mod tests {
     use super::*;
     use auv_logger::{json_schema_of, McapSink, SinkOptions};
-    use ipc_types::Header;
+    use ipc_types::{Header, NavState};
 
     /// Writes one log per entry of `files` (nav cycles, each a sample; those of `corrupt` with
     /// a NaN position), the first with the `run` record, reads them as one run and checks the
