@@ -523,15 +523,15 @@ pub(crate) fn section_error(section: &str, message: String) -> (String, String) 
     (key, message)
 }
 
+/// `value` of `key` is a finite number (`auv_vocabulary::check::finite`, worded for a launch
+/// file's error, which names the key and line itself).
 pub(crate) fn finite(key: &str, value: f64) -> Result<(), (String, String)> {
-    if value.is_finite() {
-        Ok(())
-    } else {
-        Err((
-            key.to_string(),
+    auv_vocabulary::check::finite(key, value).map_err(|e| {
+        (
+            e.field().to_string(),
             format!("must be a finite number, not {value}"),
-        ))
-    }
+        )
+    })
 }
 
 pub(crate) fn non_negative_at_most(
