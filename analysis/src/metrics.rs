@@ -81,6 +81,18 @@ pub struct Clearance {
     pub passed_at_s: f64,
 }
 
+impl Clearance {
+    /// The vehicle entered the obstacle's sphere (a collision in the paper's sense).
+    pub fn collided(&self) -> bool {
+        self.min_clearance_m < 0.0
+    }
+
+    /// The vehicle's circle met the obstacle's sphere.
+    pub fn circles_met(&self) -> bool {
+        self.margin_m < 0.0
+    }
+}
+
 /// Error statistics of one series.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 pub struct ErrorStats {
@@ -135,6 +147,16 @@ pub struct Summary {
     pub stern: FinActivity,
     /// How far the obstacle estimates the planner acted on were from the truth.
     pub estimation: Vec<EstimationError>,
+}
+
+impl Summary {
+    /// The least clearance over every obstacle, m (`None`: no obstacle).
+    pub fn least_clearance_m(&self) -> Option<f64> {
+        self.clearances
+            .iter()
+            .map(|c| c.min_clearance_m)
+            .reduce(f64::min)
+    }
 }
 
 /// Error of the confirmed tracks attributed to one obstacle (each counts for the true obstacle
@@ -417,8 +439,8 @@ impl Metrics {
         Summary {
             cycles: self.cycles,
             sim_time_s: self.sim_time_s,
-            collision: clearances.iter().any(|c| c.min_clearance_m < 0.0),
-            circles_met: clearances.iter().any(|c| c.margin_m < 0.0),
+            collision: clearances.iter().any(Clearance::collided),
+            circles_met: clearances.iter().any(Clearance::circles_met),
             clearances,
             cross_track: self.cross_track.stats(),
             cross_track_outside_avoidance: self.cross_track_outside.stats(),
@@ -539,9 +561,9 @@ impl std::fmt::Display for Summary {
             }
         )?;
         for c in &self.clearances {
-            let flag = if c.min_clearance_m < 0.0 {
+            let flag = if c.collided() {
                 "  COLLISION: inside the obstacle's sphere"
-            } else if c.margin_m < 0.0 {
+            } else if c.circles_met() {
                 "  the vehicle's circle met the sphere"
             } else {
                 ""

@@ -151,7 +151,9 @@ pub const FULL_CIRCLE_DEG: f64 = 360.0;
 
 impl RunResult {
     /// The result of `spec`, run to `exit_code` with `summary` (`None`: no summary was
-    /// written, the run failed before its end), and the encounter's `avoidability`.
+    /// written, the run failed before its end), and the encounter's `avoidability`. The outcome
+    /// is the summary's own verdict (`collision`, `circles_met`); `vehicle_radius_m`, the run's
+    /// vehicle circle, only goes into the words of a near miss.
     pub fn new(
         spec: &RunSpec,
         exit_code: Option<i32>,
@@ -173,10 +175,10 @@ impl RunResult {
                     .collect()
             })
             .unwrap_or_default();
-        let min_clearance_m = obstacles.iter().map(|o| o.clearance_m).reduce(f64::min);
-        let outcome = match min_clearance_m {
-            Some(c) if c < 0.0 => Outcome::Collision,
-            Some(c) if c < vehicle_radius_m => Outcome::NearMiss,
+        let min_clearance_m = summary.and_then(Summary::least_clearance_m);
+        let outcome = match summary {
+            Some(s) if s.collision => Outcome::Collision,
+            Some(s) if s.circles_met => Outcome::NearMiss,
             _ => Outcome::Clear,
         };
         let metrics = summary.map(RunMetrics::of);

@@ -2,8 +2,11 @@
 //! name spelt only in `ipc-types`; the pure libraries' dependency trees free of the runtime,
 //! iceoryx2, `anyhow` and `tracing`, and the readers of logs and launch files free of iceoryx2;
 //! no `thread::sleep` in the code of a run's processes (every wait watches the stop); no source
-//! file over 600 lines outside tests, but for the listed ones still to be split. One `check`
-//! helper per invariant, each fed a table.
+//! file over 600 lines outside tests, but for the listed ones still to be split; a run's metrics
+//! computed only in `auv-analysis`. One `check` helper per invariant, each fed a table.
+
+#[path = "architecture/tokens.rs"]
+mod tokens;
 
 use ipc_types::{Topic, TopicVisitor};
 use std::collections::BTreeSet;
@@ -230,4 +233,180 @@ fn no_source_file_is_over_600_lines_but_the_listed_ones() {
         assert!(root().join(listed).is_file(), "{listed} is listed but gone");
     }
     assert!(long.is_empty(), "{}", long.join("\n"));
+}
+
+/// The non-test code of `path` (up to its inline test module) as tokens.
+fn code_tokens(path: &Path) -> Vec<tokens::Token> {
+    let lines: Vec<String> = code_lines(path).into_iter().map(|(_, l)| l).collect();
+    tokens::tokens(&lines.join("\n"))
+}
+
+/// The names `pub KEYWORD NAME` declares at the top level of the analysis crate's code
+/// (`struct`, `fn`).
+fn analysis_declares(keyword: &str) -> BTreeSet<String> {
+    let mut names = BTreeSet::new();
+    for path in sources() {
+        if !path.starts_with("analysis/src") || is_test(&path) {
+            continue;
+        }
+        let t = code_tokens(&path);
+        let mut depth = 0usize;
+        for (i, token) in t.iter().enumerate() {
+            if token.is("{") {
+                depth += 1;
+            } else if token.is("}") {
+                depth = depth.saturating_sub(1);
+            } else if depth == 0 && token.is(keyword) && i > 0 && t[i - 1].is("pub") {
+                names.extend(t.get(i + 1).and_then(|n| n.ident()).map(str::to_string));
+            }
+        }
+    }
+    names
+}
+
+/// The struct expressions `Name { .. }` (or `path::Name { .. }`) of a struct in `names` among
+/// `t`, as (line, name): a `Name {` that is no declaration (`struct`, `impl`, `for`, `->`,
+/// `trait`, `dyn`, generics' `>`), no `let` pattern and no match arm's pattern (`} =>`).
+fn struct_literals(t: &[tokens::Token], names: &BTreeSet<String>) -> Vec<(usize, String)> {
+    const NOT_AN_EXPRESSION: &[&str] = &[
+        "struct", "enum", "union", "impl", "for", "->", "let", "dyn", "trait", "mod", ">",
+    ];
+    let mut found = Vec::new();
+    for i in 0..t.len().saturating_sub(1) {
+        let Some(name) = t[i].ident().filter(|n| names.contains(*n)) else {
+            continue;
+        };
+        if !t[i + 1].is("{") {
+            continue;
+        }
+        // Back over the path to the token before it.
+        let mut start = i;
+        while start >= 2 && t[start - 1].is("::") && t[start - 2].ident().is_some() {
+            start -= 2;
+        }
+        if start > 0 && NOT_AN_EXPRESSION.iter().any(|k| t[start - 1].is(k)) {
+            continue;
+        }
+        let mut depth = 0usize;
+        let close = (i + 1..t.len()).find(|&j| {
+            if t[j].is("{") {
+                depth += 1;
+            } else if t[j].is("}") {
+                depth -= 1;
+            }
+            depth == 0
+        });
+        if close
+            .and_then(|j| t.get(j + 1))
+            .is_some_and(|after| after.is("=>"))
+        {
+            continue;
+        }
+        found.push((t[i].line, name.to_string()));
+    }
+    found
+}
+
+/// The analysis crate's inputs, which the crates that feed it fill in: the run's setup, its
+/// deadline budgets and the samples of one cycle.
+const ANALYSIS_INPUTS: &[&str] = &["MetricsSetup", "Budgets", "Cycle"];
+
+/// `text` has struct expressions of `names` at `lines`.
+fn check_struct_literals(cases: &[(&str, &[usize])]) {
+    let names: BTreeSet<String> = ["Summary", "Clearance"].map(String::from).into();
+    for (text, lines) in cases {
+        let found: Vec<usize> = struct_literals(&tokens::tokens(text), &names)
+            .into_iter()
+            .map(|(line, _)| line)
+            .collect();
+        assert_eq!(found, *lines, "{text}");
+    }
+}
+
+#[test]
+fn struct_expressions_are_told_from_declarations_and_patterns() {
+    check_struct_literals(&[
+        ("let s = Summary { cycles: 1, ..base };", &[1]),
+        (
+            "f(auv_analysis::metrics::Clearance {\n obstacle_id: 1 })",
+            &[1],
+        ),
+        ("v.push(\nClearance { a }); Some(Summary {})", &[2, 2]),
+        ("pub struct Summary {\n cycles: u64 }", &[]),
+        ("impl Summary { fn f() {} }", &[]),
+        ("impl std::fmt::Display for Summary {}", &[]),
+        ("fn summary(&self) -> Summary {\n Metrics::new() }", &[]),
+        ("let Summary { cycles, .. } = s;", &[]),
+        ("match c { Clearance { margin_m, .. } => margin_m }", &[]),
+        (
+            "// Summary { in a comment }\nlet t = \"Summary { in text }\";",
+            &[],
+        ),
+        ("let s: TimingSummary = TimingSummary { x };", &[]),
+    ]);
+}
+
+/// A metric is computed only in `auv-analysis`; other crates call it and read what it gives.
+/// Outside the analysis crate's own code and test code: no struct expression builds one of the
+/// structs the analysis crate declares (`pub struct` at the top level of a module), but for its
+/// inputs ([`ANALYSIS_INPUTS`]), so a `Summary`, `Clearance` or `TimingSummary` comes only out
+/// of `Metrics` or `TimingReport`; and no function is declared under the name of one of its free
+/// functions (`clearance_m`, `distance_to_polyline`, ...), the usual sign of a copy. Reading a
+/// result's fields is allowed.
+#[test]
+fn metrics_are_computed_only_in_the_analysis_crate() {
+    let results: BTreeSet<String> = analysis_declares("struct")
+        .into_iter()
+        .filter(|s| !ANALYSIS_INPUTS.contains(&s.as_str()))
+        .collect();
+    let functions = analysis_declares("fn");
+    // The check itself can fail: it sees what the analysis crate declares.
+    for expected in [
+        "Summary",
+        "Clearance",
+        "ErrorStats",
+        "TimingSummary",
+        "Miss",
+    ] {
+        assert!(results.contains(expected), "{expected} not in {results:?}");
+    }
+    for expected in ["clearance_m", "distance_to_polyline", "avoiding"] {
+        assert!(
+            functions.contains(expected),
+            "{expected} not in {functions:?}"
+        );
+    }
+    for input in ANALYSIS_INPUTS {
+        assert!(
+            analysis_declares("struct").contains(*input),
+            "{input} is gone"
+        );
+    }
+    let mut found = Vec::new();
+    for path in sources() {
+        if path.starts_with("analysis") || is_test(&path) {
+            continue;
+        }
+        let t = code_tokens(&path);
+        for (line, name) in struct_literals(&t, &results) {
+            found.push(format!("{}:{line}: builds a {name}", path.display()));
+        }
+        for w in t.windows(2) {
+            if let Some(name) = w[1]
+                .ident()
+                .filter(|n| w[0].is("fn") && functions.contains(*n))
+            {
+                found.push(format!(
+                    "{}:{}: declares {name}, which auv-analysis has",
+                    path.display(),
+                    w[1].line
+                ));
+            }
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "metrics computed outside auv-analysis (call it instead):\n{}",
+        found.join("\n")
+    );
 }

@@ -78,6 +78,8 @@ fn metrics() {
             let c = &s.clearances[0];
             assert!((c.min_clearance_m - (900f64 + 900.0).sqrt() + 10.0).abs() < 1e-9);
             assert!(!s.collision && !s.circles_met);
+            assert!(!c.collided() && !c.circles_met());
+            assert_eq!(s.least_clearance_m(), Some(c.min_clearance_m));
             assert!((s.rudder.saturated_s - 0.2).abs() < 1e-12);
             assert!((s.rudder.mean_abs_deg - (0.8f64 / 3.0).to_degrees()).abs() < 1e-9);
             assert!((s.rudder.mean_abs_cmd_rate_dps - (6.0f64).to_degrees()).abs() < 1e-9);
@@ -86,11 +88,16 @@ fn metrics() {
     );
     // Passing through the sphere is a collision; brushing the vehicle circle is flagged.
     check(&[([50.0, 25.0, 0.0], 0.0, true)], |s| {
-        assert!(s.collision && s.circles_met)
+        assert!(s.collision && s.circles_met);
+        assert!(s.clearances[0].collided() && s.clearances[0].circles_met());
+        assert_eq!(s.least_clearance_m(), Some(-5.0));
     });
     check(&[([50.0, 5.0, 0.0], 0.0, true)], |s| {
-        assert!(!s.collision && s.circles_met)
+        assert!(!s.collision && s.circles_met);
+        assert!(!s.clearances[0].collided() && s.clearances[0].circles_met());
     });
+    // No obstacle, no least clearance.
+    assert_eq!(Metrics::new(setup()).summary().least_clearance_m(), None);
 }
 
 /// One cycle of [`trajectory`]: position, heading (deg), and whether the guard acted.

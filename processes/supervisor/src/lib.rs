@@ -153,12 +153,7 @@ pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
                 outcome.run_id,
                 outcome.wall_time.as_secs_f64()
             );
-            for c in outcome
-                .summary
-                .clearances
-                .iter()
-                .filter(|c| c.min_clearance_m < 0.0)
-            {
+            for c in outcome.summary.clearances.iter().filter(|c| c.collided()) {
                 auv_console::outln!(
                     "auv: COLLISION: the vehicle entered the sphere of obstacle {} ({:.1} m inside it at {:.1} s)",
                     c.obstacle_id, -c.min_clearance_m, c.at_time_s
