@@ -6,7 +6,7 @@
 //! in it. A percentile is reported as the largest value its bucket can hold (never below the
 //! true value, at most 0.8 % above it); the count, the maximum and the mean are exact.
 
-use crate::timing::Distribution;
+use crate::distribution::Distribution;
 
 /// Buckets per octave: `2^SUB_BITS`.
 const SUB_BITS: u32 = 7;

@@ -9,6 +9,7 @@
 //! [`TimingSummary`], its distributions kept in fixed-size [`histogram::LatencyHistogram`]s. No IO,
 //! no clock, no IPC: the samples are all it reads.
 
+mod distribution;
 pub mod histogram;
 pub mod metrics;
 pub mod timing;

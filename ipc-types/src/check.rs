@@ -2,7 +2,11 @@
 //! beyond capacity or a number beyond what the vehicle and its world can show
 //! ([`MAX_COORDINATE_M`], [`MAX_SPEED_MPS`], [`MAX_RATE_RADPS`], angles, fins).
 
-use crate::*;
+use crate::samples::{
+    Actuators, FinCommand, Guidance, Header, NavState, Obstacle, ObstacleTracks, ObstacleTruth,
+    RunControl, StageTiming, SupervisorEvent, Track,
+};
+use crate::MAX_OBSTACLES;
 
 /// No fin of a vehicle of this class deflects beyond 45 degrees: a larger commanded angle is a
 /// corrupt sample, whatever limit the launch file sets.

@@ -1,6 +1,6 @@
 //! What a cycle may cost: the `[deadlines]` section and the budgets it gives a run.
 
-use crate::{non_negative_at_most, positive_at_most};
+use crate::values::{non_negative_at_most, positive_at_most};
 use ipc_types::ProcessKind;
 use serde::{Deserialize, Serialize};
 

@@ -59,6 +59,7 @@ mod deadlines;
 mod edit;
 mod placement;
 mod responses;
+mod values;
 
 pub use deadlines::DeadlineSettings;
 use deadlines::MAX_DEADLINE_S;
@@ -67,6 +68,7 @@ pub use edit::{key_at, line_of, locate, set_key, MissingTables};
 use placement::LOGGER_NICE;
 pub use placement::{Machine, RealtimeSettings, AUTO_FIFO_PRIORITY};
 pub use responses::{Action, Child, FaultKind, FaultSpec, Response, Responses};
+use values::{finite, non_negative_at_most, positive_at_most};
 
 /// The `[mission]` section.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -512,32 +514,6 @@ pub(crate) fn section_error(section: &str, message: String) -> (String, String) 
     (key, message)
 }
 
-pub(crate) fn finite(key: &str, value: f64) -> Result<(), (String, String)> {
-    if value.is_finite() {
-        Ok(())
-    } else {
-        Err((
-            key.to_string(),
-            format!("must be a finite number, not {value}"),
-        ))
-    }
-}
-
-pub(crate) fn non_negative_at_most(
-    key: &str,
-    value: f64,
-    max: f64,
-) -> Result<(), (String, String)> {
-    finite(key, value)?;
-    if !(0.0..=max).contains(&value) {
-        return Err((
-            key.to_string(),
-            format!("must be in [0, {max}], not {value}"),
-        ));
-    }
-    Ok(())
-}
-
 /// A coordinate: finite and within [`MAX_LAUNCH_COORDINATE_M`] of the origin.
 pub(crate) fn coordinate(key: &str, value: f64) -> Result<(), (String, String)> {
     finite(key, value)?;
@@ -545,17 +521,6 @@ pub(crate) fn coordinate(key: &str, value: f64) -> Result<(), (String, String)> 
         return Err((
             key.to_string(),
             format!("must be within {MAX_LAUNCH_COORDINATE_M} m of the origin, not {value}"),
-        ));
-    }
-    Ok(())
-}
-
-pub(crate) fn positive_at_most(key: &str, value: f64, max: f64) -> Result<(), (String, String)> {
-    finite(key, value)?;
-    if value <= 0.0 || value > max {
-        return Err((
-            key.to_string(),
-            format!("must be in (0, {max}], not {value}"),
         ));
     }
     Ok(())

@@ -1,6 +1,6 @@
 //! The replay itself: one fresh process fed the recorded inputs through the runtime.
 
-use crate::{apply_settings, compare_cycle, Recording, ReplayError, ReplayReport, REPLAYABLE};
+use crate::{apply_settings, compare_cycle, Recording, ReplayError, ReplayReport};
 use auv_launch::LaunchFile;
 use auv_runtime::{wait_any, Input, Node, RunId, Services, WaitOutcome, Wakeable};
 use auv_supervisor::{child_config, ChildProcess, Programs, Restart, RunContext};
@@ -11,6 +11,14 @@ use ipc_types::{
 use serde::de::DeserializeOwned;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
+
+/// The processes that can be replayed: the stages, each driven by the navigation state and its
+/// upstream stage's output.
+pub const REPLAYABLE: [ProcessKind; 3] = [
+    ProcessKind::Sonar,
+    ProcessKind::Planner,
+    ProcessKind::Autopilot,
+];
 
 /// What to replay and how.
 #[derive(Debug, Clone)]

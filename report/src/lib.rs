@@ -10,11 +10,13 @@
 //! [`plot`] draws every [`Figure`]; [`report`] does all of it for [`ReportOptions`] and returns
 //! the [`Report`]: its text and the files written. Every failure is a [`ReportError`].
 
+mod error;
 pub mod missing;
 pub mod plot;
 pub mod read;
 pub mod series;
 
+pub use error::ReportError;
 pub use missing::{CycleTopic, Evidence, GapReason, Lifecycle, MissingRange, TopicGap};
 pub use plot::{Figure, Trace};
 pub use read::{Cycle, RunLog};
@@ -24,35 +26,6 @@ use auv_analysis::Summary;
 use auv_console::progress::Progress;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-
-/// Everything that can go wrong while reporting.
-#[derive(Debug, thiserror::Error)]
-pub enum ReportError {
-    #[error("no log file given")]
-    NoFile,
-    #[error("{}: {source}", path.display())]
-    Log {
-        path: PathBuf,
-        source: auv_logger::LogError,
-    },
-    #[error("{}: not a readable MCAP file: {message}", path.display())]
-    Mcap { path: PathBuf, message: String },
-    #[error("{}: no `run` metadata record with the launch file (not a log of `auv run`?)", .0.display())]
-    NoRunMetadata(PathBuf),
-    #[error("{}: the launch file in its metadata is refused: {message}", path.display())]
-    Launch { path: PathBuf, message: String },
-    #[error("{}: no navigation state in the log", .0.display())]
-    Empty(PathBuf),
-    #[error("the embedded font does not load")]
-    Font,
-    #[error("cannot create {}: {source}", path.display())]
-    OutDir {
-        path: PathBuf,
-        source: std::io::Error,
-    },
-    #[error("drawing {}: {message}", path.display())]
-    Plot { path: PathBuf, message: String },
-}
 
 /// What to report.
 #[derive(Debug, Clone, Default)]

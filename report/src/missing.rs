@@ -7,7 +7,8 @@
 //! before the others, both show.
 //!
 //! Evidence of a single cycle comes first: a logged sample refused by validation, a dropped
-//! output (the publisher's timing flag [`timing_flags::OUTPUT_DROPPED`], or the
+//! output (the publisher's timing flag
+//! [`timing_flags::OUTPUT_DROPPED`](ipc_types::timing_flags::OUTPUT_DROPPED), or the
 //! [`event_kind::OUTPUT_DROPPED`] event), cycles the publisher went past (its timing samples'
 //! `skipped` counts, or its [`event_kind::DEADLINE_MISS`] events), navigation cycles the logger
 //! never received (the logger's own `skipped` counts). What is left is matched, as a whole run of
@@ -16,17 +17,14 @@
 //! exited, hung, was restarted or had its log recovered, and the end of the run. Whatever none
 //! of these explains is [`GapReason::Unexplained`].
 
-use crate::read::{Cycle, RunLog};
+use crate::read::Cycle;
 use ipc_types::{
-    event_kind, timing_flags, FinCommand, Guidance, NavState, ObstacleTracks, ObstacleTruth,
-    ProcessKind, Publisher, SupervisorEvent, Topic,
+    event_kind, FinCommand, Guidance, NavState, ObstacleTracks, ObstacleTruth, ProcessKind,
+    Publisher, Topic,
 };
-use std::collections::{BTreeMap, BTreeSet};
 
 mod clues;
-#[cfg(test)]
-use clues::skip_last;
-use clues::Clues;
+mod find;
 
 /// How far, s of simulation time, the cycle a supervisor event is stamped with may lie from the
 /// samples it concerns, either way: the supervisor stamps an event with the newest navigation
@@ -349,50 +347,13 @@ impl std::fmt::Display for TopicGap {
     }
 }
 
-impl RunLog {
-    /// For every per-cycle topic that lacks a cycle from 0 to the last cycle any of them was
-    /// logged for, its missing cycles with their reasons; topics that lack nothing are left
-    /// out, so a complete log gives none.
-    pub fn missing(&self) -> Vec<TopicGap> {
-        let Some(&last) = self.cycles.keys().next_back() else {
-            return Vec::new();
-        };
-        let clues = Clues::of(self);
-        CycleTopic::ALL
-            .iter()
-            .filter_map(|&topic| {
-                let ranges: Vec<MissingRange> = holes(self, topic, last)
-                    .into_iter()
-                    .flat_map(|(a, b)| clues.explain(topic, a, b, last))
-                    .collect();
-                (!ranges.is_empty()).then_some(TopicGap { topic, ranges })
-            })
-            .collect()
-    }
-}
-
-/// The inclusive ranges of cycles from 0 to `last` without a sample of `topic`.
-pub(crate) fn holes(run: &RunLog, topic: CycleTopic, last: u64) -> Vec<(u64, u64)> {
-    let mut holes = Vec::new();
-    let mut next = 0;
-    for (&k, _) in run.cycles.iter().filter(|(_, c)| topic.in_cycle(c)) {
-        if k > next {
-            holes.push((next, k - 1));
-        }
-        next = k + 1;
-    }
-    if next <= last {
-        holes.push((next, last));
-    }
-    holes
-}
-
 #[cfg(test)]
 mod tests {
+    use super::clues::skip_last;
     use super::*;
     use crate::tests::run_of;
     use auv_analysis::timing::{Miss, MissBatch};
-    use ipc_types::{Header, StageTiming};
+    use ipc_types::{timing_flags, Header, StageTiming, SupervisorEvent};
     use CycleTopic::{Fin, Guidance as Guid, Nav, Tracks, Truth};
     use ProcessKind::{Autopilot, Logger, Planner, Plant, Sonar};
 

@@ -164,16 +164,6 @@ impl RunLog {
     pub fn run_id(&self) -> Option<&str> {
         self.metadata.get(log_metadata::RUN_ID).map(String::as_str)
     }
-
-    /// Cycle ranges, inclusive, that have no navigation state, from the run's first cycle (0)
-    /// to the last cycle that has one.
-    pub fn gaps(&self) -> Vec<(u64, u64)> {
-        let nav = crate::missing::CycleTopic::Nav;
-        let last = self.cycles.iter().rev().find(|(_, c)| nav.in_cycle(c));
-        last.map_or_else(Vec::new, |(&last, _)| {
-            crate::missing::holes(self, nav, last)
-        })
-    }
 }
 
 /// Collects samples file by file.

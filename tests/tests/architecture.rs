@@ -3,8 +3,11 @@
 //! iceoryx2, `anyhow` and `tracing`, and the readers of logs and launch files free of iceoryx2;
 //! no `thread::sleep` in the code of a run's processes (every wait watches the stop); no source
 //! file over 600 lines outside tests, but for the listed ones still to be split; a run's metrics
-//! computed only in `auv-analysis`. One `check` helper per invariant, each fed a table.
+//! computed only in `auv-analysis`; no circle among a crate's modules, but for the listed ones
+//! still to be broken. One `check` helper per invariant, each fed a table.
 
+#[path = "architecture/modules.rs"]
+mod modules;
 #[path = "architecture/tokens.rs"]
 mod tokens;
 
@@ -407,6 +410,152 @@ fn metrics_are_computed_only_in_the_analysis_crate() {
     assert!(
         found.is_empty(),
         "metrics computed outside auv-analysis (call it instead):\n{}",
+        found.join("\n")
+    );
+}
+
+/// Every crate of the workspace, each target of each package as `cargo metadata` lists it, with
+/// its root file relative to the root: named by its package for a library, else as
+/// `package kind name`.
+fn crates() -> Vec<(String, PathBuf)> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let output = Command::new(cargo)
+        .current_dir(root())
+        .args([
+            "metadata",
+            "--offline",
+            "--no-deps",
+            "--format-version",
+            "1",
+        ])
+        .output()
+        .expect("cargo metadata runs");
+    assert!(
+        output.status.success(),
+        "cargo metadata: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let metadata: serde_json::Value =
+        serde_json::from_slice(&output.stdout).expect("cargo metadata gives JSON");
+    let mut crates = Vec::new();
+    for package in metadata["packages"].as_array().expect("packages") {
+        let package_name = package["name"].as_str().expect("a package's name");
+        for target in package["targets"].as_array().expect("targets") {
+            let kind = target["kind"][0].as_str().expect("a target's kind");
+            let name = if kind == "lib" {
+                package_name.to_string()
+            } else {
+                format!(
+                    "{package_name} {kind} {}",
+                    target["name"].as_str().expect("name")
+                )
+            };
+            let src = Path::new(target["src_path"].as_str().expect("src_path"));
+            let src = src.strip_prefix(root()).expect("below the root");
+            crates.push((name, src.to_path_buf()));
+        }
+    }
+    assert!(crates.len() > 40, "only {} crates", crates.len());
+    crates
+}
+
+/// The circles among a crate's modules still to be broken: the crate, the modules of the
+/// circle (its strongly connected component, sorted) and why it is still there. The test fails
+/// when a listed circle is gone or has changed, so the list only shrinks.
+const STILL_CIRCULAR: &[(&str, &[&str], &str)] = &[
+    (
+        "auv-logger",
+        &["crate::error", "crate::read", "crate::sink"],
+        "LogError names sink's ChannelId; sink and read use each other's LogSummary, encoding",
+    ),
+    (
+        "auv-runtime",
+        &["crate::clock", "crate::node", "crate::run", "crate::wait"],
+        "clock sleeps through wait, wait reads clock; node's RuntimeError and run's iceoryx_config",
+    ),
+    (
+        "auv-supervisor",
+        &["crate::decide", "crate::run"],
+        "decide names run's RunEnd, and run follows decide",
+    ),
+    (
+        "auv-tests",
+        &["crate", "crate::machine"],
+        "machine takes the root's imports by `use super::*`, the root re-exports machine",
+    ),
+];
+
+/// No circle among the modules of a crate: a module depends on another when it names one of
+/// its items (see `modules`: through `use`, `crate::`, `super::`, `self::` or a child's name,
+/// a re-export followed to the module that declares the item); a child naming its parent counts,
+/// a parent declaring `mod child` does not. Every source file must be reached from a crate's
+/// root, or the reading missed a `mod`.
+#[test]
+fn no_circle_among_a_crates_modules_but_the_listed_ones() {
+    let read = |p: &Path| std::fs::read_to_string(root().join(p)).ok();
+    let mut reached = BTreeSet::new();
+    let (mut found, mut still) = (Vec::new(), BTreeSet::new());
+    for (name, root_file) in crates() {
+        let krate = modules::read_crate(&root_file, &read);
+        assert!(
+            krate.missing.is_empty(),
+            "{name}: no file for {:?}",
+            krate.missing
+        );
+        reached.extend(krate.files().into_iter().map(Path::to_path_buf));
+        let graph = krate.dependencies();
+        for (component, circle) in modules::cycles(&graph) {
+            let listed = STILL_CIRCULAR.iter().position(|(c, modules, _)| {
+                *c == name
+                    && modules
+                        .iter()
+                        .copied()
+                        .eq(component.iter().map(String::as_str))
+            });
+            if let Some(i) = listed {
+                still.insert(i);
+                continue;
+            }
+            let steps: Vec<String> = circle
+                .windows(2)
+                .map(|w| {
+                    let e = &graph[&w[0]][&w[1]];
+                    format!(
+                        "  {} -> {}: {}:{} `{}`",
+                        w[0],
+                        w[1],
+                        e.file.display(),
+                        e.line,
+                        e.path
+                    )
+                })
+                .collect();
+            found.push(format!(
+                "{name}: {} (component {component:?})\n{}",
+                circle.join(" -> "),
+                steps.join("\n")
+            ));
+        }
+    }
+    for (i, (c, modules, _)) in STILL_CIRCULAR.iter().enumerate() {
+        if !still.contains(&i) {
+            found.push(format!(
+                "{c}: {modules:?} is no circle any more, off the list now"
+            ));
+        }
+    }
+    let unreached: Vec<String> = sources()
+        .into_iter()
+        .filter(|p| !reached.contains(p))
+        .map(|p| p.display().to_string())
+        .collect();
+    assert!(
+        unreached.is_empty(),
+        "not reached from any crate's root: {unreached:?}"
+    );
+    assert!(
+        found.is_empty(),
+        "circles among modules:\n{}",
         found.join("\n")
     );
 }

@@ -1,23 +1,12 @@
 //! Where the algorithms differ: the choice of the magnitudes alpha, beta and gamma_i from the
 //! situation. Everything else (geometry, force assembly, commands) is shared.
 
-use crate::config::{Algorithm, PlannerConfigError, VffConfig};
+use crate::config::{Algorithm, VffConfig};
+use crate::error::PlannerConfigError;
 use crate::forces::{Magnitudes, PlaneMagnitude};
-use crate::geometry::{ObstacleGeometry, TrackGeometry};
-use crate::input::VehicleInput;
 use crate::mvff::Mvff;
+use crate::situation::Situation;
 use crate::MAX_OBSTACLES;
-
-/// What an algorithm may look at to choose the magnitudes of one cycle.
-#[derive(Debug, Clone, Copy)]
-pub struct Situation<'a> {
-    /// The vehicle's (finite) state.
-    pub vehicle: &'a VehicleInput,
-    /// The vehicle relative to the current leg.
-    pub track: &'a TrackGeometry,
-    /// The obstacles inside the avoidance onset, at most [`MAX_OBSTACLES`].
-    pub obstacles: &'a [ObstacleGeometry],
-}
 
 /// An [`Algorithm`] ready to run: validated and, for the MVFF, compiled (term sets, rule
 /// tables), so that choosing the magnitudes allocates nothing.

@@ -44,6 +44,7 @@
 
 mod algorithm;
 mod config;
+mod error;
 pub mod extensions;
 mod forces;
 pub mod fuzzy;
@@ -51,10 +52,12 @@ pub mod geometry;
 mod input;
 pub mod mvff;
 mod planner;
+mod situation;
 mod stage;
 
-pub use algorithm::{Guide, Situation};
-pub use config::{Algorithm, PlannerConfig, PlannerConfigError, VffConfig};
+pub use algorithm::Guide;
+pub use config::{Algorithm, PlannerConfig, VffConfig};
+pub use error::PlannerConfigError;
 pub use extensions::{ExtensionsConfig, Profile};
 pub use forces::{
     assemble_forces, command_from_resultant, Command, Forces, Magnitudes, PlaneMagnitude,
@@ -66,6 +69,7 @@ pub use geometry::{
 pub use input::{ObstacleInput, VehicleInput};
 pub use mvff::{Mvff, MvffConfig, Plane, PlaneScaling, TermSets};
 pub use planner::{Guidance, MissionStatus, ObstacleTerm, Planner};
+pub use situation::Situation;
 pub use stage::{obstacle_input, PlannerStage};
 
 /// The most obstacles the planner reads per cycle: the capacity of the IPC samples. Entries of

@@ -3,14 +3,16 @@
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use crate::algorithm::{Guide, Situation};
-use crate::config::{PlannerConfig, PlannerConfigError};
+use crate::algorithm::Guide;
+use crate::config::PlannerConfig;
+use crate::error::PlannerConfigError;
 use crate::extensions::{layer_bits, Arrival, ArrivalStep, Guard, GuardInput, TrackConfig};
 use crate::forces::{
     assemble_forces, command_from_resultant, Command, Forces, PlaneMagnitude, FORCE_EPSILON,
 };
 use crate::geometry::{Leg, ObstacleGeometry, TrackGeometry};
 use crate::input::{ObstacleInput, VehicleInput};
+use crate::situation::Situation;
 use crate::MAX_OBSTACLES;
 
 /// Where the mission stands.

@@ -1,7 +1,12 @@
 //! The clues a log gives of why cycles are missing (the stage timings' skips and drops, refused
 //! samples, the supervisor's events), gathered once per run and asked per gap.
 
-use super::*;
+use super::{
+    CycleTopic, Evidence, GapReason, Lifecycle, MissingRange, EVENT_REACH_S, INVALID_REPORT_S,
+};
+use crate::read::RunLog;
+use ipc_types::{event_kind, timing_flags, ProcessKind, SupervisorEvent};
+use std::collections::{BTreeMap, BTreeSet};
 
 /// Inclusive cycle ranges, possibly overlapping, to ask whether they hold a cycle.
 #[derive(Debug, Default)]

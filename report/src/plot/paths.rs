@@ -1,7 +1,14 @@
 //! The figures of the vehicle's path: seen from above, from the side along the track, and in
 //! perspective, with the obstacles at their closest approach.
 
-use super::*;
+use super::common::{
+    bounds, chart_2d, colour, legend_line, plot_pixels, stride, DrawResult, Figure, Trace,
+    CIRCLE_POINTS, DRAW_POINTS, FONT, MARGIN, OBSTACLE_COLOUR, TRACK_COLOUR,
+};
+use crate::series::along_track_m;
+use nalgebra::Vector3;
+use plotters::coord::Shift;
+use plotters::prelude::*;
 
 /// Widens `(x, y)` bounds so that one metre is as long on both axes of a `pixels` plot area.
 fn equal_aspect(x: (f64, f64), y: (f64, f64), pixels: (f64, f64)) -> ((f64, f64), (f64, f64)) {

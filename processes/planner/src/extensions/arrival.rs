@@ -4,8 +4,8 @@
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use super::check;
-use crate::config::PlannerConfigError;
+use super::value::check;
+use crate::error::PlannerConfigError;
 use crate::geometry::{Leg, LENGTH_EPSILON_M};
 
 /// `[planner.extensions.arrival]`.

@@ -34,6 +34,7 @@
 mod arrival;
 mod guard;
 mod track;
+mod value;
 
 pub use arrival::{Arrival, ArrivalConfig, ArrivalStep};
 pub use guard::{Guard, GuardConfig, GuardDecision, GuardInput};
@@ -41,7 +42,7 @@ pub use track::TrackConfig;
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::PlannerConfigError;
+use crate::error::PlannerConfigError;
 
 /// Which layers are on when a layer's table does not say.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -119,23 +120,3 @@ impl ExtensionsConfig {
 
 /// The bits of `Guidance::layers`, stated with the sample in `ipc-types`.
 pub use ipc_types::layer_bits;
-
-/// A value check shared by the layers: finite and at least `min` (exclusive when `strict`).
-pub(crate) fn check(
-    key: &str,
-    value: f64,
-    min: f64,
-    strict: bool,
-    requirement: &'static str,
-) -> Result<(), PlannerConfigError> {
-    let ok = value.is_finite() && if strict { value > min } else { value >= min };
-    if ok {
-        Ok(())
-    } else {
-        Err(PlannerConfigError::InvalidSetting {
-            key: format!("extensions.{key}"),
-            value,
-            requirement,
-        })
-    }
-}

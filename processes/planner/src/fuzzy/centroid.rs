@@ -1,6 +1,7 @@
 //! The exact centroid of the aggregated output set (see the module docs of `fuzzy`).
 
-use super::*;
+use super::capacity::{MAX_BREAKPOINTS, MAX_CROSSINGS, MAX_TERMS};
+use super::terms::Membership;
 
 /// The piece of `min(clip, term)` that holds `mid`, as (slope, value at `from`): `mid` lies
 /// strictly between two consecutive breakpoints, where the clipped term is linear.
@@ -64,8 +65,9 @@ fn sort_short(values: &mut [f64]) {
 
 /// The exact centroid of the aggregated output set `max_k min(clips[k], terms[k](y))`.
 ///
-/// `terms` must be bounded (an output variable's [`LinguisticVariable::memberships`]); clip
-/// levels are taken in [0, 1] (above 1 counts as 1, NaN and non-positive as 0). `None` when
+/// `terms` must be bounded (an output variable's
+/// [`LinguisticVariable::memberships`](super::LinguisticVariable::memberships)); clip levels
+/// are taken in [0, 1] (above 1 counts as 1, NaN and non-positive as 0). `None` when
 /// the aggregated set is empty (no clip above zero). See the module docs for the method; the
 /// result is exact up to rounding.
 pub fn centroid(terms: &[Membership], clips: &[f64]) -> Option<f64> {

@@ -1,6 +1,8 @@
 //! Complete rule tables ([`RuleBase`] of [`Rule`]s) and their min-max firing.
 
-use super::*;
+use super::capacity::{MAX_INPUTS, MAX_TERMS};
+use super::error::FuzzyError;
+use super::terms::{Degrees, LinguisticVariable};
 
 /// One rule: `IF input_1 is premise[0] and ... THEN output is conclusion`, by term names.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

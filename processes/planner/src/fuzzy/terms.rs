@@ -2,7 +2,10 @@
 //! form ([`Membership`]), the degrees of a variable's terms ([`Degrees`]) and the variable
 //! itself ([`LinguisticVariable`]).
 
-use super::*;
+use serde::{Deserialize, Serialize};
+
+use super::capacity::MAX_TERMS;
+use super::error::FuzzyError;
 
 /// The shape of a membership function, and how many breakpoints (`points`) it takes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -77,11 +77,11 @@ pub use config::{
 
 use std::f64::consts::PI;
 
-use crate::algorithm::Situation;
-use crate::config::PlannerConfigError;
+use crate::error::PlannerConfigError;
 use crate::forces::{Magnitudes, PlaneMagnitude};
 use crate::fuzzy::{FuzzySystem, LinguisticVariable, Rule, TermConfig};
 use crate::geometry::{ObstacleGeometry, TrackGeometry};
+use crate::situation::Situation;
 use crate::MAX_OBSTACLES;
 use config::universe;
 

@@ -1,6 +1,9 @@
 //! The guard's tunables ([`GuardConfig`]) and their validation.
 
-use super::*;
+use serde::{Deserialize, Serialize};
+
+use crate::error::PlannerConfigError;
+use crate::extensions::value::check;
 
 /// `[planner.extensions.guard]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -1,7 +1,7 @@
 //! The guard's small geometry: angles wrapped once, a fast arc cosine, a candidate direction
 //! and the closest approach of two straight paths.
 
-use super::*;
+use nalgebra::Vector3;
 
 /// `angle` (rad, in (-2 pi, 2 pi]: a difference or sum of two angles of (-pi, pi]) wrapped into
 /// (-pi, pi] with one correction, not a floating-point remainder.

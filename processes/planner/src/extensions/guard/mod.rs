@@ -58,10 +58,7 @@
 //! largest slack is flown.
 
 use nalgebra::Vector3;
-use serde::{Deserialize, Serialize};
 
-use super::check;
-use crate::config::PlannerConfigError;
 use crate::geometry::ObstacleGeometry;
 use crate::MAX_OBSTACLES;
 
