@@ -12,6 +12,7 @@ use crate::foxglove::{
     Vector3,
 };
 use crate::time::TimeBase;
+use auv_vocabulary::check;
 use ipc_types::{track_status, Guidance, Header, NavState, ObstacleTracks, ObstacleTruth};
 use serde::{Deserialize, Serialize};
 use std::any::Any;
@@ -292,17 +293,13 @@ fn status_color(status: u32) -> Color {
     }
 }
 
-/// A positive, finite number.
+/// A positive, finite number (the shared [`check::positive`]); refused as the scene says it.
 fn positive(key: &'static str, value: f64) -> Result<(), SceneError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(SceneError {
-            key,
-            what: "a positive number",
-            value: value.to_string(),
-        })
-    }
+    check::positive(key, value).map_err(|_| SceneError {
+        key,
+        what: "a positive number",
+        value: value.to_string(),
+    })
 }
 
 impl Scene {

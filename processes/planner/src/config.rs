@@ -1,6 +1,7 @@
 //! The planner's configuration: the mission (waypoints), the vehicle and avoidance geometry, the
 //! command limits and the algorithm that chooses the force magnitudes.
 
+use auv_vocabulary::check;
 use serde::{Deserialize, Serialize};
 
 use crate::error::PlannerConfigError;
@@ -129,27 +130,26 @@ const PITCH_RANGE: &str = "finite, > 0 and <= 90";
 /// The largest meaningful pitch limit: straight up or down, deg.
 const MAX_PITCH_LIMIT_DEG: f64 = 90.0;
 
+/// `value` of `field` is a finite number above 0 (the shared [`check::positive`]); refused as the
+/// planner says it.
 fn positive(field: &'static str, value: f64) -> Result<(), PlannerConfigError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(PlannerConfigError::InvalidValue {
-            field,
-            value,
-            requirement: POSITIVE,
-        })
-    }
+    check::positive(field, value).map_err(|_| PlannerConfigError::InvalidValue {
+        field,
+        value,
+        requirement: POSITIVE,
+    })
 }
 
+/// `value` of `field` is a finite number (the shared [`check::finite`]) not below 0; refused as
+/// the planner says it.
 fn non_negative(field: &'static str, value: f64) -> Result<(), PlannerConfigError> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(())
-    } else {
-        Err(PlannerConfigError::InvalidValue {
+    match check::finite(field, value) {
+        Ok(()) if value >= 0.0 => Ok(()),
+        _ => Err(PlannerConfigError::InvalidValue {
             field,
             value,
             requirement: NON_NEGATIVE,
-        })
+        }),
     }
 }
 
@@ -166,7 +166,7 @@ impl PlannerConfig {
             });
         }
         let pitch = self.max_pitch_cmd_deg;
-        if !(pitch.is_finite() && pitch > 0.0 && pitch <= MAX_PITCH_LIMIT_DEG) {
+        if !(check::positive("max_pitch_cmd_deg", pitch).is_ok() && pitch <= MAX_PITCH_LIMIT_DEG) {
             return Err(PlannerConfigError::InvalidValue {
                 field: "max_pitch_cmd_deg",
                 value: pitch,

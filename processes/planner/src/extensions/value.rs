@@ -1,8 +1,10 @@
 //! The value check the layers' configurations share.
 
 use crate::error::PlannerConfigError;
+use auv_vocabulary::check::finite;
 
-/// A value check shared by the layers: finite and at least `min` (exclusive when `strict`).
+/// A value check shared by the layers: finite (the shared [`finite`]) and at least `min`
+/// (exclusive when `strict`); refused as the planner says it, with `requirement`.
 pub(crate) fn check(
     key: &str,
     value: f64,
@@ -10,12 +12,13 @@ pub(crate) fn check(
     strict: bool,
     requirement: &'static str,
 ) -> Result<(), PlannerConfigError> {
-    let ok = value.is_finite() && if strict { value > min } else { value >= min };
+    let key = format!("extensions.{key}");
+    let ok = finite(&key, value).is_ok() && if strict { value > min } else { value >= min };
     if ok {
         Ok(())
     } else {
         Err(PlannerConfigError::InvalidSetting {
-            key: format!("extensions.{key}"),
+            key,
             value,
             requirement,
         })

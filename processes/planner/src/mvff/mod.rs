@@ -132,9 +132,10 @@ fn output(name: &str, terms: &[TermConfig]) -> Result<LinguisticVariable, Planne
 
 fn check_scaling(plane: &str, scaling: &PlaneScaling) -> Result<(), PlannerConfigError> {
     for (key, value) in scaling.entries() {
-        if !(value.is_finite() && value > 0.0) {
+        let key = format!("{PREFIX}.{plane}.{key}");
+        if auv_vocabulary::check::positive(&key, value).is_err() {
             return Err(PlannerConfigError::InvalidSetting {
-                key: format!("{PREFIX}.{plane}.{key}"),
+                key,
                 value,
                 requirement: POSITIVE,
             });

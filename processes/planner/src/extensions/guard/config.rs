@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::PlannerConfigError;
 use crate::extensions::value::check;
+use auv_vocabulary::check::positive;
 
 /// `[planner.extensions.guard]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -210,9 +211,10 @@ impl GuardConfig {
         }
         if let Some(view) = self.view_half_angles_deg {
             for (i, value) in view.into_iter().enumerate() {
-                if !(value.is_finite() && value > 0.0 && value <= 180.0) {
+                let key = format!("extensions.guard.view_half_angles_deg[{i}]");
+                if !(positive(&key, value).is_ok() && value <= 180.0) {
                     return Err(PlannerConfigError::InvalidSetting {
-                        key: format!("extensions.guard.view_half_angles_deg[{i}]"),
+                        key,
                         value,
                         requirement: "finite, > 0 and <= 180",
                     });
