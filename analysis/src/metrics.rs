@@ -9,58 +9,7 @@ use ipc_types::{
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-/// The samples of one control cycle the metrics read, as the supervisor gathers them live and
-/// the report reads them from a log; a sample the cycle lacks (a stage skipped it, was down or
-/// the log lost it) is `None`.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Cycle {
-    pub nav: Option<NavState>,
-    pub truth: Option<ObstacleTruth>,
-    pub tracks: Option<ObstacleTracks>,
-    pub guidance: Option<Guidance>,
-    pub fin: Option<FinCommand>,
-}
-
-impl Cycle {
-    /// Whether the four samples the loop produces every cycle are there (the tracks may
-    /// legitimately be absent of a log written before they were logged).
-    pub fn complete(&self) -> bool {
-        self.nav.is_some() && self.truth.is_some() && self.guidance.is_some() && self.fin.is_some()
-    }
-
-    /// Whether samples of topic `T` belong to a cycle (see [`Cycle::feed`]).
-    pub fn takes<T: ipc_types::Topic>() -> bool {
-        let t = std::any::TypeId::of::<T>();
-        [
-            std::any::TypeId::of::<NavState>(),
-            std::any::TypeId::of::<ObstacleTruth>(),
-            std::any::TypeId::of::<ObstacleTracks>(),
-            std::any::TypeId::of::<Guidance>(),
-            std::any::TypeId::of::<FinCommand>(),
-        ]
-        .contains(&t)
-    }
-
-    /// Takes any topic's sample into the cycle if it is one of the cycle's (true), so a reader
-    /// can hand it every topic it reads without knowing which the metrics use.
-    pub fn feed<T: ipc_types::Topic>(&mut self, sample: &T) -> bool {
-        let sample: &dyn std::any::Any = sample;
-        if let Some(s) = sample.downcast_ref::<NavState>() {
-            self.nav = Some(*s);
-        } else if let Some(s) = sample.downcast_ref::<ObstacleTruth>() {
-            self.truth = Some(*s);
-        } else if let Some(s) = sample.downcast_ref::<ObstacleTracks>() {
-            self.tracks = Some(*s);
-        } else if let Some(s) = sample.downcast_ref::<Guidance>() {
-            self.guidance = Some(*s);
-        } else if let Some(s) = sample.downcast_ref::<FinCommand>() {
-            self.fin = Some(*s);
-        } else {
-            return false;
-        }
-        true
-    }
-}
+pub use crate::cycle::Cycle;
 
 /// Fixed facts of the run the metrics need.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -112,6 +61,18 @@ pub struct Clearance {
     /// constant distance (as a velocity-obstacle guard does, on the edge of its safe set)
     /// passes it at the end of that arc, not at its start.
     pub passed_at_s: f64,
+}
+
+impl Clearance {
+    /// The vehicle entered the obstacle's sphere (a collision in the paper's sense).
+    pub fn collided(&self) -> bool {
+        self.min_clearance_m < 0.0
+    }
+
+    /// The vehicle's circle met the obstacle's sphere.
+    pub fn circles_met(&self) -> bool {
+        self.margin_m < 0.0
+    }
 }
 
 /// Error statistics of one series.
@@ -168,6 +129,16 @@ pub struct Summary {
     pub stern: FinActivity,
     /// How far the obstacle estimates the planner acted on were from the truth.
     pub estimation: Vec<EstimationError>,
+}
+
+impl Summary {
+    /// The least clearance over every obstacle, m (`None`: no obstacle).
+    pub fn least_clearance_m(&self) -> Option<f64> {
+        self.clearances
+            .iter()
+            .map(|c| c.min_clearance_m)
+            .reduce(f64::min)
+    }
 }
 
 /// Error of the confirmed tracks attributed to one obstacle (each counts for the true obstacle
@@ -450,8 +421,8 @@ impl Metrics {
         Summary {
             cycles: self.cycles,
             sim_time_s: self.sim_time_s,
-            collision: clearances.iter().any(|c| c.min_clearance_m < 0.0),
-            circles_met: clearances.iter().any(|c| c.margin_m < 0.0),
+            collision: clearances.iter().any(Clearance::collided),
+            circles_met: clearances.iter().any(Clearance::circles_met),
             clearances,
             cross_track: self.cross_track.stats(),
             cross_track_outside_avoidance: self.cross_track_outside.stats(),
@@ -572,9 +543,9 @@ impl std::fmt::Display for Summary {
             }
         )?;
         for c in &self.clearances {
-            let flag = if c.min_clearance_m < 0.0 {
+            let flag = if c.collided() {
                 "  COLLISION: inside the obstacle's sphere"
-            } else if c.margin_m < 0.0 {
+            } else if c.circles_met() {
                 "  the vehicle's circle met the sphere"
             } else {
                 ""

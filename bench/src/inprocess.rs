@@ -5,8 +5,8 @@
 //! stack costs beyond this is the cost of being six processes.
 
 use auv_autopilot::{AutopilotProcessConfig, AutopilotStage};
+use auv_launch::child::{child_config, Restart, RunContext};
 use auv_launch::LaunchFile;
-use auv_launch::{child_config, Restart, RunContext};
 use auv_logger::scene::Scene;
 use auv_logger::{ChannelId, LoggerProcessConfig, McapSink, SceneLog};
 use auv_planner::{PlannerConfig, PlannerStage};

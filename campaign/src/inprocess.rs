@@ -11,9 +11,9 @@
 
 use auv_analysis::{Metrics, Summary};
 use auv_autopilot::{AutopilotProcessConfig, AutopilotStage};
+use auv_launch::child::{child_config, Restart, RunContext};
 use auv_launch::LaunchFile;
 use auv_launch::Machine;
-use auv_launch::{child_config, Restart, RunContext};
 use auv_planner::{PlannerConfig, PlannerStage};
 use auv_plant::{ClockMode, PlantProcessConfig, PlantStage};
 use auv_runtime::RunId;

@@ -55,13 +55,13 @@ pub struct LaunchFile {
 
 pub use auv_plant::ClockMode;
 
-mod child;
+pub mod child;
 mod deadlines;
 mod edit;
 mod placement;
 mod responses;
+mod values;
 
-pub use child::{child_config, injected_faults, observer_poll_interval_s, Restart, RunContext};
 pub use deadlines::DeadlineSettings;
 use deadlines::MAX_DEADLINE_S;
 pub use edit::{key_at, line_of, locate, set_key, MissingTables};
@@ -69,6 +69,7 @@ pub use edit::{key_at, line_of, locate, set_key, MissingTables};
 use placement::LOGGER_NICE;
 pub use placement::{Machine, RealtimeSettings, AUTO_FIFO_PRIORITY};
 pub use responses::{Action, Child, FaultKind, FaultSpec, Response, Responses};
+use values::{finite, non_negative_at_most, positive_at_most};
 
 /// The `[mission]` section.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -523,32 +524,6 @@ pub(crate) fn section_error(section: &str, message: String) -> (String, String) 
     (key, message)
 }
 
-/// `value` of `key` is a finite number (`auv_vocabulary::check::finite`, worded for a launch
-/// file's error, which names the key and line itself).
-pub(crate) fn finite(key: &str, value: f64) -> Result<(), (String, String)> {
-    auv_vocabulary::check::finite(key, value).map_err(|e| {
-        (
-            e.field().to_string(),
-            format!("must be a finite number, not {value}"),
-        )
-    })
-}
-
-pub(crate) fn non_negative_at_most(
-    key: &str,
-    value: f64,
-    max: f64,
-) -> Result<(), (String, String)> {
-    finite(key, value)?;
-    if !(0.0..=max).contains(&value) {
-        return Err((
-            key.to_string(),
-            format!("must be in [0, {max}], not {value}"),
-        ));
-    }
-    Ok(())
-}
-
 /// A coordinate: finite and within [`MAX_LAUNCH_COORDINATE_M`] of the origin.
 pub(crate) fn coordinate(key: &str, value: f64) -> Result<(), (String, String)> {
     finite(key, value)?;
@@ -556,17 +531,6 @@ pub(crate) fn coordinate(key: &str, value: f64) -> Result<(), (String, String)> 
         return Err((
             key.to_string(),
             format!("must be within {MAX_LAUNCH_COORDINATE_M} m of the origin, not {value}"),
-        ));
-    }
-    Ok(())
-}
-
-pub(crate) fn positive_at_most(key: &str, value: f64, max: f64) -> Result<(), (String, String)> {
-    finite(key, value)?;
-    if value <= 0.0 || value > max {
-        return Err((
-            key.to_string(),
-            format!("must be in (0, {max}], not {value}"),
         ));
     }
     Ok(())

@@ -15,7 +15,7 @@ use crate::decide::{self, ExitResponse, PlannedFault, CYCLES_BEFORE_CLOSING};
 use crate::{Incident, RunEnd};
 use auv_analysis::timing::{Miss, MissEvent, MissEvents, TimingReport, TimingSummary};
 use auv_analysis::{Cycle, Metrics, Summary};
-use auv_launch::Restart;
+use auv_launch::child::Restart;
 use auv_launch::{Action, ClockMode, FaultKind, LaunchFile, Responses};
 use auv_plant::ResumePoint;
 use ipc_types::{

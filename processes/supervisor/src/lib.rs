@@ -15,13 +15,15 @@
 pub mod cpu_claim;
 pub mod decide;
 pub mod engine;
+mod outcome;
 mod run;
 
 use auv_analysis::Summary;
+pub use auv_launch::child::{child_config, Restart, RunContext};
 use auv_launch::LaunchFile;
-pub use auv_launch::{child_config, Restart, RunContext};
 pub use auv_runtime::{per_process_supervisor, ChildProcess, Programs};
-pub use run::{run, Incident, RunEnd, RunError, RunOptions, RunOutcome};
+pub use outcome::{Incident, RunEnd};
+pub use run::{run, RunError, RunOptions, RunOutcome};
 
 /// Exit code of a run that reached its last waypoint.
 pub const EXIT_COMPLETE: u8 = 0;
@@ -155,12 +157,7 @@ pub fn run_and_report(path: &std::path::Path, options: &RunOptions) -> u8 {
                 outcome.run_id,
                 outcome.wall_time.as_secs_f64()
             );
-            for c in outcome
-                .summary
-                .clearances
-                .iter()
-                .filter(|c| c.min_clearance_m < 0.0)
-            {
+            for c in outcome.summary.clearances.iter().filter(|c| c.collided()) {
                 auv_console::outln!(
                     "auv: COLLISION: the vehicle entered the sphere of obstacle {} ({:.1} m inside it at {:.1} s)",
                     c.obstacle_id, -c.min_clearance_m, c.at_time_s

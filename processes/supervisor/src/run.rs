@@ -2,9 +2,10 @@
 //! [`Engine`] what it reads and carries out what the engine decides, and the orderly stop.
 
 use crate::engine::{Effect, Engine, EngineOptions, Joined, Signal};
+use crate::outcome::{Incident, RunEnd};
 use auv_analysis::timing::TimingSummary;
 use auv_analysis::Summary;
-use auv_launch::{child_config, Restart, RunContext};
+use auv_launch::child::{child_config, Restart, RunContext};
 use auv_launch::{ClockMode, LaunchFile};
 use auv_runtime::{
     cleanup_run, observer_behind, stop_requested, wait_any, wait_any_through_stop, Input, Node,
@@ -59,35 +60,6 @@ impl RunOptions {
             build_id: None,
         }
     }
-}
-
-/// How a run that went to its end ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum RunEnd {
-    /// The last waypoint was reached.
-    MissionComplete,
-    /// The time limit ran out first.
-    TimeLimit,
-    /// The planner gave up on a waypoint it kept missing (see the planner's arrival layer).
-    WaypointMissed,
-    /// The supervisor aborted the mission (a configured response, or restarts used up); the
-    /// vehicle ended in its safe state.
-    Aborted,
-    /// SIGINT or SIGTERM stopped the run: it ends there as at any other end (the logger
-    /// finishes its file, the summary and timing are written).
-    Interrupted {
-        /// The signal, as [`auv_runtime::stop_signal`] gives it.
-        signal: Option<i32>,
-    },
-}
-
-/// Something the supervisor saw or did during the run.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Incident {
-    pub cycle: u64,
-    pub kind: u32,
-    pub process: ProcessKind,
-    pub text: String,
 }
 
 /// What a run produced.

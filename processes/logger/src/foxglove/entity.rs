@@ -3,8 +3,8 @@
 //! [`TextPrimitive`], and the kinds the log leaves empty), [`FrameTransform`] and
 //! [`PoseInFrame`]. Doc comments are the schemas' descriptions.
 
+use super::common::{foxglove_enum, FoxgloveDuration, FoxgloveTime};
 use super::geometry::{Color, KeyValuePair, Point3, Pose, Quaternion, Vector3};
-use super::{foxglove_enum, FoxgloveDuration, FoxgloveTime};
 use schemars::gen::SchemaGenerator;
 use schemars::schema::{InstanceType, Schema, SchemaObject};
 use schemars::JsonSchema;

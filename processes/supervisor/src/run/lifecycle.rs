@@ -17,7 +17,7 @@ impl<'a> Supervisor<'a> {
             ProcessKind::Supervisor,
             &run_id,
             auv_runtime::ProcessSettings {
-                poll_interval_s: auv_launch::observer_poll_interval_s(launch),
+                poll_interval_s: auv_launch::child::observer_poll_interval_s(launch),
                 ..Default::default()
             },
         )?;
