@@ -12,8 +12,10 @@
 //! computes the run's 3D scene from the samples ([`scene::Scene`]), which [`SceneLog`] writes
 //! into a sink. [`time::TimeBase`] puts log times on the simulation clock (lockstep) or the
 //! wall clock (real time). [`observer`] holds the logger process's decisions (when to flush,
-//! which samples to keep, its own timing, the log line of an event), so the process only reads
-//! topics and writes.
+//! which samples to keep, its own timing, the log line of an event), and [`Recorder`] is the
+//! run's log as the process writes it (a channel for every topic, the scene, the events' log
+//! lines, the logger's own timing, the flushes), so the process only reads topics and hands
+//! their samples on.
 //!
 //! ```
 //! use std::io::Cursor;
@@ -37,6 +39,7 @@ pub mod foxglove;
 pub mod observer;
 mod process;
 mod read;
+mod record;
 mod recover;
 pub mod scene;
 mod scene_log;
@@ -53,6 +56,7 @@ pub use read::{
     read_messages, LogFile, LogSummary, LoggedAttachment, LoggedChannel, LoggedMessage,
     LoggedMetadata,
 };
+pub use record::{RecordError, Recorder, LOG_TOPIC};
 pub use recover::{is_unfinished, recover, recover_in_place, Recovered};
 pub use scene_log::SceneLog;
 pub use schema::json_schema_of;
