@@ -1,10 +1,10 @@
 //! What runs leave on the machine and how their processes are found, waited for and ended:
 //! files of a run in `/dev/shm` and the iceoryx2 root, a run's processes, orphans, signals.
 
-use super::*;
 use rustix::fs::inotify;
 use rustix::process::{kill_process, Pid, Signal};
 use std::os::fd::AsFd;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 /// What run `run_id` left behind: files in `/dev/shm` with its prefix and its iceoryx2 folder.

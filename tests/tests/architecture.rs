@@ -3,8 +3,7 @@
 //! iceoryx2, `anyhow` and `tracing`, and the readers of logs and launch files free of iceoryx2;
 //! no `thread::sleep` in the code of a run's processes (every wait watches the stop); no source
 //! file over 600 lines outside tests; a run's metrics computed only in `auv-analysis`; no
-//! circle among a crate's modules, but for the listed ones still to be broken. One `check`
-//! helper per invariant, each fed a table.
+//! circle among a crate's modules. One `check` helper per invariant, each fed a table.
 
 #[path = "architecture/modules.rs"]
 mod modules;
@@ -456,37 +455,16 @@ fn crates() -> Vec<(String, PathBuf)> {
     crates
 }
 
-/// The circles among a crate's modules still to be broken: the crate, the modules of the
-/// circle (its strongly connected component, sorted) and why it is still there. The test fails
-/// when a listed circle is gone or has changed, so the list only shrinks.
-const STILL_CIRCULAR: &[(&str, &[&str], &str)] = &[
-    (
-        "auv-logger",
-        &["crate::error", "crate::read", "crate::sink"],
-        "LogError names sink's ChannelId; sink and read use each other's LogSummary, encoding",
-    ),
-    (
-        "auv-runtime",
-        &["crate::clock", "crate::node", "crate::run", "crate::wait"],
-        "clock sleeps through wait, wait reads clock; node's RuntimeError and run's iceoryx_config",
-    ),
-    (
-        "auv-tests",
-        &["crate", "crate::machine"],
-        "machine takes the root's imports by `use super::*`, the root re-exports machine",
-    ),
-];
-
 /// No circle among the modules of a crate: a module depends on another when it names one of
 /// its items (see `modules`: through `use`, `crate::`, `super::`, `self::` or a child's name,
 /// a re-export followed to the module that declares the item); a child naming its parent counts,
 /// a parent declaring `mod child` does not. Every source file must be reached from a crate's
 /// root, or the reading missed a `mod`.
 #[test]
-fn no_circle_among_a_crates_modules_but_the_listed_ones() {
+fn no_circle_among_a_crates_modules() {
     let read = |p: &Path| std::fs::read_to_string(root().join(p)).ok();
     let mut reached = BTreeSet::new();
-    let (mut found, mut still) = (Vec::new(), BTreeSet::new());
+    let mut found = Vec::new();
     for (name, root_file) in crates() {
         let krate = modules::read_crate(&root_file, &read);
         assert!(
@@ -497,17 +475,6 @@ fn no_circle_among_a_crates_modules_but_the_listed_ones() {
         reached.extend(krate.files().into_iter().map(Path::to_path_buf));
         let graph = krate.dependencies();
         for (component, circle) in modules::cycles(&graph) {
-            let listed = STILL_CIRCULAR.iter().position(|(c, modules, _)| {
-                *c == name
-                    && modules
-                        .iter()
-                        .copied()
-                        .eq(component.iter().map(String::as_str))
-            });
-            if let Some(i) = listed {
-                still.insert(i);
-                continue;
-            }
             let steps: Vec<String> = circle
                 .windows(2)
                 .map(|w| {
@@ -526,13 +493,6 @@ fn no_circle_among_a_crates_modules_but_the_listed_ones() {
                 "{name}: {} (component {component:?})\n{}",
                 circle.join(" -> "),
                 steps.join("\n")
-            ));
-        }
-    }
-    for (i, (c, modules, _)) in STILL_CIRCULAR.iter().enumerate() {
-        if !still.contains(&i) {
-            found.push(format!(
-                "{c}: {modules:?} is no circle any more, off the list now"
             ));
         }
     }

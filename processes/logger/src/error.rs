@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use crate::ChannelId;
+use crate::format::ChannelId;
 
 /// Everything that can go wrong while writing or reading a log.
 #[derive(Debug, thiserror::Error)]

@@ -35,6 +35,7 @@
 //! ```
 
 mod error;
+mod format;
 pub mod foxglove;
 pub mod observer;
 mod process;
@@ -45,19 +46,21 @@ pub mod scene;
 mod scene_log;
 mod schema;
 mod sink;
+mod summary;
 pub mod time;
 
 #[cfg(test)]
 mod tests;
 
 pub use error::LogError;
+pub use format::{ChannelId, MESSAGE_ENCODING, SCHEMA_ENCODING};
 pub use process::LoggerProcessConfig;
 pub use read::{
-    read_messages, LogFile, LogSummary, LoggedAttachment, LoggedChannel, LoggedMessage,
-    LoggedMetadata,
+    read_messages, LogFile, LoggedAttachment, LoggedChannel, LoggedMessage, LoggedMetadata,
 };
 pub use record::{RecordError, Recorder, LOG_TOPIC};
 pub use recover::{is_unfinished, recover, recover_in_place, Recovered};
 pub use scene_log::SceneLog;
 pub use schema::json_schema_of;
-pub use sink::{ChannelId, Compression, McapSink, SinkOptions, MESSAGE_ENCODING, SCHEMA_ENCODING};
+pub use sink::{Compression, McapSink, SinkOptions};
+pub use summary::LogSummary;

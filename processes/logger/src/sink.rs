@@ -10,12 +10,9 @@ use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, WriteOptions, Writer};
 use serde::Serialize;
 
-use crate::{json_schema_of, LogError, LogSummary};
-
-/// The schema encoding of every channel added by [`McapSink::add_json_topic`].
-pub const SCHEMA_ENCODING: &str = "jsonschema";
-/// The message encoding of every channel added by [`McapSink::add_json_topic`].
-pub const MESSAGE_ENCODING: &str = "json";
+use crate::format::{ChannelId, MESSAGE_ENCODING, SCHEMA_ENCODING};
+use crate::summary::LogSummary;
+use crate::{json_schema_of, LogError};
 
 /// How chunks are compressed.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -89,24 +86,6 @@ impl Default for SinkOptions {
             profile: String::new(),
             library: Self::DEFAULT_LIBRARY.to_owned(),
         }
-    }
-}
-
-/// A channel of a [`McapSink`], as returned by [`McapSink::add_json_topic`]. It is only
-/// meaningful for the sink that returned it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct ChannelId(u16);
-
-impl ChannelId {
-    /// The MCAP channel id.
-    pub fn get(self) -> u16 {
-        self.0
-    }
-}
-
-impl fmt::Display for ChannelId {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        self.0.fmt(f)
     }
 }
 

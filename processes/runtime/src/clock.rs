@@ -19,19 +19,3 @@ pub fn realtime_minus_monotonic_ns() -> i64 {
     let monotonic = (i128::from(before) + i128::from(after)) / 2;
     (realtime - monotonic).clamp(i128::from(i64::MIN), i128::from(i64::MAX)) as i64
 }
-
-/// Sleeps until `deadline_ns` of CLOCK_MONOTONIC (an absolute time, so a periodic loop does not
-/// drift). Returns false when a stop (SIGTERM, SIGINT, [`crate::request_stop`]) ended the sleep
-/// early. It is a [`crate::wait_any_until`] on no inputs, so it polls the stop descriptor like
-/// every wait: a stop that lands just before the sleep still ends it at once.
-pub fn sleep_until(deadline_ns: u64) -> bool {
-    loop {
-        match crate::wait::wait_any_until(&[], deadline_ns) {
-            Ok(crate::WaitOutcome::Stop) => return false,
-            Ok(crate::WaitOutcome::Timeout) if monotonic_ns() >= deadline_ns => return true,
-            // Woken by nothing (a signal), a timeout a little early, or a failed poll: look at
-            // the flag and the clock again; the loop returns by the deadline.
-            _ => {}
-        }
-    }
-}

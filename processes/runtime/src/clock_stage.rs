@@ -1,9 +1,11 @@
 //! The cycle loop of a run's clock: the process that opens each cycle, waits for the command
 //! that closes it and advances ([`run_clock`]), its decisions the pure [`ClockCycles`].
 
-use crate::clock::{monotonic_ns, sleep_until};
-use crate::node::{Node, RuntimeError};
+use crate::clock::monotonic_ns;
+use crate::error::RuntimeError;
+use crate::node::Node;
 use crate::stage::Control;
+use crate::wait::sleep_until;
 use crate::wait::{wait_any, wait_any_until, WaitOutcome, Wakeable};
 use crate::FaultEffect;
 use ipc_types::{end_reason, timing_flags, Header, RunControl, StageTiming, Topic};

@@ -25,6 +25,7 @@ mod child;
 mod children;
 mod clock;
 mod clock_stage;
+mod error;
 mod node;
 mod observer;
 mod pingpong;
@@ -46,11 +47,12 @@ pub use child::{
     MULTI_CALL_COMMAND, PROCESS_TABLE,
 };
 pub use children::{describe, per_process_supervisor, ChildProcess, Programs};
-pub use clock::{monotonic_ns, realtime_minus_monotonic_ns, sleep_until};
+pub use clock::{monotonic_ns, realtime_minus_monotonic_ns};
 pub use clock_stage::{
     run_clock, ClockCycles, ClockInputs, ClockPace, ClockStage, ClockStep, ClockWait, CycleEnd,
 };
-pub use node::{observer_behind, Input, Node, Output, RuntimeError, Services};
+pub use error::RuntimeError;
+pub use node::{observer_behind, Input, Node, Output, Services};
 pub use observer::{run_observer, Observed, Observer, ObserverPass, ObserverPasses, ObserverStep};
 pub use pingpong::{FloorEnd, FloorRole, FloorWait, PING_SERVICE, PONG_SERVICE};
 pub use run::{
@@ -60,7 +62,9 @@ pub use run::{
 pub use signals::{install_stop_handlers, request_stop, stop_requested, stop_signal};
 pub use stage::{apply_fault, run_stage, Control, StageCycles, StageInputs, StageStep};
 pub use taps::{TapSink, Taps};
-pub use wait::{wait_any, wait_any_through_stop, wait_any_until, WaitOutcome, Wakeable};
+pub use wait::{
+    sleep_until, wait_any, wait_any_through_stop, wait_any_until, WaitOutcome, Wakeable,
+};
 
 #[cfg(test)]
 mod tests;

@@ -44,15 +44,7 @@ const MAX_NODES: usize = 12;
 /// per drain, a few microseconds on every read of every input).
 pub(crate) const EVENT_ID_MAX: usize = 0;
 
-#[derive(Debug, thiserror::Error)]
-pub enum RuntimeError {
-    #[error("iceoryx2 set-up failed: {0}")]
-    Setup(String),
-    #[error("topic `{topic}`: {what}")]
-    Topic { topic: String, what: String },
-    #[error("waiting failed: {0}")]
-    Wait(#[source] std::io::Error),
-}
+use crate::error::RuntimeError;
 
 fn topic_error(topic: &str, what: impl std::fmt::Debug) -> RuntimeError {
     RuntimeError::Topic {

@@ -2,7 +2,8 @@
 //! being woken by it ([`run_observer`]), its decisions the pure [`ObserverPasses`].
 
 use crate::clock::monotonic_ns;
-use crate::node::{observer_behind, Node, RuntimeError};
+use crate::error::RuntimeError;
+use crate::node::{observer_behind, Node};
 use crate::signals::stop_requested;
 use crate::wait::{wait_any, WaitOutcome, Wakeable};
 use std::ops::ControlFlow;

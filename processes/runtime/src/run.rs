@@ -133,16 +133,16 @@ const EXPIRED_CONNECTIONS: usize = 4;
 /// The iceoryx2 configuration of a run: defaults (no configuration file is read, so the
 /// machine's settings cannot change a run) but for the room kept for departed publishers, the
 /// run's prefix and root folder.
-pub fn iceoryx_config(run: &RunId) -> Result<iceoryx2::config::Config, crate::RuntimeError> {
+pub fn iceoryx_config(run: &RunId) -> Result<iceoryx2::config::Config, crate::error::RuntimeError> {
     use iceoryx2::prelude::{FileName, Path as IoxPath, SemanticString};
     let mut config = iceoryx2::config::Config::default();
     let root = format!("{}/", run.root().display());
     let root = IoxPath::new(root.as_bytes())
-        .map_err(|e| crate::RuntimeError::Setup(format!("root path {root}: {e:?}")))?;
+        .map_err(|e| crate::error::RuntimeError::Setup(format!("root path {root}: {e:?}")))?;
     config.global.set_root_path(&root);
     let prefix = run.prefix();
     config.global.prefix = FileName::new(prefix.as_bytes())
-        .map_err(|e| crate::RuntimeError::Setup(format!("prefix {prefix}: {e:?}")))?;
+        .map_err(|e| crate::error::RuntimeError::Setup(format!("prefix {prefix}: {e:?}")))?;
     // Each subscriber keeps room for this many departed publishers whose samples it has not
     // read yet; iceoryx2's default of 128 costs 460 kB of heap per subscriber, and a topic
     // here has one publisher, replaced only when its process is restarted.

@@ -1,7 +1,8 @@
 //! The cycle loop of a pipeline stage.
 
 use crate::clock::monotonic_ns;
-use crate::node::{Input, Node, Output, RuntimeError};
+use crate::error::RuntimeError;
+use crate::node::{Input, Node, Output};
 use crate::wait::{wait_any, WaitOutcome};
 use ipc_types::{timing_flags, Header, RunControl, StageTiming, Topic};
 use std::time::Duration;

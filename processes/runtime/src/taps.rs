@@ -1,7 +1,8 @@
 //! Every topic of a run as one observer's inputs: [`Taps`] reads every instance of every topic
 //! but the process's own and hands each sample to a [`TapSink`] (the logger's file).
 
-use crate::node::{Input, Node, RuntimeError};
+use crate::error::RuntimeError;
+use crate::node::{Input, Node};
 use crate::wait::Wakeable;
 use ipc_types::{ProcessKind, Topic, TopicVisitor};
 

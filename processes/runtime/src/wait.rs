@@ -2,7 +2,7 @@
 //! inputs' event descriptors and the stop descriptor, so a stop that lands just before the
 //! sleep still ends it.
 
-use crate::node::RuntimeError;
+use crate::error::RuntimeError;
 use crate::signals::stop_requested;
 use rustix::event::{PollFd, PollFlags, Timespec};
 use std::os::fd::BorrowedFd;
@@ -192,4 +192,20 @@ pub fn wait_any_until(
         });
     }
     wait_any(inputs, Some(Duration::from_nanos(deadline_ns - now)))
+}
+
+/// Sleeps until `deadline_ns` of CLOCK_MONOTONIC (an absolute time, so a periodic loop does not
+/// drift). Returns false when a stop (SIGTERM, SIGINT, [`crate::request_stop`]) ended the sleep
+/// early. It is a [`crate::wait_any_until`] on no inputs, so it polls the stop descriptor like
+/// every wait: a stop that lands just before the sleep still ends it at once.
+pub fn sleep_until(deadline_ns: u64) -> bool {
+    loop {
+        match wait_any_until(&[], deadline_ns) {
+            Ok(WaitOutcome::Stop) => return false,
+            Ok(WaitOutcome::Timeout) if crate::clock::monotonic_ns() >= deadline_ns => return true,
+            // Woken by nothing (a signal), a timeout a little early, or a failed poll: look at
+            // the flag and the clock again; the loop returns by the deadline.
+            _ => {}
+        }
+    }
 }
