@@ -159,8 +159,8 @@ pub struct Engine {
     expect_from: Instant,
     /// When iceoryx2 was last asked for dead nodes.
     dead_node_check: Instant,
-    /// When a cycle last closed or a timing sample came (or a fault, restart or hang moved the
-    /// run).
+    /// When a cycle last closed or a timing sample came, or a fault, death, restart, hang or
+    /// dead node moved the run.
     last_progress: Instant,
     log_paths: Vec<PathBuf>,
     incidents: Vec<Incident>,
@@ -387,11 +387,6 @@ impl Engine {
     pub fn stalled(&self, now: Instant) -> Option<(Duration, u64)> {
         (now.saturating_duration_since(self.last_progress) > self.stall_timeout)
             .then(|| (self.stall_timeout, self.next_cycle.saturating_sub(1)))
-    }
-
-    /// Something other than a sample moved the run `now` (a fault, a death, a hang).
-    pub fn moved(&mut self, now: Instant) {
-        self.last_progress = now;
     }
 
     /// The run ended as `end`: the deadline misses still held back go out, then the end.

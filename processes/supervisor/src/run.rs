@@ -133,19 +133,21 @@ trait Watched {
     fn wakeable(&self) -> &dyn Wakeable;
 }
 
-impl<T: Topic> Watched for Input<T> {
+/// A [`Watched`] topic and its one publisher.
+struct Watch<T: Topic> {
+    input: Input<T>,
+    publisher: ProcessKind,
+}
+
+impl<T: Topic> Watched for Watch<T> {
     fn drain(&mut self, engine: &mut Engine, at: Instant) -> Result<usize, RuntimeError> {
-        self.receive_each(|s| engine.sample(s, at))
+        self.input.receive_each(|s| engine.sample(s, at))
     }
     fn refused(&self) -> (&'static str, ProcessKind, u64) {
-        let publisher = match T::PUBLISHER {
-            Publisher::One(p) => p,
-            Publisher::EachChild => ProcessKind::Supervisor,
-        };
-        (T::NAME, publisher, self.rejected())
+        (T::NAME, self.publisher, self.input.rejected())
     }
     fn wakeable(&self) -> &dyn Wakeable {
-        self
+        &self.input
     }
 }
 
@@ -158,11 +160,13 @@ struct OpenWatched<'n> {
 impl TopicVisitor for OpenWatched<'_> {
     type Error = RuntimeError;
     fn visit<T: Topic>(&mut self) -> Result<(), RuntimeError> {
-        let read = T::ONE_PER_CYCLE
-            && matches!(T::PUBLISHER, Publisher::One(_))
-            && T::SUBSCRIBERS.contains(&ProcessKind::Supervisor);
-        if read {
-            self.watched.push(Box::new(self.node.subscriber::<T>()?));
+        if let Publisher::One(publisher) = T::PUBLISHER {
+            if T::ONE_PER_CYCLE && T::SUBSCRIBERS.contains(&ProcessKind::Supervisor) {
+                self.watched.push(Box::new(Watch::<T> {
+                    input: self.node.subscriber()?,
+                    publisher,
+                }));
+            }
         }
         Ok(())
     }

@@ -40,14 +40,14 @@ impl Engine {
     /// Everything queued has been read (`now`, `now_ns` on the monotonic clock): deadline misses
     /// go out, the faults of the cycle reached are announced, refused samples (`rejected`: each
     /// topic read, its publisher and how many it refused so far) and dropped outputs reported,
-    /// and the cycles complete (or given up on) go to the metrics. The bool: whether the run
-    /// moved (a cycle closed or a timing sample came).
+    /// and the cycles complete (or given up on) go to the metrics. A cycle closed or a timing
+    /// sample counts as the run moving (see [`Self::stalled`]).
     pub fn drained(
         &mut self,
         now: Instant,
         now_ns: u64,
         rejected: &[(&'static str, ProcessKind, u64)],
-    ) -> (Vec<Effect>, bool) {
+    ) -> Vec<Effect> {
         let mut events = self.miss_events.due(now_ns);
         for miss in std::mem::take(&mut self.misses) {
             events.extend(self.miss_events.admit(miss, now_ns));
@@ -80,11 +80,10 @@ impl Engine {
             self.next_cycle = cycle + 1;
             progressed = true;
         }
-        let moved = progressed || std::mem::take(&mut self.got_timing);
-        if moved {
+        if progressed || std::mem::take(&mut self.got_timing) {
             self.last_progress = now;
         }
-        (effects, moved)
+        effects
     }
 
     /// Hands a cycle's samples to the metrics.

@@ -86,6 +86,9 @@ impl Engine {
             .map(|(p, _)| Effect::Signal(*p, Signal::Continue))
             .collect();
         self.stopped.retain(|(_, until)| *until > now);
+        if !due.is_empty() {
+            self.last_progress = now;
+        }
         due
     }
 
@@ -265,7 +268,13 @@ impl Engine {
     /// The new `process` did not join (see [`Joined`]). One that timed out is stopped: its
     /// death is one more, for its response, as if it had failed to start. A lockstep run goes
     /// on as it was held before.
-    pub fn restart_failed(&mut self, process: ProcessKind, joined: &Joined) -> Vec<Effect> {
+    pub fn restart_failed(
+        &mut self,
+        process: ProcessKind,
+        joined: &Joined,
+        now: Instant,
+    ) -> Vec<Effect> {
+        self.last_progress = now;
         let mut effects = Vec::new();
         if let Joined::TimedOut { timeout, missing } = joined {
             let text = format!(

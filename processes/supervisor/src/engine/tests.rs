@@ -226,7 +226,7 @@ impl Run {
                 let rejected: Vec<(&'static str, ProcessKind, u64)> =
                     refused.iter().map(|(p, n)| ("auv/topic", *p, *n)).collect();
                 let now_ns = now.saturating_duration_since(self.start).as_nanos() as u64;
-                self.engine.drained(now, now_ns, &rejected).0
+                self.engine.drained(now, now_ns, &rejected)
             }
             Step::Wait(ms) => {
                 self.now += Duration::from_millis(ms);
@@ -271,7 +271,7 @@ impl Run {
                     timeout: Duration::from_secs(10),
                     missing: "auv/fin_command".into(),
                 };
-                self.engine.restart_failed(p, &joined)
+                self.engine.restart_failed(p, &joined, now)
             }
             Step::Finished => {
                 return self

@@ -29,20 +29,15 @@ impl<'a> Supervisor<'a> {
                 let effects = self.engine.fault_settled(Instant::now());
                 self.apply(effects)?;
             }
-            if self.check_dead_nodes()? {
-                self.engine.moved(Instant::now());
-            }
-            let moved = self.handle_exits()?
-                || {
-                    let effects = self.engine.resume_hangs(Instant::now());
-                    self.apply(effects)?
-                }
-                || {
+            self.check_dead_nodes()?;
+            // Deaths are answered first; hangs are looked at once none was left to answer, and
+            // new ones once no stopped process was let go on.
+            if !self.handle_exits()? {
+                let effects = self.engine.resume_hangs(Instant::now());
+                if !self.apply(effects)? {
                     let effects = self.engine.detect_hang(&self.running(), Instant::now());
-                    self.apply(effects)?
-                };
-            if moved {
-                self.engine.moved(Instant::now());
+                    self.apply(effects)?;
+                }
             }
             if let Some((timeout, cycle)) = self.engine.stalled(Instant::now()) {
                 return Err(RunError::Stall(timeout, cycle));
@@ -82,31 +77,32 @@ impl<'a> Supervisor<'a> {
         }
         let refused: Vec<(&'static str, ProcessKind, u64)> =
             self.watched.iter().map(|w| w.refused()).collect();
-        let (effects, _moved) =
-            self.engine
-                .drained(Instant::now(), auv_runtime::monotonic_ns(), &refused);
+        let effects = self
+            .engine
+            .drained(Instant::now(), auv_runtime::monotonic_ns(), &refused);
         self.apply(effects)?;
         Ok(backlog)
     }
 
     /// Asks iceoryx2 for dead nodes of the run when it is time: a process that is not a child
     /// of this supervisor (a tool attached to the run) is seen dying only this way. Its
-    /// resources are cleaned up; true when there were any.
-    fn check_dead_nodes(&mut self) -> Result<bool, RunError> {
+    /// resources are cleaned up.
+    fn check_dead_nodes(&mut self) -> Result<(), RunError> {
         if !self.engine.dead_node_check_due(Instant::now()) {
-            return Ok(false);
+            return Ok(());
         }
         // A child's death is handled through its pidfd first; what is left is someone else's.
         if self.children.iter_mut().any(|c| c.has_exited()) {
-            return Ok(false);
+            return Ok(());
         }
         let dead = self.node.dead_nodes();
         if dead.is_empty() {
-            return Ok(false);
+            return Ok(());
         }
         let cleaned = self.node.cleanup_dead_nodes();
         let effects = self.engine.dead_nodes(&dead, cleaned, Instant::now());
-        self.apply(effects)
+        self.apply(effects)?;
+        Ok(())
     }
 
     /// Tells the engine of every child that has exited and carries out its answer; true when
@@ -179,7 +175,7 @@ impl<'a> Supervisor<'a> {
             Err(e) => return Err(e),
         };
         if joined != Joined::Yes {
-            let effects = self.engine.restart_failed(kind, &joined);
+            let effects = self.engine.restart_failed(kind, &joined, Instant::now());
             self.apply(effects)?;
             return Ok(());
         }
