@@ -14,7 +14,7 @@ pub use common::{
     bounds, stride, Figure, Trace, COMMAND_COLOUR, DRAW_POINTS, FONT, LIMIT_COLOUR, MARGIN,
     OBSTACLE_COLOUR, RUN_COLOURS, TRACK_COLOUR,
 };
-use common::{chart_2d, colour, legend_line, DrawResult};
+use common::{chart_2d, colour, draw_legend, legend_line, DrawResult};
 use paths::{perspective, side, top};
 
 const FONT_BYTES: &[u8] = epaint_default_fonts::HACK_REGULAR;
@@ -189,13 +189,7 @@ where
             .label(line.label.clone())
             .legend(legend_line(line.colour));
     }
-    chart
-        .configure_series_labels()
-        .label_font((FONT, 14))
-        .border_style(BLACK)
-        .background_style(WHITE.mix(0.85))
-        .draw()?;
-    Ok(())
+    draw_legend(&mut chart)
 }
 
 fn degrees(values: &[f64]) -> Vec<f64> {
@@ -396,13 +390,7 @@ where
         ))?
         .label(format!("deadline {deadline:.0} us"))
         .legend(legend_line(LIMIT_COLOUR));
-    chart
-        .configure_series_labels()
-        .label_font((FONT, 14))
-        .border_style(BLACK)
-        .background_style(WHITE.mix(0.85))
-        .draw()?;
-    Ok(())
+    draw_legend(&mut chart)
 }
 
 #[cfg(test)]

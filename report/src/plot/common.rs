@@ -130,6 +130,22 @@ pub(super) fn legend_line(c: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i3
     move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
 }
 
+/// Draws the legend of `chart`'s labelled series, as every figure sets it.
+pub(super) fn draw_legend<'a, DB, CT>(chart: &mut ChartContext<'a, DB, CT>) -> DrawResult
+where
+    DB: DrawingBackend + 'a,
+    DB::ErrorType: 'static,
+    CT: plotters::coord::CoordTranslate,
+{
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 14))
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.85))
+        .draw()?;
+    Ok(())
+}
+
 /// Label areas and margins of a 2D chart, pixels: what the plot area leaves of the picture.
 pub const MARGIN: u32 = 15;
 pub(super) const X_LABELS: u32 = 45;

@@ -2,8 +2,8 @@
 //! perspective, with the obstacles at their closest approach.
 
 use super::common::{
-    bounds, chart_2d, colour, legend_line, plot_pixels, stride, DrawResult, Figure, Trace,
-    CIRCLE_POINTS, DRAW_POINTS, FONT, MARGIN, OBSTACLE_COLOUR, TRACK_COLOUR,
+    bounds, chart_2d, colour, draw_legend, legend_line, plot_pixels, stride, DrawResult, Figure,
+    Trace, CIRCLE_POINTS, DRAW_POINTS, FONT, MARGIN, OBSTACLE_COLOUR, TRACK_COLOUR,
 };
 use crate::series::along_track_m;
 use nalgebra::Vector3;
@@ -106,13 +106,7 @@ where
             .label(t.label.clone())
             .legend(legend_line(colour(i)));
     }
-    chart
-        .configure_series_labels()
-        .label_font((FONT, 14))
-        .border_style(BLACK)
-        .background_style(WHITE.mix(0.85))
-        .draw()?;
-    Ok(())
+    draw_legend(&mut chart)
 }
 
 pub(super) fn side<DB: DrawingBackend>(
@@ -198,13 +192,7 @@ where
             .label(t.label.clone())
             .legend(legend_line(colour(i)));
     }
-    chart
-        .configure_series_labels()
-        .label_font((FONT, 14))
-        .border_style(BLACK)
-        .background_style(WHITE.mix(0.85))
-        .draw()?;
-    Ok(())
+    draw_legend(&mut chart)
 }
 
 /// The oblique view: plot x is north, plot y is up (-depth), plot z is east.
@@ -276,13 +264,7 @@ where
             .label(t.label.clone())
             .legend(legend_line(colour(i)));
     }
-    chart
-        .configure_series_labels()
-        .label_font((FONT, 14))
-        .border_style(BLACK)
-        .background_style(WHITE.mix(0.85))
-        .draw()?;
-    Ok(())
+    draw_legend(&mut chart)
 }
 
 /// Three great circles and two parallels of a sphere about `c` of radius `r`: a wire sphere.
