@@ -159,20 +159,20 @@ pub(super) fn plot_pixels(size: (u32, u32)) -> (f64, f64) {
     )
 }
 
+/// A 2D chart of a figure, in plain numbers both ways.
+pub(super) type Chart2d<'a, DB> = ChartContext<
+    'a,
+    DB,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
 /// A 2D chart on `area` with `caption`, ranges `x` and `y`, and the shared margins.
 pub(super) fn chart_2d<'a, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
     caption: &str,
     x: (f64, f64),
     y: (f64, f64),
-) -> Result<
-    ChartContext<
-        'a,
-        DB,
-        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
-    >,
-    Box<dyn std::error::Error>,
->
+) -> Result<Chart2d<'a, DB>, Box<dyn std::error::Error>>
 where
     DB::ErrorType: 'static,
 {

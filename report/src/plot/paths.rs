@@ -2,8 +2,8 @@
 //! perspective, with the obstacles at their closest approach.
 
 use super::common::{
-    bounds, chart_2d, colour, draw_legend, legend_line, plot_pixels, stride, DrawResult, Figure,
-    Trace, CIRCLE_POINTS, DRAW_POINTS, FONT, MARGIN, OBSTACLE_COLOUR, TRACK_COLOUR,
+    bounds, chart_2d, colour, draw_legend, legend_line, plot_pixels, stride, Chart2d, DrawResult,
+    Figure, Trace, CIRCLE_POINTS, DRAW_POINTS, FONT, MARGIN, OBSTACLE_COLOUR, TRACK_COLOUR,
 };
 use crate::series::along_track_m;
 use nalgebra::Vector3;
@@ -18,6 +18,51 @@ fn equal_aspect(x: (f64, f64), y: (f64, f64), pixels: (f64, f64)) -> ((f64, f64)
         (mid - per_pixel * px / 2.0, mid + per_pixel * px / 2.0)
     };
     (widen(x, pixels.0), widen(y, pixels.1))
+}
+
+/// The track through `waypoints` (projected on the chart): dashed, a cross at each waypoint.
+fn draw_track<DB: DrawingBackend>(
+    chart: &mut Chart2d<'_, DB>,
+    waypoints: Vec<(f64, f64)>,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .draw_series(DashedLineSeries::new(
+            waypoints.clone(),
+            8,
+            6,
+            TRACK_COLOUR.stroke_width(2),
+        ))?
+        .label("track")
+        .legend(legend_line(TRACK_COLOUR));
+    chart.draw_series(
+        waypoints
+            .iter()
+            .map(|p| Cross::new(*p, 8, TRACK_COLOUR.stroke_width(2))),
+    )?;
+    Ok(())
+}
+
+/// An obstacle's section of `radius` about `centre`, filled, outlined in the colour of the
+/// run that passed it.
+fn draw_obstacle<DB: DrawingBackend>(
+    chart: &mut Chart2d<'_, DB>,
+    centre: (f64, f64),
+    radius: f64,
+    run: RGBColor,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let ring = circle(centre, radius);
+    chart.draw_series(std::iter::once(Polygon::new(
+        ring.clone(),
+        OBSTACLE_COLOUR.mix(0.25).filled(),
+    )))?;
+    chart.draw_series(std::iter::once(PathElement::new(ring, run.stroke_width(1))))?;
+    Ok(())
 }
 
 /// A circle of `radius` about `centre` as a closed polyline.
@@ -60,32 +105,14 @@ where
         .y_desc("north x (m)")
         .label_style((FONT, 14))
         .draw()?;
-    let track: Vec<(f64, f64)> = main.waypoints_m.iter().map(|w| (w[1], w[0])).collect();
-    chart
-        .draw_series(DashedLineSeries::new(
-            track.clone(),
-            8,
-            6,
-            TRACK_COLOUR.stroke_width(2),
-        ))?
-        .label("track")
-        .legend(legend_line(TRACK_COLOUR));
-    chart.draw_series(
-        track
-            .iter()
-            .map(|p| Cross::new(*p, 8, TRACK_COLOUR.stroke_width(2))),
+    draw_track(
+        &mut chart,
+        main.waypoints_m.iter().map(|w| (w[1], w[0])).collect(),
     )?;
     for (i, t) in traces.iter().enumerate() {
         for c in &t.analysis.closest {
-            let ring = circle((c.obstacle_m[1], c.obstacle_m[0]), c.radius_m);
-            chart.draw_series(std::iter::once(Polygon::new(
-                ring.clone(),
-                OBSTACLE_COLOUR.mix(0.25).filled(),
-            )))?;
-            chart.draw_series(std::iter::once(PathElement::new(
-                ring,
-                colour(i).stroke_width(1),
-            )))?;
+            let centre = (c.obstacle_m[1], c.obstacle_m[0]);
+            draw_obstacle(&mut chart, centre, c.radius_m, colour(i))?;
             chart.draw_series(std::iter::once(Circle::new(
                 (c.vehicle_m[1], c.vehicle_m[0]),
                 4,
@@ -146,32 +173,14 @@ where
         .y_label_formatter(&|v| format!("{:.0}", -v))
         .label_style((FONT, 14))
         .draw()?;
-    let track: Vec<(f64, f64)> = waypoints.iter().map(|w| (along_of(w), -w[2])).collect();
-    chart
-        .draw_series(DashedLineSeries::new(
-            track.clone(),
-            8,
-            6,
-            TRACK_COLOUR.stroke_width(2),
-        ))?
-        .label("track")
-        .legend(legend_line(TRACK_COLOUR));
-    chart.draw_series(
-        track
-            .iter()
-            .map(|p| Cross::new(*p, 8, TRACK_COLOUR.stroke_width(2))),
+    draw_track(
+        &mut chart,
+        waypoints.iter().map(|w| (along_of(w), -w[2])).collect(),
     )?;
     for (i, t) in traces.iter().enumerate() {
         for c in &t.analysis.closest {
-            let ring = circle((along_of(&c.obstacle_m), -c.obstacle_m[2]), c.radius_m);
-            chart.draw_series(std::iter::once(Polygon::new(
-                ring.clone(),
-                OBSTACLE_COLOUR.mix(0.25).filled(),
-            )))?;
-            chart.draw_series(std::iter::once(PathElement::new(
-                ring,
-                colour(i).stroke_width(1),
-            )))?;
+            let centre = (along_of(&c.obstacle_m), -c.obstacle_m[2]);
+            draw_obstacle(&mut chart, centre, c.radius_m, colour(i))?;
             chart.draw_series(std::iter::once(Text::new(
                 format!("obstacle {}", c.obstacle_id),
                 (along_of(&c.obstacle_m), -c.obstacle_m[2]),
