@@ -23,8 +23,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::input::{ObstacleInput, VehicleInput};
 
-/// Lengths at or below this are treated as zero (a numerical threshold, not a tunable), m.
-pub const LENGTH_EPSILON_M: f64 = 1e-9;
+pub use auv_stage_config::planner::LENGTH_EPSILON_M;
 /// Speeds at or below this are treated as zero (a numerical threshold, not a tunable), m/s.
 pub const SPEED_EPSILON_MPS: f64 = 1e-9;
 

@@ -43,8 +43,6 @@
 //! * Once Complete (or Missed), always so, with the last commands.
 
 mod algorithm;
-mod config;
-mod error;
 pub mod extensions;
 mod forces;
 pub mod fuzzy;
@@ -56,8 +54,7 @@ mod situation;
 mod stage;
 
 pub use algorithm::Guide;
-pub use config::{Algorithm, PlannerConfig, VffConfig};
-pub use error::PlannerConfigError;
+pub use auv_stage_config::planner::{Algorithm, PlannerConfig, PlannerConfigError, VffConfig};
 pub use extensions::{ExtensionsConfig, Profile};
 pub use forces::{
     assemble_forces, command_from_resultant, Command, Forces, Magnitudes, PlaneMagnitude,

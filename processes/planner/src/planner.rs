@@ -4,9 +4,9 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use crate::algorithm::Guide;
-use crate::config::PlannerConfig;
-use crate::error::PlannerConfigError;
-use crate::extensions::{layer_bits, Arrival, ArrivalStep, Guard, GuardInput, TrackConfig};
+use crate::extensions::{
+    layer_bits, line_of_sight, Arrival, ArrivalStep, Guard, GuardInput, TrackConfig,
+};
 use crate::forces::{
     assemble_forces, command_from_resultant, Command, Forces, PlaneMagnitude, FORCE_EPSILON,
 };
@@ -14,6 +14,7 @@ use crate::geometry::{Leg, ObstacleGeometry, TrackGeometry};
 use crate::input::{ObstacleInput, VehicleInput};
 use crate::situation::Situation;
 use crate::MAX_OBSTACLES;
+use crate::{PlannerConfig, PlannerConfigError};
 
 /// Where the mission stands.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -396,7 +397,7 @@ impl Planner {
         let mut layers = 0;
         if let Some(layer) = &self.track_layer {
             let (track_force, vertical, horizontal) =
-                layer.apply(&track, &(forces.attract + forces.track));
+                line_of_sight(layer, &track, &(forces.attract + forces.track));
             forces.resultant = track_force + forces.repulse;
             if vertical {
                 layers |= layer_bits::TRACK_VERTICAL;

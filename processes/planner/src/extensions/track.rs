@@ -1,107 +1,51 @@
 //! The track layer: the track part of the resultant flies a line-of-sight command to the
 //! leg, one the vehicle can hold on a steep track.
 
-use nalgebra::Vector3;
-use serde::{Deserialize, Serialize};
-
-use super::value::check;
-use crate::error::PlannerConfigError;
+use super::TrackConfig;
 use crate::forces::FORCE_EPSILON;
 use crate::geometry::TrackGeometry;
+use nalgebra::Vector3;
 
-/// `[planner.extensions.track]`.
-///
-/// Line of sight (Fossen's path following): the vehicle aims at the point `lookahead` ahead
-/// of its foot on the leg, so its angle to the leg is `atan(offset / lookahead)` and the
-/// offset decays with a time constant of about `lookahead / speed` near the leg. The point
-/// never lies beyond the leg's end: within a look-ahead of the waypoint the vehicle aims at
-/// the waypoint itself (an avoidance that ends close before it would otherwise send the
-/// vehicle past it off the line). The track
-/// force `F_a + F_p` keeps its horizontal size; in the vertical plane its slope is set to
-/// that angle (plus the leg's own climb or dive). Repulsion is added to it as in the paper.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct TrackConfig {
-    /// On or off; left out: as the profile says.
-    pub enabled: Option<bool>,
-    /// The vertical look-ahead, m. Default 40 m: a 13 s time constant at 3 m/s; a vehicle
-    /// 40 m above the paper's 35 deg dive aims 45 deg below the leg (then the pitch limit).
-    pub vertical_lookahead_m: f64,
-    /// The horizontal look-ahead, m. Default 40 m: a 13 s time constant, and a vehicle 40 m
-    /// beside the track heads back at 45 deg.
-    pub horizontal_lookahead_m: f64,
-    /// Whether the layer sets the heading too; `false`: only the pitch, the heading stays the
-    /// paper's. Default `true`.
-    pub horizontal: bool,
-}
-
-impl Default for TrackConfig {
-    fn default() -> Self {
-        TrackConfig {
-            enabled: None,
-            vertical_lookahead_m: 40.0,
-            horizontal_lookahead_m: 40.0,
-            horizontal: true,
+/// The track force `force` (NED) with its vertical slope, and when configured its
+/// horizontal direction, set by line of sight to the leg of `track`. Returns the force and
+/// whether each plane was set: `(force, vertical, horizontal)`.
+pub fn line_of_sight(
+    config: &TrackConfig,
+    track: &TrackGeometry,
+    force: &Vector3<f64>,
+) -> (Vector3<f64>, bool, bool) {
+    let t = track.leg_direction;
+    // The look-ahead, shortened so that the aim point stays on the leg.
+    let to_end = (track.leg_length_m - track.along_track_m).max(0.0);
+    let ahead = |lookahead: f64| lookahead.min(to_end).max(f64::MIN_POSITIVE);
+    let mut out = *force;
+    let mut horizontal_set = false;
+    if config.horizontal {
+        let lookahead = ahead(config.horizontal_lookahead_m);
+        let size = force.x.hypot(force.y);
+        let course = t.y.atan2(t.x);
+        let leg_level = t.x.hypot(t.y);
+        if size > FORCE_EPSILON && leg_level > FORCE_EPSILON {
+            let heading = course + (-track.cross_track_right_m).atan2(lookahead);
+            out.x = size * heading.cos();
+            out.y = size * heading.sin();
+            horizontal_set = true;
         }
     }
-}
-
-impl TrackConfig {
-    /// Checks the values.
-    pub fn validate(&self) -> Result<(), PlannerConfigError> {
-        check(
-            "track.vertical_lookahead_m",
-            self.vertical_lookahead_m,
-            0.0,
-            true,
-            "finite and > 0",
-        )?;
-        check(
-            "track.horizontal_lookahead_m",
-            self.horizontal_lookahead_m,
-            0.0,
-            true,
-            "finite and > 0",
-        )
+    let level = out.x.hypot(out.y);
+    if level <= FORCE_EPSILON {
+        return (out, false, horizontal_set);
     }
-
-    /// The track force `force` (NED) with its vertical slope, and when configured its
-    /// horizontal direction, set by line of sight to the leg of `track`. Returns the force and
-    /// whether each plane was set: `(force, vertical, horizontal)`.
-    pub fn apply(&self, track: &TrackGeometry, force: &Vector3<f64>) -> (Vector3<f64>, bool, bool) {
-        let t = track.leg_direction;
-        // The look-ahead, shortened so that the aim point stays on the leg.
-        let to_end = (track.leg_length_m - track.along_track_m).max(0.0);
-        let ahead = |lookahead: f64| lookahead.min(to_end).max(f64::MIN_POSITIVE);
-        let mut out = *force;
-        let mut horizontal_set = false;
-        if self.horizontal {
-            let lookahead = ahead(self.horizontal_lookahead_m);
-            let size = force.x.hypot(force.y);
-            let course = t.y.atan2(t.x);
-            let leg_level = t.x.hypot(t.y);
-            if size > FORCE_EPSILON && leg_level > FORCE_EPSILON {
-                let heading = course + (-track.cross_track_right_m).atan2(lookahead);
-                out.x = size * heading.cos();
-                out.y = size * heading.sin();
-                horizontal_set = true;
-            }
-        }
-        let level = out.x.hypot(out.y);
-        if level <= FORCE_EPSILON {
-            return (out, false, horizontal_set);
-        }
-        // The leg's climb angle (positive up, NED z down) and the angle back to it.
-        let leg_pitch = (-t.z).clamp(-1.0, 1.0).asin();
-        let pitch = leg_pitch
-            + track
-                .cross_track_down_m
-                .atan2(ahead(self.vertical_lookahead_m));
-        let pitch = pitch.clamp(
-            -std::f64::consts::FRAC_PI_2 + 1e-6,
-            std::f64::consts::FRAC_PI_2 - 1e-6,
-        );
-        out.z = -level * pitch.tan();
-        (out, true, horizontal_set)
-    }
+    // The leg's climb angle (positive up, NED z down) and the angle back to it.
+    let leg_pitch = (-t.z).clamp(-1.0, 1.0).asin();
+    let pitch = leg_pitch
+        + track
+            .cross_track_down_m
+            .atan2(ahead(config.vertical_lookahead_m));
+    let pitch = pitch.clamp(
+        -std::f64::consts::FRAC_PI_2 + 1e-6,
+        std::f64::consts::FRAC_PI_2 - 1e-6,
+    );
+    out.z = -level * pitch.tan();
+    (out, true, horizontal_set)
 }

@@ -1,10 +1,8 @@
 //! The fuzzy engine's fixed capacities: terms per variable, premises per rule, and what the
 //! centroid's fixed-size arrays hold.
 
-/// The most terms one linguistic variable may have (the paper's largest set, theta_obs, has 7).
-pub const MAX_TERMS: usize = 8;
-/// The most premises one rule may have (the paper's gamma rules have 4).
-pub const MAX_INPUTS: usize = 4;
+pub use auv_stage_config::planner::terms::{MAX_INPUTS, MAX_TERMS};
+
 /// Breakpoints of the clipped output terms: each bounded term contributes its feet and the two
 /// points where its edges reach the clip level.
 pub(super) const MAX_BREAKPOINTS: usize = 4 * MAX_TERMS;

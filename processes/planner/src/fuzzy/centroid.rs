@@ -1,26 +1,26 @@
 //! The exact centroid of the aggregated output set (see the module docs of `fuzzy`).
 
 use super::capacity::{MAX_BREAKPOINTS, MAX_CROSSINGS, MAX_TERMS};
-use super::terms::Membership;
+use auv_stage_config::planner::terms::Membership;
 
 /// The piece of `min(clip, term)` that holds `mid`, as (slope, value at `from`): `mid` lies
 /// strictly between two consecutive breakpoints, where the clipped term is linear.
 #[inline]
 fn piece(term: &Membership, clip: f64, mid: f64, from: f64) -> (f64, f64) {
-    if mid <= term.a || mid >= term.d {
+    if mid <= term.a() || mid >= term.d() {
         return (0.0, 0.0);
     }
     let (rise_end, fall_start) = clip_points(term, clip);
     if mid < rise_end {
         // rise_end > mid > a implies b > a.
-        let slope = 1.0 / (term.b - term.a);
-        (slope, (from - term.a) * slope)
+        let slope = 1.0 / (term.b() - term.a());
+        (slope, (from - term.a()) * slope)
     } else if mid <= fall_start {
         (0.0, clip)
     } else {
         // fall_start < mid < d implies d > c.
-        let slope = -1.0 / (term.d - term.c);
-        (slope, (term.d - from) / (term.d - term.c))
+        let slope = -1.0 / (term.d() - term.c());
+        (slope, (term.d() - from) / (term.d() - term.c()))
     }
 }
 
@@ -29,11 +29,11 @@ fn piece(term: &Membership, clip: f64, mid: f64, from: f64) -> (f64, f64) {
 #[inline]
 fn clip_points(term: &Membership, clip: f64) -> (f64, f64) {
     if clip >= 1.0 {
-        (term.b, term.c)
+        (term.b(), term.c())
     } else {
         (
-            term.a + clip * (term.b - term.a),
-            term.d - clip * (term.d - term.c),
+            term.a() + clip * (term.b() - term.a()),
+            term.d() - clip * (term.d() - term.c()),
         )
     }
 }
@@ -84,10 +84,10 @@ pub fn centroid(terms: &[Membership], clips: &[f64]) -> Option<f64> {
         active[m] = k;
         levels[m] = h;
         m += 1;
-        points[n] = term.a;
+        points[n] = term.a();
         points[n + 1] = rise_end;
         points[n + 2] = fall_start;
-        points[n + 3] = term.d;
+        points[n + 3] = term.d();
         n += 4;
     }
     if m == 0 {
@@ -110,7 +110,7 @@ pub fn centroid(terms: &[Membership], clips: &[f64]) -> Option<f64> {
         let mut lines = 0;
         for i in 0..m {
             let term = &terms[active[i]];
-            if mid > term.a && mid < term.d {
+            if mid > term.a() && mid < term.d() {
                 (slopes[lines], starts[lines]) = piece(term, levels[i], mid, p);
                 lines += 1;
             }

@@ -54,15 +54,14 @@
 
 mod capacity;
 mod centroid;
-mod error;
 mod rules;
 mod terms;
 
+pub use auv_stage_config::planner::terms::{FuzzyError, Membership, Shape, TermConfig};
 pub use capacity::{MAX_INPUTS, MAX_TERMS};
 pub use centroid::centroid;
-pub use error::FuzzyError;
 pub use rules::{Rule, RuleBase};
-pub use terms::{Degrees, LinguisticVariable, Membership, Shape, TermConfig};
+pub use terms::{Degrees, LinguisticVariable};
 
 /// Input variables, a complete rule base and an output variable.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,8 +1,9 @@
 //! Complete rule tables ([`RuleBase`] of [`Rule`]s) and their min-max firing.
 
 use super::capacity::{MAX_INPUTS, MAX_TERMS};
-use super::error::FuzzyError;
 use super::terms::{Degrees, LinguisticVariable};
+use super::FuzzyError;
+use auv_stage_config::planner::terms::{check_names, used_names};
 
 /// One rule: `IF input_1 is premise[0] and ... THEN output is conclusion`, by term names.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -24,46 +25,15 @@ pub struct RuleBase {
     consequents: Vec<u8>,
 }
 
-/// The term names a set of rules uses for one variable, in first-use order.
-fn used_names<'a>(rules: &[Rule<'a>], position: Option<usize>) -> Vec<&'a str> {
-    let mut names: Vec<&str> = Vec::new();
-    for rule in rules {
-        let name = match position {
-            Some(i) => rule.premise.get(i).copied(),
-            None => Some(rule.conclusion),
-        };
-        if let Some(name) = name {
-            if !names.contains(&name) {
-                names.push(name);
-            }
-        }
-    }
-    names
-}
-
-/// Every term the rules use must exist in the variable, and every term of the variable must
-/// be used.
-fn match_names(variable: &LinguisticVariable, used: &[&str]) -> Result<(), FuzzyError> {
-    let expected = used.join(", ");
-    if let Some(name) = used.iter().find(|n| variable.term_index(n).is_none()) {
-        return Err(FuzzyError::MissingTerm {
-            key: variable.key.clone(),
-            name: (*name).to_string(),
-            expected,
-        });
-    }
-    if let Some(name) = variable
-        .term_names()
-        .iter()
-        .find(|n| !used.contains(&n.as_str()))
-    {
-        return Err(FuzzyError::UnusedTerm {
-            key: variable.key.clone(),
-            name: name.clone(),
-            expected,
-        });
-    }
-    Ok(())
+/// The rules' term names for `variable`'s position (`None`: the conclusions) must be exactly
+/// its terms (the configuration's [`check_names`]).
+fn match_names(
+    variable: &LinguisticVariable,
+    rules: &[(&[&str], &str)],
+    position: Option<usize>,
+) -> Result<(), FuzzyError> {
+    let names: Vec<&str> = variable.term_names().iter().map(String::as_str).collect();
+    check_names(variable.key(), &names, &used_names(rules, position))
 }
 
 impl RuleBase {
@@ -94,10 +64,11 @@ impl RuleBase {
                 inputs.len()
             )));
         }
+        let table: Vec<(&[&str], &str)> = rules.iter().map(|r| (r.premise, r.conclusion)).collect();
         for (position, variable) in inputs.iter().enumerate() {
-            match_names(variable, &used_names(rules, Some(position)))?;
+            match_names(variable, &table, Some(position))?;
         }
-        match_names(output, &used_names(rules, None))?;
+        match_names(output, &table, None)?;
         let mut sizes = [1; MAX_INPUTS];
         let mut strides = [0; MAX_INPUTS];
         let mut cells = 1;

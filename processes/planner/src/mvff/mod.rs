@@ -68,22 +68,20 @@
 //! cover their universes; the planner passes only finite values) alpha and beta are 0 and
 //! gamma is its gain, the side of safety.
 
-mod config;
-pub mod rules;
-
-pub use config::{
+pub use auv_stage_config::planner::mvff::{
     evenly_spaced_input, evenly_spaced_output, input_terms, MvffConfig, PlaneScaling, TermSets,
 };
+pub use auv_stage_config::planner::rules;
 
 use std::f64::consts::PI;
 
-use crate::error::PlannerConfigError;
 use crate::forces::{Magnitudes, PlaneMagnitude};
 use crate::fuzzy::{FuzzySystem, LinguisticVariable, Rule, TermConfig};
 use crate::geometry::{ObstacleGeometry, TrackGeometry};
 use crate::situation::Situation;
+use crate::PlannerConfigError;
 use crate::MAX_OBSTACLES;
-use config::universe;
+use auv_stage_config::planner::mvff::{term_set_key, universe};
 
 /// The MVFF, built (validated, term sets compiled, rule tables laid out) from an
 /// [`MvffConfig`]. Evaluating it does not allocate.
@@ -105,18 +103,13 @@ pub enum Plane {
     Vertical,
 }
 
-/// Requirement text for the scaling factors.
-const POSITIVE: &str = "finite and > 0";
-/// Key prefix of the algorithm's settings in the planner section.
-const PREFIX: &str = "algorithm";
-
 fn input(
     name: &str,
     terms: &[TermConfig],
     (lo, hi): (f64, f64),
 ) -> Result<LinguisticVariable, PlannerConfigError> {
     Ok(LinguisticVariable::input(
-        &format!("{PREFIX}.terms.{name}"),
+        &term_set_key(name),
         terms,
         lo,
         hi,
@@ -124,34 +117,14 @@ fn input(
 }
 
 fn output(name: &str, terms: &[TermConfig]) -> Result<LinguisticVariable, PlannerConfigError> {
-    Ok(LinguisticVariable::output(
-        &format!("{PREFIX}.terms.{name}"),
-        terms,
-    )?)
-}
-
-fn check_scaling(plane: &str, scaling: &PlaneScaling) -> Result<(), PlannerConfigError> {
-    for (key, value) in scaling.entries() {
-        let key = format!("{PREFIX}.{plane}.{key}");
-        if auv_vocabulary::check::positive(&key, value).is_err() {
-            return Err(PlannerConfigError::InvalidSetting {
-                key,
-                value,
-                requirement: POSITIVE,
-            });
-        }
-    }
-    Ok(())
+    Ok(LinguisticVariable::output(&term_set_key(name), terms)?)
 }
 
 impl Mvff {
-    /// Checks and compiles `config`: every scaling factor finite and positive; every term
-    /// with the right number of finite, non-decreasing points; input sets covering their
-    /// universes; output terms bounded; each set with exactly the term names the paper's
-    /// rules use.
+    /// Checks ([`MvffConfig::validate`]) and compiles `config`: term sets into variables, the
+    /// paper's rule tables into rule bases.
     pub fn new(config: &MvffConfig) -> Result<Mvff, PlannerConfigError> {
-        check_scaling("horizontal", &config.horizontal)?;
-        check_scaling("vertical", &config.vertical)?;
+        config.validate()?;
         let t = &config.terms;
         let alpha_rules = rules::alpha_rules();
         let alpha = FuzzySystem::new(

@@ -62,11 +62,10 @@ use nalgebra::Vector3;
 use crate::geometry::ObstacleGeometry;
 use crate::MAX_OBSTACLES;
 
-mod config;
 mod costs;
 mod geometry;
 
-pub use config::GuardConfig;
+pub use super::GuardConfig;
 use geometry::{closest2, fast_acos, wrap_once, Direction};
 
 /// The least return angle the climb penalty assumes, rad (1 deg): a leg as steep as the pitch

@@ -31,7 +31,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::fuzzy::{Shape, TermConfig};
+use super::rules;
+use super::terms::{check_input_set, check_names, check_output_set, used_names, Shape, TermConfig};
+use super::PlannerConfigError;
 
 /// The scaling of one plane of control (the paper: "identical term set and fuzzy rule in
 /// horizontal plane control and vertical plane control ... a different scaling factor").
@@ -168,7 +170,7 @@ impl PlaneScaling {
     }
 
     /// The keys and values, for validation: (key, value).
-    pub(crate) fn entries(&self) -> [(&'static str, f64); 9] {
+    pub fn entries(&self) -> [(&'static str, f64); 9] {
         [
             ("d_alpha_m", self.d_alpha_m),
             ("v_alpha_mps", self.v_alpha_mps),
@@ -187,7 +189,7 @@ impl PlaneScaling {
 /// text does not reproduce), in normalised units. The same sets serve both planes.
 ///
 /// Each set must use exactly the paper's term names (those of the rule tables, see
-/// [`rules`](crate::mvff::rules)), in any order.
+/// [`rules`]), in any order.
 ///
 /// # Defaults, and why
 ///
@@ -296,7 +298,7 @@ fn spaced(count: usize, lo: f64, hi: f64) -> Vec<f64> {
 }
 
 /// The normalised universes of the input variables.
-pub(crate) mod universe {
+pub mod universe {
     /// Magnitudes: d_alpha, v_alpha, d_rel.
     pub const UNSIGNED: (f64, f64) = (0.0, 1.0);
     /// Signed quantities and angles / pi: e_beta, Delta e_beta, Delta d_rel, theta_obs,
@@ -317,7 +319,7 @@ const THETA_PEAKS: [f64; 7] = [-1.0, -0.5, -0.25, 0.0, 0.25, 0.5, 1.0];
 
 impl Default for TermSets {
     fn default() -> Self {
-        use super::rules::*;
+        use rules::*;
         let (u0, u1) = universe::UNSIGNED;
         let (s0, s1) = universe::SIGNED;
         TermSets {
@@ -341,7 +343,7 @@ impl Default for TermSets {
 }
 
 /// The fuzzy MVFF of the paper (Eqs. 2 and 3 with alpha, beta and gamma from Tables I to
-/// III). See [`crate::mvff`] for the inputs and the choices made.
+/// III). See `auv_planner::mvff` for the inputs and the choices made.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MvffConfig {
@@ -364,4 +366,96 @@ impl Default for MvffConfig {
             terms: TermSets::default(),
         }
     }
+}
+
+/// Requirement text for the scaling factors.
+const POSITIVE: &str = "finite and > 0";
+/// Key prefix of the algorithm's settings in the planner section.
+pub const PREFIX: &str = "algorithm";
+
+/// The key of the term set `name` in errors (`algorithm.terms.d_alpha`).
+pub fn term_set_key(name: &str) -> String {
+    format!("{PREFIX}.terms.{name}")
+}
+
+impl MvffConfig {
+    /// Checks every value: every scaling factor finite and positive; every term with the right
+    /// number of finite, non-decreasing points; input sets covering their universes; output
+    /// terms bounded; each set with exactly the term names the paper's rules use. The first
+    /// problem found is returned, system by system (alpha, beta, gamma).
+    pub fn validate(&self) -> Result<(), PlannerConfigError> {
+        check_scaling("horizontal", &self.horizontal)?;
+        check_scaling("vertical", &self.vertical)?;
+        let t = &self.terms;
+        let (unsigned, signed) = (universe::UNSIGNED, universe::SIGNED);
+        check_system(
+            &[
+                ("d_alpha", &t.d_alpha, unsigned),
+                ("v_alpha", &t.v_alpha, unsigned),
+            ],
+            ("alpha", &t.alpha),
+            &rules::alpha_rules(),
+        )?;
+        check_system(
+            &[
+                ("e_beta", &t.e_beta, signed),
+                ("de_beta", &t.de_beta, signed),
+            ],
+            ("beta", &t.beta),
+            &rules::beta_rules(),
+        )?;
+        check_system(
+            &[
+                ("d_rel", &t.d_rel, unsigned),
+                ("dd_rel", &t.dd_rel, signed),
+                ("theta_obs", &t.theta_obs, signed),
+                ("phi_obs", &t.phi_obs, signed),
+            ],
+            ("gamma", &t.gamma),
+            &rules::gamma_rules(),
+        )
+    }
+}
+
+fn check_scaling(plane: &str, scaling: &PlaneScaling) -> Result<(), PlannerConfigError> {
+    for (key, value) in scaling.entries() {
+        let key = format!("{PREFIX}.{plane}.{key}");
+        if auv_vocabulary::check::positive(&key, value).is_err() {
+            return Err(PlannerConfigError::InvalidSetting {
+                key,
+                value,
+                requirement: POSITIVE,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// One system's term sets (`inputs`: name, terms and universe; `output`: name and terms)
+/// against its rule table.
+fn check_system<const N: usize>(
+    inputs: &[(&str, &Vec<TermConfig>, (f64, f64))],
+    (output, output_terms): (&str, &Vec<TermConfig>),
+    table: &[([&'static str; N], &'static str)],
+) -> Result<(), PlannerConfigError> {
+    for (name, terms, (lo, hi)) in inputs {
+        check_input_set(&term_set_key(name), terms, *lo, *hi)?;
+    }
+    check_output_set(&term_set_key(output), output_terms)?;
+    let table: Vec<(&[&str], &str)> = table.iter().map(|(p, c)| (&p[..], *c)).collect();
+    let names =
+        |terms: &[TermConfig]| -> Vec<String> { terms.iter().map(|t| t.name.clone()).collect() };
+    for (position, (name, terms, _)) in inputs.iter().enumerate() {
+        let names = names(terms);
+        let names: Vec<&str> = names.iter().map(String::as_str).collect();
+        check_names(
+            &term_set_key(name),
+            &names,
+            &used_names(&table, Some(position)),
+        )?;
+    }
+    let out_names = names(output_terms);
+    let out_names: Vec<&str> = out_names.iter().map(String::as_str).collect();
+    check_names(&term_set_key(output), &out_names, &used_names(&table, None))?;
+    Ok(())
 }

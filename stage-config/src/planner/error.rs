@@ -2,9 +2,9 @@
 
 use thiserror::Error;
 
-use crate::fuzzy::FuzzyError;
+use super::terms::FuzzyError;
 
-/// Why a [`PlannerConfig`](crate::PlannerConfig) was refused.
+/// Why a [`PlannerConfig`](super::PlannerConfig) was refused.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum PlannerConfigError {
     /// The track needs at least one leg.

@@ -1,13 +1,22 @@
 //! The planner's configuration: the mission (waypoints), the vehicle and avoidance geometry, the
 //! command limits and the algorithm that chooses the force magnitudes.
 
+mod error;
+pub mod extensions;
+pub mod mvff;
+pub mod rules;
+pub mod terms;
+
 use auv_vocabulary::check;
 use serde::{Deserialize, Serialize};
 
-use crate::error::PlannerConfigError;
-use crate::extensions::ExtensionsConfig;
-use crate::geometry::LENGTH_EPSILON_M;
-use crate::mvff::{Mvff, MvffConfig};
+pub use error::PlannerConfigError;
+use extensions::ExtensionsConfig;
+use mvff::MvffConfig;
+
+/// Lengths at or below this are treated as zero (a numerical threshold, not a tunable), m: two
+/// waypoints closer than this make no leg.
+pub const LENGTH_EPSILON_M: f64 = 1e-9;
 
 /// Everything the planner needs to know before the first cycle.
 ///
@@ -40,7 +49,7 @@ use crate::mvff::{Mvff, MvffConfig};
 /// * [`vehicle_radius_m`](Self::vehicle_radius_m) is the vehicle's circle. A *collision* in the
 ///   paper's sense is the vehicle circle meeting an obstacle sphere, i.e. a centre distance
 ///   below `vehicle_radius_m + obstacle radius` (80 m in the paper). The planner reports the
-///   margin as [`ObstacleGeometry::clearance_m`](crate::ObstacleGeometry::clearance_m); it does
+///   margin as `auv_planner::ObstacleGeometry::clearance_m`; it does
 ///   not use the vehicle radius to decide anything else.
 /// * [`avoidance_radius_m`](Self::avoidance_radius_m) is the paper's r, measured between the
 ///   vehicle's centre and the obstacle's **centre**: an obstacle repels while that distance is
@@ -51,7 +60,7 @@ use crate::mvff::{Mvff, MvffConfig};
 ///   distance). The paper's guarantee ("no obstacle within the circle at the onset" implies no
 ///   collision) holds only if that margin covers the vehicle's turning response.
 /// * The obstacle's own radius is per obstacle, an input
-///   ([`ObstacleInput::radius_m`](crate::ObstacleInput::radius_m), 60 m in the paper), not
+///   (`auv_planner::ObstacleInput::radius_m`, 60 m in the paper), not
 ///   configuration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -76,14 +85,14 @@ pub struct PlannerConfig {
     /// The algorithm that decides the magnitudes alpha, beta and gamma of the forces.
     pub algorithm: Algorithm,
     /// The layers around the paper's method (arrival, track, guard; see
-    /// [`crate::extensions`]). Left out: all on. `profile = "paper"`: the paper's method alone.
+    /// [`extensions`]). Left out: all on. `profile = "paper"`: the paper's method alone.
     #[serde(default)]
     pub extensions: ExtensionsConfig,
 }
 
 /// How the magnitudes alpha (attraction), beta (track keeping) and gamma (repulsion, per
 /// obstacle) are chosen. The forces themselves are assembled the same way for every algorithm
-/// (see [`assemble_forces`](crate::assemble_forces)).
+/// (see `auv_planner::assemble_forces`).
 ///
 /// Tagged by `kind` in the launch file: `kind = "vff"` or `kind = "mvff"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -92,7 +101,7 @@ pub enum Algorithm {
     /// The paper's baseline virtual force field with constant magnitudes.
     Vff(VffConfig),
     /// The paper's fuzzy MVFF: alpha, beta and gamma from Tables I to III (see
-    /// [`crate::mvff`]). Boxed: its term sets make it far larger than the VFF's three numbers.
+    /// `auv_planner::mvff`). Boxed: its term sets make it far larger than the VFF's three numbers.
     Mvff(Box<MvffConfig>),
 }
 
@@ -215,7 +224,7 @@ impl Algorithm {
     pub fn validate(&self) -> Result<(), PlannerConfigError> {
         match self {
             Algorithm::Vff(vff) => vff.validate(),
-            Algorithm::Mvff(mvff) => Mvff::new(mvff).map(|_| ()),
+            Algorithm::Mvff(mvff) => mvff.validate(),
         }
     }
 }

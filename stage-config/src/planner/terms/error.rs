@@ -48,14 +48,14 @@ pub enum FuzzyError {
         /// The key.
         key: String,
     },
-    /// A term set with more than [`MAX_TERMS`](crate::fuzzy::MAX_TERMS) terms.
+    /// A term set with more than [`MAX_TERMS`](super::MAX_TERMS) terms.
     #[error("`{key}` has {count} terms; at most {max} are supported")]
     TooManyTerms {
         /// The key.
         key: String,
         /// How many were given.
         count: usize,
-        /// [`MAX_TERMS`](crate::fuzzy::MAX_TERMS).
+        /// [`MAX_TERMS`](super::MAX_TERMS).
         max: usize,
     },
     /// Two terms of one set share a name.

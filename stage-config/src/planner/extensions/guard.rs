@@ -2,8 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::PlannerConfigError;
-use crate::extensions::value::check;
+use super::value::check;
+use crate::planner::PlannerConfigError;
 use auv_vocabulary::check::positive;
 
 /// `[planner.extensions.guard]`.

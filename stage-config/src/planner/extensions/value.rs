@@ -1,6 +1,6 @@
 //! The value check the layers' configurations share.
 
-use crate::error::PlannerConfigError;
+use crate::planner::PlannerConfigError;
 use auv_vocabulary::check::finite;
 
 /// A value check shared by the layers: finite (the shared [`finite`]) and at least `min`

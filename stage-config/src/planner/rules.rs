@@ -89,12 +89,12 @@ pub const GAMMA_TABLE: [[[[&str; 7]; 5]; 2]; 2] = [
 ];
 
 /// Premises of a two-input rule: (term of input 1, term of input 2).
-pub(crate) type Premise2 = [&'static str; 2];
+pub type Premise2 = [&'static str; 2];
 /// Premises of a four-input rule.
-pub(crate) type Premise4 = [&'static str; 4];
+pub type Premise4 = [&'static str; 4];
 
 /// Table I as rules over (d_alpha, v_alpha).
-pub(crate) fn alpha_rules() -> Vec<(Premise2, &'static str)> {
+pub fn alpha_rules() -> Vec<(Premise2, &'static str)> {
     let mut rules = Vec::with_capacity(D_ALPHA_TERMS.len() * V_ALPHA_TERMS.len());
     for (d, row) in D_ALPHA_TERMS.iter().zip(&ALPHA_TABLE) {
         for (v, out) in V_ALPHA_TERMS.iter().zip(row) {
@@ -105,7 +105,7 @@ pub(crate) fn alpha_rules() -> Vec<(Premise2, &'static str)> {
 }
 
 /// Table II as rules over (e_beta, Delta e_beta).
-pub(crate) fn beta_rules() -> Vec<(Premise2, &'static str)> {
+pub fn beta_rules() -> Vec<(Premise2, &'static str)> {
     let mut rules = Vec::with_capacity(DE_BETA_TERMS.len() * E_BETA_TERMS.len());
     for (de, row) in DE_BETA_TERMS.iter().zip(&BETA_TABLE) {
         for (e, out) in E_BETA_TERMS.iter().zip(row) {
@@ -117,7 +117,7 @@ pub(crate) fn beta_rules() -> Vec<(Premise2, &'static str)> {
 
 /// Table III as rules over (d_rel, Delta d_rel, theta_obs, phi_obs), the order of the
 /// paper's Eq. 4.
-pub(crate) fn gamma_rules() -> Vec<(Premise4, &'static str)> {
+pub fn gamma_rules() -> Vec<(Premise4, &'static str)> {
     let mut rules = Vec::with_capacity(
         D_REL_TERMS.len() * DD_REL_TERMS.len() * PHI_OBS_TERMS.len() * THETA_OBS_TERMS.len(),
     );
