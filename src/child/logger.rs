@@ -68,7 +68,7 @@ fn log(node: &Node, config: &LoggerProcessConfig) -> anyhow::Result<()> {
     let taps = Taps::open(node, &mut log)?;
     let timing = node.publisher::<StageTiming>()?;
     let mut logger = Logger { taps, log, timing };
-    auv_runtime::run_observer(node, &mut logger)?;
+    auv_runtime::run_observer(node.settings().poll_interval(), &mut logger)?;
     let summary = logger.log.0.finish()?;
     tracing::info!(messages = summary.message_count, path = %config.path.display(), "log finished");
     Ok(())

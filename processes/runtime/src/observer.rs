@@ -3,7 +3,7 @@
 
 use crate::clock::monotonic_ns;
 use crate::error::RuntimeError;
-use crate::node::{observer_behind, Node};
+use crate::node::observer_behind;
 use crate::signals::stop_requested;
 use crate::wait::{wait_any, WaitOutcome, Wakeable};
 use std::ops::ControlFlow;
@@ -44,12 +44,13 @@ pub trait Observer {
 /// [`Observer::DRAIN_ON_STOP`]). Between passes it sleeps for the poll interval of its
 /// [`crate::ProcessSettings`] or less ([`Observer::sleep_limit`]), unless a pass found it
 /// behind ([`observer_behind`]): then it reads on at once. The decisions are
-/// [`ObserverPasses`]'.
+/// [`ObserverPasses`]'. `poll`: the poll interval of the observer's settings
+/// ([`crate::ProcessSettings::poll_interval`]).
 pub fn run_observer<O: Observer>(
-    node: &Node,
+    poll: Option<Duration>,
     observer: &mut O,
 ) -> Result<Option<O::End>, O::Error> {
-    let mut passes = ObserverPasses::new(node.settings().poll_interval(), O::DRAIN_ON_STOP);
+    let mut passes = ObserverPasses::new(poll, O::DRAIN_ON_STOP);
     let mut observed = Observed::Pass(match observer.pass(monotonic_ns())? {
         ControlFlow::Break(end) => return Ok(Some(end)),
         ControlFlow::Continue(pass) => pass,

@@ -8,8 +8,8 @@ use auv_analysis::Summary;
 use auv_launch::child::{child_config, Restart, RunContext};
 use auv_launch::{ClockMode, LaunchFile};
 use auv_runtime::{
-    cleanup_run, observer_behind, stop_requested, wait_any, wait_any_through_stop, Input, Node,
-    Output, RunId, RuntimeError, Services, WaitOutcome, Wakeable,
+    cleanup_run, wait_any, wait_any_through_stop, Input, Node, Output, RunId, RuntimeError,
+    Services, WaitOutcome, Wakeable,
 };
 use auv_runtime::{ChildProcess, Programs};
 use ipc_types::{

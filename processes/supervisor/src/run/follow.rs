@@ -2,78 +2,109 @@
 //! out the restarts the engine decides.
 
 use super::*;
+use auv_runtime::{run_observer, Observer, ObserverPass};
+use std::ops::ControlFlow;
+
+/// Longest sleep between checks of the children.
+const TICK: Duration = Duration::from_millis(20);
+
+/// The supervisor as an observer of its run ([`auv_runtime::run_observer`] does the loop): a
+/// pass reads every topic into the engine, watches the children and carries out what the
+/// engine answers; the children's pidfds wake it.
+struct Following<'s, 'a> {
+    supervisor: &'s mut Supervisor<'a>,
+    /// Lockstep runs go as fast as they can: how far, in cycles of the time limit.
+    bar: Option<auv_console::progress::Progress>,
+}
+
+impl Observer for Following<'_, '_> {
+    type Error = RunError;
+    type End = RunEnd;
+    /// A stop ends the run where it stands, like any other end.
+    const DRAIN_ON_STOP: bool = false;
+
+    fn pass(&mut self, _now_ns: u64) -> Result<ControlFlow<RunEnd, ObserverPass>, RunError> {
+        let this = &mut *self.supervisor;
+        let read = this.drain()?;
+        if let Some(bar) = &mut self.bar {
+            bar.set(this.engine.next_cycle());
+        }
+        let effects = this.engine.release_logger(&this.running());
+        this.apply(effects)?;
+        if let Some(end) = this.engine.finished(Instant::now()) {
+            return Ok(ControlFlow::Break(end));
+        }
+        let running = this.running();
+        if let Some(effects) = this.engine.due_fault(&running, Instant::now()) {
+            this.apply(effects)?;
+            let effects = this.engine.fault_settled(Instant::now());
+            this.apply(effects)?;
+        }
+        this.check_dead_nodes()?;
+        // Deaths are answered first; hangs are looked at once none was left to answer, and
+        // new ones once no stopped process was let go on.
+        if !this.handle_exits()? {
+            let effects = this.engine.resume_hangs(Instant::now());
+            if !this.apply(effects)? {
+                let effects = this.engine.detect_hang(&this.running(), Instant::now());
+                this.apply(effects)?;
+            }
+        }
+        if let Some((timeout, cycle)) = this.engine.stalled(Instant::now()) {
+            return Err(RunError::Stall(timeout, cycle));
+        }
+        Ok(ControlFlow::Continue(read))
+    }
+
+    fn sleep_limit(&self, _now_ns: u64) -> Duration {
+        TICK.min(self.supervisor.engine.hang_limit())
+    }
+
+    fn wakeables(&self) -> Vec<&dyn Wakeable> {
+        let this = &*self.supervisor;
+        let mut wakeables: Vec<&dyn Wakeable> = this.watched.iter().map(|w| w.wakeable()).collect();
+        wakeables.extend(this.timing.iter().map(|t| t as &dyn Wakeable));
+        wakeables.extend(this.children.iter().map(|c| c as &dyn Wakeable));
+        wakeables
+    }
+}
 
 impl<'a> Supervisor<'a> {
-    /// Follows the run until the plant reports its last cycle and every stage has answered it.
+    /// Follows the run until the plant reports its last cycle and every stage has answered it,
+    /// or a stop ends it.
     pub(super) fn follow(&mut self) -> Result<RunEnd, RunError> {
-        /// Longest sleep between checks of the children.
-        const TICK: Duration = Duration::from_millis(20);
-        // Lockstep runs go as fast as they can: show how far, in cycles of the time limit.
-        let mut bar = self.lockstep().then(|| {
+        let bar = self.lockstep().then(|| {
             let cycles = self.launch.mission.time_limit_s / self.launch.control_period_s();
             auv_console::progress::Progress::new(cycles.ceil() as u64, "lockstep run", "cycles")
         });
-        loop {
-            let backlog = self.drain()?;
-            if let Some(bar) = &mut bar {
-                bar.set(self.engine.next_cycle());
-            }
-            let effects = self.engine.release_logger(&self.running());
-            self.apply(effects)?;
-            if let Some(end) = self.engine.finished(Instant::now()) {
-                return Ok(end);
-            }
-            let running = self.running();
-            if let Some(effects) = self.engine.due_fault(&running, Instant::now()) {
-                self.apply(effects)?;
-                let effects = self.engine.fault_settled(Instant::now());
-                self.apply(effects)?;
-            }
-            self.check_dead_nodes()?;
-            // Deaths are answered first; hangs are looked at once none was left to answer, and
-            // new ones once no stopped process was let go on.
-            if !self.handle_exits()? {
-                let effects = self.engine.resume_hangs(Instant::now());
-                if !self.apply(effects)? {
-                    let effects = self.engine.detect_hang(&self.running(), Instant::now());
-                    self.apply(effects)?;
-                }
-            }
-            if let Some((timeout, cycle)) = self.engine.stalled(Instant::now()) {
-                return Err(RunError::Stall(timeout, cycle));
-            }
-            if observer_behind(backlog) && !stop_requested() {
-                // Behind the loop: read on rather than sleep while it fills the buffers.
-                continue;
-            }
-            let tick = TICK
-                .min(self.engine.hang_limit())
-                .min(self.node.settings().poll_interval().unwrap_or(TICK));
-            let mut wakeables: Vec<&dyn Wakeable> =
-                self.watched.iter().map(|w| w.wakeable()).collect();
-            wakeables.extend(self.timing.iter().map(|t| t as &dyn Wakeable));
-            wakeables.extend(self.children.iter().map(|c| c as &dyn Wakeable));
-            if wait_any(&wakeables, Some(tick))? == WaitOutcome::Stop {
-                // The run ends here, and like any other end.
-                return Ok(RunEnd::Interrupted {
-                    signal: auv_runtime::stop_signal(),
-                });
-            }
+        let poll = self.node.settings().poll_interval();
+        let mut following = Following {
+            supervisor: self,
+            bar,
+        };
+        match run_observer(poll, &mut following)? {
+            Some(end) => Ok(end),
+            None => Ok(RunEnd::Interrupted {
+                signal: auv_runtime::stop_signal(),
+            }),
         }
     }
 
-    /// Reads everything queued into the engine and carries out what it answers; the most
-    /// samples one topic had queued (how far behind the loop the supervisor's poll is).
-    pub(super) fn drain(&mut self) -> Result<usize, RunError> {
+    /// Reads everything queued into the engine and carries out what it answers; what it read:
+    /// every sample, and as cycles the most samples one per-cycle topic had queued (how far
+    /// behind the loop the supervisor's poll is).
+    pub(super) fn drain(&mut self) -> Result<ObserverPass, RunError> {
         let arrived = Instant::now();
-        let mut backlog = 0;
+        let mut read = ObserverPass::default();
         for watched in &mut self.watched {
-            backlog = backlog.max(watched.drain(&mut self.engine, arrived)?);
+            let samples = watched.drain(&mut self.engine, arrived)?;
+            read.samples += samples;
+            read.cycles = read.cycles.max(samples);
         }
         let now = Instant::now();
         for input in &mut self.timing {
             let engine = &mut self.engine;
-            input.receive_each(|t| engine.timing(t, now))?;
+            read.samples += input.receive_each(|t| engine.timing(t, now))?;
         }
         let refused: Vec<(&'static str, ProcessKind, u64)> =
             self.watched.iter().map(|w| w.refused()).collect();
@@ -81,7 +112,7 @@ impl<'a> Supervisor<'a> {
             .engine
             .drained(Instant::now(), auv_runtime::monotonic_ns(), &refused);
         self.apply(effects)?;
-        Ok(backlog)
+        Ok(read)
     }
 
     /// Asks iceoryx2 for dead nodes of the run when it is time: a process that is not a child
