@@ -29,7 +29,8 @@
 
 use nalgebra::{Matrix3, Matrix6, Rotation3, SVector, Vector3, Vector6};
 
-use crate::coefficients::*;
+use auv_stage_config::plant::coefficients::*;
+use auv_stage_config::plant::rpm_to_radps;
 
 /// Length of the integrated state vector.
 pub(crate) const STATE_LEN: usize = 16;
@@ -309,11 +310,11 @@ impl Model {
             inertia,
             fin_rate_limit_radps: config.fin_rate_limit_dps.to_radians(),
             fin_time_constant_s: config.fin_time_constant_s,
-            shaft_limit_radps: crate::config::rpm_to_radps(config.propeller_max_rpm),
+            shaft_limit_radps: rpm_to_radps(config.propeller_max_rpm),
             shaft_time_constant_s: config.propeller_time_constant_s,
             surge_ref_mps: config.surge_speed_mps,
-            speed_kp_radps_per_mps: crate::config::rpm_to_radps(config.speed_loop_kp_rpm_per_mps),
-            speed_ki_radps_per_m: crate::config::rpm_to_radps(config.speed_loop_ki_rpm_per_m),
+            speed_kp_radps_per_mps: rpm_to_radps(config.speed_loop_kp_rpm_per_mps),
+            speed_ki_radps_per_m: rpm_to_radps(config.speed_loop_ki_rpm_per_m),
         })
     }
 

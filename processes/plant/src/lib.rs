@@ -67,26 +67,29 @@
 //! [`PlantProcessConfig`] is what the plant process is started with, and [`PlantStage`] its
 //! computation cycle by cycle (the fin hold, the end of the run, the safe state) without its
 //! clock or topics; the process's wiring is the `auv` package's `src/child/plant.rs`.
+//!
+//! The configuration (the tunables, the start, the process's configuration, the launch file's
+//! obstacles, their checks) and the [`coefficients`] are data, defined in `auv-stage-config`
+//! so that reading a launch file needs no model, and re-exported here: [`World::new`] and
+//! [`PlantProcessConfig::validate`] refuse obstacles through the same check.
 
-pub mod coefficients;
-mod config;
 mod dynamics;
 mod plant;
-mod process;
 mod samples;
 mod stage;
 mod world;
 
-pub use config::{
-    radps_to_rpm, rpm_to_radps, self_propulsion_rpm, InitialCondition, PlantConfig,
-    PlantConfigError, FIN_HARDWARE_LIMIT_DEG, MAX_RK4_SUBSTEP_S, MIN_SUBSTEPS_PER_TIME_CONSTANT,
+pub use auv_stage_config::plant::coefficients;
+pub use auv_stage_config::plant::{
+    radps_to_rpm, rpm_to_radps, self_propulsion_rpm, ClockMode, InitialCondition, PlantConfig,
+    PlantConfigError, PlantProcessConfig, ProcessConfigError, ResumePoint, WorldError,
+    WorldObstacle, FIN_HARDWARE_LIMIT_DEG, MAX_RK4_SUBSTEP_S, MIN_SUBSTEPS_PER_TIME_CONSTANT,
     MIN_TURNING_RADIUS_M,
 };
 pub use plant::{wrap_angle_rad, FinDemand, Plant, StepError, VehicleState};
-pub use process::{ClockMode, PlantProcessConfig, ProcessConfigError, ResumePoint, WorldObstacle};
 pub use samples::{nav_sample, truth_sample};
 pub use stage::{Advanced, FinHold, PlantStage, PlantStageError, SafeState};
-pub use world::{Obstacle, World, WorldError, WORLD_MAX_STEP_S};
+pub use world::{Obstacle, World, WORLD_MAX_STEP_S};
 
 #[cfg(test)]
 mod tests;

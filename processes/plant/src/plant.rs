@@ -5,8 +5,8 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::config::{InitialCondition, PlantConfig, PlantConfigError};
 use crate::dynamics::{idx, rotation, Commands, Model, StateVector};
+use auv_stage_config::plant::{InitialCondition, PlantConfig, PlantConfigError, ResumePoint};
 
 /// `ceil(dt / h)` ignores this much of a substep, so that e.g. 0.1 s / 0.01 s gives 10 substeps
 /// despite rounding, not 11.
@@ -49,6 +49,21 @@ pub struct VehicleState {
 }
 
 impl VehicleState {
+    /// The state a restarted plant goes on from: the numbers of `resume` at simulation time
+    /// `time_s`.
+    pub fn resumed_at(resume: &ResumePoint, time_s: f64) -> VehicleState {
+        VehicleState {
+            time_s,
+            position_m: Vector3::from(resume.position_m),
+            euler_rad: Vector3::from(resume.euler_rad),
+            velocity_body_mps: Vector3::from(resume.velocity_body_mps),
+            rates_body_radps: Vector3::from(resume.rates_body_radps),
+            rudder_rad: resume.rudder_rad,
+            stern_rad: resume.stern_rad,
+            propeller_radps: resume.propeller_radps,
+        }
+    }
+
     /// Velocity over ground in NED, m/s.
     pub fn velocity_ned_mps(&self) -> Vector3<f64> {
         rotation(&self.euler_rad) * self.velocity_body_mps

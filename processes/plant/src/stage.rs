@@ -1,9 +1,7 @@
 //! The plant process's computation, cycle by cycle, without its clock or its topics.
 
-use crate::{
-    nav_sample, truth_sample, FinDemand, Plant, PlantConfigError, PlantProcessConfig,
-    ProcessConfigError, StepError, World,
-};
+use crate::{nav_sample, truth_sample, FinDemand, Plant, StepError, VehicleState, World};
+use auv_stage_config::plant::{PlantConfigError, PlantProcessConfig, ProcessConfigError};
 use ipc_types::{
     actuator_flags, end_reason, mission_status, timing_flags, Actuators, FinCommand, Header,
     NavState, ObstacleTruth, ProcessKind, StageTiming,
@@ -108,10 +106,14 @@ impl PlantStage {
         let first_cycle = config.resume.as_ref().map_or(0, |r| r.cycle);
         let start_s = first_cycle as f64 * period_s;
         let plant = match &config.resume {
-            Some(resume) => Plant::resume(config.plant.clone(), &resume.state(start_s))?,
+            Some(resume) => Plant::resume(
+                config.plant.clone(),
+                &VehicleState::resumed_at(resume, start_s),
+            )?,
             None => Plant::new(config.plant.clone(), config.initial)?,
         };
-        let mut world = config.world()?;
+        let mut world =
+            World::from_obstacles(&config.obstacles).map_err(ProcessConfigError::from)?;
         world.set_time(start_s)?;
         Ok(PlantStage {
             plant,

@@ -1,8 +1,9 @@
-//! The simulated world: spherical obstacles moving at constant velocity.
+//! The simulated world: spherical [`Obstacle`]s moving at constant velocity, in a [`World`]
+//! built from the launch file's [`WorldObstacle`]s and checked as the configuration checks them.
 
+use auv_stage_config::plant::{validate_obstacles, WorldError, WorldObstacle};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
-use thiserror::Error;
 
 use crate::plant::{check_dt, StepError};
 
@@ -30,15 +31,28 @@ impl Obstacle {
     }
 }
 
-/// Why a set of obstacles was refused.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum WorldError {
-    #[error("obstacle {id}: `{field}` is not finite")]
-    NotFinite { id: u32, field: &'static str },
-    #[error("obstacle {id}: radius {radius_m} m must be positive")]
-    RadiusNotPositive { id: u32, radius_m: f64 },
-    #[error("obstacle id {id} appears more than once")]
-    DuplicateId { id: u32 },
+impl From<&WorldObstacle> for Obstacle {
+    /// The obstacle a launch file gives, at time 0.
+    fn from(o: &WorldObstacle) -> Obstacle {
+        Obstacle {
+            id: o.id,
+            position_m: Vector3::from(o.position_m),
+            velocity_mps: Vector3::from(o.velocity_mps),
+            radius_m: o.radius_m,
+        }
+    }
+}
+
+impl From<&Obstacle> for WorldObstacle {
+    /// The obstacle's numbers as a launch file writes them.
+    fn from(o: &Obstacle) -> WorldObstacle {
+        WorldObstacle {
+            id: o.id,
+            position_m: o.position_m.into(),
+            velocity_mps: o.velocity_mps.into(),
+            radius_m: o.radius_m,
+        }
+    }
 }
 
 /// The longest step [`World::step`] accepts, s: a day. The motion is exact for any step; the
@@ -57,43 +71,20 @@ pub struct World {
 
 impl World {
     /// A world at time 0 with `obstacles` at their start positions. Refuses non-finite numbers,
-    /// non-positive radii and duplicate ids.
+    /// non-positive radii and duplicate ids ([`validate_obstacles`], the launch file's check).
     pub fn new(obstacles: Vec<Obstacle>) -> Result<World, WorldError> {
-        for (i, o) in obstacles.iter().enumerate() {
-            let id = o.id;
-            if !o.position_m.iter().all(|v| v.is_finite()) {
-                return Err(WorldError::NotFinite {
-                    id,
-                    field: "position_m",
-                });
-            }
-            if !o.velocity_mps.iter().all(|v| v.is_finite()) {
-                return Err(WorldError::NotFinite {
-                    id,
-                    field: "velocity_mps",
-                });
-            }
-            if !o.radius_m.is_finite() {
-                return Err(WorldError::NotFinite {
-                    id,
-                    field: "radius_m",
-                });
-            }
-            if o.radius_m <= 0.0 {
-                return Err(WorldError::RadiusNotPositive {
-                    id,
-                    radius_m: o.radius_m,
-                });
-            }
-            if obstacles[..i].iter().any(|other| other.id == id) {
-                return Err(WorldError::DuplicateId { id });
-            }
-        }
+        let plain: Vec<WorldObstacle> = obstacles.iter().map(WorldObstacle::from).collect();
+        validate_obstacles(&plain)?;
         Ok(World {
             current: obstacles.clone(),
             initial: obstacles,
             time_s: 0.0,
         })
+    }
+
+    /// The world at time 0 of a launch file's obstacles (see [`World::new`]).
+    pub fn from_obstacles(obstacles: &[WorldObstacle]) -> Result<World, WorldError> {
+        World::new(obstacles.iter().map(Obstacle::from).collect())
     }
 
     /// The obstacles at the current time.

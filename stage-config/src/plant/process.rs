@@ -1,21 +1,9 @@
-//! What the plant process is started with.
+//! What the plant process is started with: [`PlantProcessConfig`], with its [`ClockMode`], the
+//! [`ResumePoint`] of a restart and its validation ([`ProcessConfigError`]).
 
-use crate::{InitialCondition, Obstacle, PlantConfig, PlantConfigError, World, WorldError};
-use nalgebra::Vector3;
+use super::config::{InitialCondition, PlantConfig, PlantConfigError};
+use super::world::{validate_obstacles, WorldError, WorldObstacle};
 use serde::{Deserialize, Serialize};
-
-/// One obstacle of the world as the launch file gives it.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct WorldObstacle {
-    pub id: u32,
-    /// Centre at time 0, NED, m.
-    pub position_m: [f64; 3],
-    /// Constant velocity, NED, m/s.
-    pub velocity_mps: [f64; 3],
-    /// Sphere radius, m.
-    pub radius_m: f64,
-}
 
 /// How time advances in a run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -51,7 +39,8 @@ pub struct PlantProcessConfig {
 }
 
 /// Where a restarted plant goes on: the cycle it publishes first and the vehicle's state at the
-/// start of that cycle (from the last navigation state the supervisor saw).
+/// start of that cycle (from the last navigation state the supervisor saw). `auv-plant` turns it
+/// into the vehicle's state (`VehicleState::resumed_at`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ResumePoint {
@@ -63,22 +52,6 @@ pub struct ResumePoint {
     pub rudder_rad: f64,
     pub stern_rad: f64,
     pub propeller_radps: f64,
-}
-
-impl ResumePoint {
-    /// The vehicle state of the resume point at simulation time `time_s`.
-    pub fn state(&self, time_s: f64) -> crate::VehicleState {
-        crate::VehicleState {
-            time_s,
-            position_m: Vector3::from(self.position_m),
-            euler_rad: Vector3::from(self.euler_rad),
-            velocity_body_mps: Vector3::from(self.velocity_body_mps),
-            rates_body_radps: Vector3::from(self.rates_body_radps),
-            rudder_rad: self.rudder_rad,
-            stern_rad: self.stern_rad,
-            propeller_radps: self.propeller_radps,
-        }
-    }
 }
 
 /// Why a [`PlantProcessConfig`] was refused.
@@ -98,21 +71,9 @@ impl PlantProcessConfig {
         (self.time_limit_s / self.control_period_s).ceil().max(1.0) as u64
     }
 
-    /// The world at time 0.
-    pub fn world(&self) -> Result<World, ProcessConfigError> {
-        let obstacles = self
-            .obstacles
-            .iter()
-            .map(|o| Obstacle {
-                id: o.id,
-                position_m: Vector3::from(o.position_m),
-                velocity_mps: Vector3::from(o.velocity_mps),
-                radius_m: o.radius_m,
-            })
-            .collect();
-        Ok(World::new(obstacles)?)
-    }
-
+    /// `Ok` when the control period and the time limit are positive and finite, the plant's
+    /// tunables and the start condition pass their own checks and the obstacles make a world
+    /// ([`validate_obstacles`]).
     pub fn validate(&self) -> Result<(), ProcessConfigError> {
         let ok = |v: f64| v.is_finite() && v > 0.0;
         if !(ok(self.control_period_s) && ok(self.time_limit_s)) {
@@ -123,7 +84,7 @@ impl PlantProcessConfig {
         }
         self.plant.validate()?;
         self.initial.validate()?;
-        self.world()?;
+        validate_obstacles(&self.obstacles)?;
         Ok(())
     }
 }

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::coefficients::{
+use super::coefficients::{
     MODEL_PROPELLER_LIMIT_RPM, MSS_ACTUATOR_TIME_CONSTANT_S, PROP_ADVANCE_M_PER_RAD,
 };
 

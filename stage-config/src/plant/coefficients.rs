@@ -2,7 +2,9 @@
 //! non-dimensional ("prime") hydrodynamic derivatives.
 //!
 //! These are properties of the vehicle, not tunables, so they are `const`s rather than fields of
-//! [`crate::PlantConfig`].
+//! [`super::PlantConfig`]. They sit with the configuration because its defaults and checks use
+//! them (the actuator lag, the self-propulsion rpm); the model that integrates them is
+//! `auv-plant`'s, which re-exports this module as `auv_plant::coefficients`.
 //!
 //! # Sources
 //!
@@ -97,7 +99,7 @@ pub const PROP_ADVANCE_M_PER_RAD: f64 = 0.012;
 pub const PROP_CT: f64 = 0.008;
 /// The model's own propeller limit, rpm \[MSS `max_ui(6) = 1500`]. With
 /// [`PROP_ADVANCE_M_PER_RAD`] it allows at most 0.012 * 1500 * 2 pi / 60 = 1.88 m/s, too low
-/// for the paper's 3 m/s: see [`crate::PlantConfig::propeller_max_rpm`].
+/// for the paper's 3 m/s: see [`super::PlantConfig::propeller_max_rpm`].
 pub const MODEL_PROPELLER_LIMIT_RPM: f64 = 1500.0;
 /// Below this surge speed the propeller ratio `eta = n/u` is undefined; the wake factor
 /// epsilon is then taken as 0 (its self-propulsion value). m/s; a numerical guard, not data.
