@@ -2,7 +2,7 @@
 //! estimate of one ([`TrackEstimate`], its [`TrackStatus`]) and the counts of what it refused
 //! ([`RejectCounts`]).
 
-use crate::limits::{MAX_ABS_POSITION_M, MAX_RADIUS_M, MAX_SPEED_MPS};
+use auv_stage_config::sonar::{MAX_ABS_POSITION_M, MAX_RADIUS_M, MAX_SPEED_MPS};
 use nalgebra::Vector3;
 
 /// An obstacle as the world knows it (ground truth).

@@ -13,13 +13,15 @@
 //! deletion after K misses in view), which publishes its tracks every cycle, predicted between
 //! scans. Bad numbers in the truth, the pose, the time, a detection or a track are refused and
 //! counted, never passed on. Pure computation: no IPC, clock or files.
+//!
+//! The configuration and the bounds on a number ([`MAX_RADIUS_M`] and the others) are data,
+//! defined in `auv-stage-config` so that reading a launch file needs no estimator, and
+//! re-exported here.
 
 mod assignment;
-mod config;
 mod estimate;
 mod filter;
 mod geometry;
-mod limits;
 mod sensor;
 mod sonar;
 mod stage;
@@ -30,11 +32,13 @@ mod tracker;
 mod tests;
 
 pub use assignment::assign;
-pub use config::{RealisticConfig, SonarConfig, SonarConfigError, SonarModel};
+pub use auv_stage_config::sonar::{
+    RealisticConfig, SonarConfig, SonarConfigError, SonarModel, MAX_ABS_POSITION_M, MAX_RADIUS_M,
+    MAX_SPEED_MPS, MAX_TIME_S,
+};
 pub use estimate::{RejectCounts, TrackEstimate, TrackStatus, TruthObstacle};
 pub use filter::{process_noise, transition, CvFilter, FilterError, Innovation};
 pub use geometry::{measurement_covariance, FieldOfView, Polar, VehiclePose};
-pub use limits::{MAX_ABS_POSITION_M, MAX_RADIUS_M, MAX_SPEED_MPS, MAX_TIME_S};
 pub use sensor::{Detection, SensorModel};
 pub use sonar::Sonar;
 pub use stage::SonarStage;

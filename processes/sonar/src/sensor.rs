@@ -14,9 +14,9 @@
 //! aspect-dependent detection, a blind zone, the head's offset from the vehicle's reference
 //! point.
 
-use crate::config::{RealisticConfig, SonarConfigError};
 use crate::geometry::{measurement_covariance, FieldOfView, Polar, VehiclePose};
 use crate::TruthObstacle;
+use auv_stage_config::sonar::{RealisticConfig, SonarConfigError};
 use nalgebra::{Matrix3, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

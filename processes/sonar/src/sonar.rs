@@ -1,12 +1,11 @@
 //! [`Sonar`]: the estimator's state across cycles, the ideal sensor or the realistic one (the
 //! sonar model, the tracker and the scan schedule).
 
-use crate::config::{SonarConfig, SonarConfigError, SonarModel};
 use crate::estimate::{RejectCounts, TrackEstimate, TrackStatus, TruthObstacle};
 use crate::geometry::VehiclePose;
-use crate::limits::MAX_TIME_S;
 use crate::sensor::SensorModel;
 use crate::tracker::{Tracker, TrackerSettings};
+use auv_stage_config::sonar::{SonarConfig, SonarConfigError, SonarModel, MAX_TIME_S};
 use nalgebra::Vector3;
 
 /// Scan times are met within this fraction of a scan period, so that a cycle time computed as

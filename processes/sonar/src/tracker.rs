@@ -14,12 +14,12 @@
 //! confirmed; then confirmed when the last scan updated it, coasting otherwise.
 
 use crate::assignment::assign;
-use crate::config::{RealisticConfig, SonarConfigError};
 use crate::filter::CvFilter;
 use crate::geometry::{FieldOfView, VehiclePose};
 use crate::sensor::Detection;
 use crate::stats::chi_square_quantile;
 use crate::{RejectCounts, TrackEstimate, TrackStatus, MAX_ABS_POSITION_M, MAX_RADIUS_M};
+use auv_stage_config::sonar::{RealisticConfig, SonarConfigError};
 use nalgebra::Vector3;
 
 /// Largest variance of a detection's position accepted, m^2 (a 10 km standard deviation).

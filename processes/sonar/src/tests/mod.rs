@@ -1,7 +1,6 @@
 //! The crate's tests, one file per area, each driven by its own `check(...)` helper.
 
 mod bad_data;
-mod config;
 mod filter;
 mod sonar;
 mod tracker;

@@ -1,4 +1,6 @@
-//! The bounds beyond which a number the estimator is given is refused as corrupt.
+//! The bounds beyond which a number the estimator is given is refused as corrupt
+//! ([`MAX_ABS_POSITION_M`], [`MAX_SPEED_MPS`], [`MAX_RADIUS_M`], [`MAX_TIME_S`]); the
+//! `[sonar]` section's checks hold its radii and speeds to the same bounds.
 
 /// Largest coordinate accepted anywhere (truth, pose, detection), m.
 pub const MAX_ABS_POSITION_M: f64 = 1.0e6;

@@ -1,8 +1,7 @@
 //! The `[sonar]` section: parsing, defaults, unknown keys, validation naming the key, and the
 //! round trip through TOML that the supervisor makes.
 
-use super::realistic;
-use crate::{RealisticConfig, SonarConfig, SonarModel};
+use super::{RealisticConfig, SonarConfig, SonarModel};
 
 /// `text` parses and validates to `expected`, or fails with a message containing the `Err`
 /// text (for validation errors, starting with it: the key).
@@ -43,11 +42,12 @@ fn sonar_section() {
     );
     check(
         "model = \"realistic\"\nmax_range_m = 200.0\nseed = 7\nconfirm_hits = 2",
-        Ok(SonarModel::Realistic(realistic(|c| {
-            c.max_range_m = 200.0;
-            c.seed = 7;
-            c.confirm_hits = 2;
-        }))),
+        Ok(SonarModel::Realistic(RealisticConfig {
+            max_range_m: 200.0,
+            seed: 7,
+            confirm_hits: 2,
+            ..RealisticConfig::default()
+        })),
     );
     // Unknown keys and models.
     check("model = \"ideal\"\nrange = 250.0", Err("unknown field"));
@@ -106,18 +106,22 @@ fn sonar_section() {
             "model = \"realistic\"\nfalse_alarms_per_scan = 0.0\n",
             "process_noise_psd_m2ps3 = 0.0\ndetection_probability = 1.0"
         ),
-        Ok(SonarModel::Realistic(realistic(|c| {
-            c.false_alarms_per_scan = 0.0;
-            c.process_noise_psd_m2ps3 = 0.0;
-            c.detection_probability = 1.0;
-        }))),
+        Ok(SonarModel::Realistic(RealisticConfig {
+            false_alarms_per_scan: 0.0,
+            process_noise_psd_m2ps3: 0.0,
+            detection_probability: 1.0,
+            ..RealisticConfig::default()
+        })),
     );
 }
 
 #[test]
 fn seeds_that_toml_cannot_carry_are_refused() {
     let config = SonarConfig {
-        model: SonarModel::Realistic(realistic(|c| c.seed = u64::MAX)),
+        model: SonarModel::Realistic(RealisticConfig {
+            seed: u64::MAX,
+            ..RealisticConfig::default()
+        }),
     };
     let error = config.validate().expect_err("too big").to_string();
     assert!(error.starts_with("seed"), "{error}");
@@ -125,7 +129,7 @@ fn seeds_that_toml_cannot_carry_are_refused() {
 
 #[test]
 fn the_sonar_launch_file_holds_the_defaults() {
-    let text = include_str!("../../../../launch/fig17_sonar.toml");
+    let text = include_str!("../../../launch/fig17_sonar.toml");
     let launch: toml::Table = toml::from_str(text).expect("the launch file parses");
     let section = launch.get("sonar").expect("a [sonar] section").clone();
     let config: SonarConfig = section.try_into().expect("a valid [sonar] section");

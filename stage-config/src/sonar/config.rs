@@ -2,6 +2,7 @@
 //! sensor's and tracker's tunables, [`RealisticConfig`], validated once by
 //! [`SonarConfig::validate`].
 
+use super::limits::{MAX_RADIUS_M, MAX_SPEED_MPS};
 use serde::{Deserialize, Serialize};
 
 /// The sensor model, chosen in the launch file's `[sonar]` section by `model = "..."`.
@@ -254,7 +255,7 @@ impl RealisticConfig {
         in_range(
             "false_alarm_radius_m",
             self.false_alarm_radius_m,
-            |v| v > 0.0 && v <= crate::MAX_RADIUS_M,
+            |v| v > 0.0 && v <= MAX_RADIUS_M,
             "in (0, 10000]",
         )?;
         // A seed above i64::MAX cannot be written in TOML, which the supervisor uses to hand
@@ -275,7 +276,7 @@ impl RealisticConfig {
         in_range(
             "initial_velocity_std_mps",
             self.initial_velocity_std_mps,
-            |v| v > 0.0 && v <= crate::MAX_SPEED_MPS,
+            |v| v > 0.0 && v <= MAX_SPEED_MPS,
             "in (0, 100]",
         )?;
         in_range(

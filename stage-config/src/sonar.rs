@@ -1,1 +1,0 @@
-//! The sonar's configuration.
