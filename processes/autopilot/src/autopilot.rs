@@ -3,9 +3,9 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::config::{AutopilotConfig, AutopilotConfigError};
 use crate::filter::ReferenceFilter;
 use crate::pid::{wrap_angle_rad, Pid};
+use auv_stage_config::autopilot::{AutopilotConfig, AutopilotConfigError};
 
 /// The longest time between two updates [`Autopilot::step`] accepts, s. The control period is
 /// a fraction of a second; a longer gap means the caller lost track of time.

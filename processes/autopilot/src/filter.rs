@@ -1,8 +1,8 @@
 //! Command shaping: [`ReferenceFilter`], a critically damped second-order reference model with a
 //! rate limit, between the planner's command and a PID loop.
 
-use crate::config::CommandFilter;
 use crate::pid::wrap_angle_rad;
+use auv_stage_config::autopilot::CommandFilter;
 
 /// Internal integration step of the reference model, s. At the 1 rad/s natural frequency of
 /// the default filter this is 0.01 rad per step: semi-implicit Euler is then accurate to well

@@ -56,20 +56,24 @@
 //! [`AutopilotProcessConfig`] is what the autopilot process is started with and
 //! [`AutopilotStage`] its computation (the process's wiring is the `auv` package's
 //! `src/child/autopilot.rs`).
+//!
+//! The configuration ([`AutopilotConfig`], [`AutopilotProcessConfig`] and their checks) is data,
+//! defined in `auv-stage-config` so that reading a launch file needs no control loops, and
+//! re-exported here.
 
 mod autopilot;
-mod config;
 mod filter;
 mod pid;
 mod process;
 
 pub use autopilot::{Autopilot, AutopilotInput, AutopilotOutput, StepError, AUTOPILOT_MAX_STEP_S};
-pub use config::{
-    AutopilotConfig, AutopilotConfigError, CommandFilter, LoopConfig, FIN_HARDWARE_LIMIT_DEG,
+pub use auv_stage_config::autopilot::{
+    AutopilotConfig, AutopilotConfigError, AutopilotProcessConfig, CommandFilter, LoopConfig,
+    FIN_HARDWARE_LIMIT_DEG,
 };
 pub use filter::{ReferenceFilter, REFERENCE_SUBSTEP_S};
 pub use pid::{wrap_angle_rad, Pid, PidTerms};
-pub use process::{AutopilotProcessConfig, AutopilotStage};
+pub use process::AutopilotStage;
 
 #[cfg(test)]
 mod closed_loop;

@@ -1,7 +1,7 @@
 //! One PID loop with derivative on the measured rate, output saturation, output rate limit and
 //! conditional-integration anti-windup: [`Pid`].
 
-use crate::config::LoopConfig;
+use auv_stage_config::autopilot::LoopConfig;
 
 /// Wraps an angle to (-pi, pi].
 pub use auv_vocabulary::wrap_angle_rad;

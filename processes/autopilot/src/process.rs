@@ -1,25 +1,10 @@
-//! What the autopilot process is started with.
+//! The autopilot process's computation, [`AutopilotStage`]; what the process is started with,
+//! [`AutopilotProcessConfig`], is data in `auv-stage-config`.
 
 use crate::StepError;
-use crate::{Autopilot, AutopilotConfig, AutopilotConfigError, AutopilotInput, AutopilotOutput};
+use crate::{Autopilot, AutopilotInput, AutopilotOutput};
+use auv_stage_config::autopilot::{AutopilotConfigError, AutopilotProcessConfig};
 use ipc_types::{FinCommand, Guidance, Header, NavState};
-use serde::{Deserialize, Serialize};
-
-/// The autopilot process's configuration, written by the supervisor to its standard input.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct AutopilotProcessConfig {
-    /// Time between two fin commands, s: the step of the loops' integral and rate limit.
-    pub control_period_s: f64,
-    pub autopilot: AutopilotConfig,
-}
-
-impl AutopilotProcessConfig {
-    pub fn validate(&self) -> Result<(), AutopilotConfigError> {
-        auv_vocabulary::check::positive("control_period_s", self.control_period_s)?;
-        self.autopilot.validate()
-    }
-}
 
 /// The autopilot process's computation: [`Autopilot::step`] on the guidance and the vehicle
 /// state of one cycle, written into a [`FinCommand`] sample. The first cycle (at the start or

@@ -20,7 +20,7 @@ pub use auv_vocabulary::FIN_HARDWARE_LIMIT_DEG;
 pub struct LoopConfig {
     /// Proportional gain, rad/rad.
     pub kp: f64,
-    /// Derivative gain, s (acts on the measured rate, see the crate docs).
+    /// Derivative gain, s (acts on the measured rate, see `auv-autopilot`'s docs).
     pub kd_s: f64,
     /// Integral gain, 1/s.
     pub ki_per_s: f64,
@@ -64,7 +64,7 @@ impl LoopConfig {
     };
 }
 
-/// Shaping of one command before its loop (see [`crate::ReferenceFilter`]): a critically
+/// Shaping of one command before its loop (`auv-autopilot`'s `ReferenceFilter`): a critically
 /// damped second-order reference model of natural frequency `natural_frequency_radps` whose
 /// rate is clamped at `rate_limit_dps`. Disabled, the loop acts on the raw command.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -87,9 +87,9 @@ const DEFAULT_PITCH_FILTER_RATE_DPS: f64 = 5.0;
 
 impl CommandFilter {
     /// The default pitch-command filter: 1 rad/s, 5 deg/s. Measured on the NPS AUV II plant
-    /// (tests/closed_loop.rs): pitch steps from 1 to 60 deg settle without overshoot, where the
-    /// raw command overshoots by 37 % (20 deg step) because the paper's stern gains ask for
-    /// more than the 10 deg/s fin rate.
+    /// (`auv-autopilot`'s closed-loop tests): pitch steps from 1 to 60 deg settle without
+    /// overshoot, where the raw command overshoots by 37 % (20 deg step) because the paper's
+    /// stern gains ask for more than the 10 deg/s fin rate.
     pub const PITCH_DEFAULT: CommandFilter = CommandFilter {
         enabled: true,
         natural_frequency_radps: DEFAULT_PITCH_FILTER_WN_RADPS,
