@@ -189,6 +189,23 @@ fn pure_libraries_and_readers_depend_on_no_transport() {
         ("auv-planner", STAGE),
         ("auv-autopilot", STAGE),
         ("auv-vocabulary", STAGE),
+        // A stage's configuration is data: reading it needs neither a stage's computation nor
+        // the samples' layout.
+        (
+            "auv-stage-config",
+            &[
+                "auv-runtime",
+                "iceoryx2",
+                "anyhow",
+                "tracing",
+                "nalgebra",
+                "ipc-types",
+                "auv-plant",
+                "auv-sonar",
+                "auv-planner",
+                "auv-autopilot",
+            ],
+        ),
         ("auv-analysis", STAGE),
         ("auv-os", READER),
         ("auv-launch", READER),
