@@ -3,9 +3,11 @@
 //! stands ([`Restart`]), as TOML on standard input.
 
 use crate::LaunchFile;
-use auv_autopilot::AutopilotProcessConfig;
 use auv_logger::LoggerProcessConfig;
-use auv_plant::{ClockMode, InitialCondition, PlantProcessConfig, ResumePoint, WorldObstacle};
+use auv_stage_config::autopilot::AutopilotProcessConfig;
+use auv_stage_config::plant::{
+    ClockMode, InitialCondition, PlantProcessConfig, ResumePoint, WorldObstacle,
+};
 use auv_vocabulary::log_metadata;
 use ipc_types::ProcessKind;
 use std::collections::BTreeMap;

@@ -10,10 +10,10 @@
 //! dotted path, as replay's `--set` and a campaign's variants do. No IO beyond reading the file,
 //! and nothing here starts a process.
 
-use auv_autopilot::AutopilotConfig;
-use auv_planner::PlannerConfig;
-use auv_plant::PlantConfig;
-use auv_sonar::SonarConfig;
+use auv_stage_config::autopilot::AutopilotConfig;
+use auv_stage_config::planner::PlannerConfig;
+use auv_stage_config::plant::PlantConfig;
+use auv_stage_config::sonar::SonarConfig;
 use ipc_types::MAX_OBSTACLES;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -53,7 +53,7 @@ pub struct LaunchFile {
     pub faults: Vec<FaultSpec>,
 }
 
-pub use auv_plant::ClockMode;
+pub use auv_stage_config::plant::ClockMode;
 
 pub mod child;
 mod deadlines;
@@ -289,7 +289,7 @@ impl LaunchFile {
         let mut planner = self.planner.clone();
         let guard = &mut planner.extensions.guard;
         if guard.view_half_angles_deg.is_none() {
-            if let auv_sonar::SonarModel::Realistic(c) = &self.sonar.model {
+            if let auv_stage_config::sonar::SonarModel::Realistic(c) = &self.sonar.model {
                 guard.view_half_angles_deg =
                     Some([c.half_fov_horizontal_deg, c.half_fov_vertical_deg]);
             }
@@ -443,9 +443,9 @@ impl LaunchFile {
     }
 
     /// Every leg of the track at least as long as the vehicle's tightest turn
-    /// ([`auv_plant::MIN_TURNING_RADIUS_M`]): a shorter one cannot be flown as a track.
+    /// ([`MIN_TURNING_RADIUS_M`](auv_stage_config::plant::MIN_TURNING_RADIUS_M)): a shorter one cannot be flown as a track.
     fn validate_legs(&self) -> Result<(), (String, String)> {
-        let radius_m = auv_plant::MIN_TURNING_RADIUS_M;
+        let radius_m = auv_stage_config::plant::MIN_TURNING_RADIUS_M;
         for (i, leg) in self.planner.waypoints_m.windows(2).enumerate() {
             let length_m = leg[0]
                 .iter()

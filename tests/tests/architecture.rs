@@ -183,6 +183,16 @@ fn check_dependencies(cases: &[(&str, &[&str])]) {
 fn pure_libraries_and_readers_depend_on_no_transport() {
     const STAGE: &[&str] = &["auv-runtime", "iceoryx2", "anyhow", "tracing"];
     const READER: &[&str] = &["auv-runtime", "auv-supervisor", "iceoryx2"];
+    // What a launch file configures: whoever reads one needs the configuration, not these.
+    const COMPUTATION: &[&str] = &[
+        "auv-runtime",
+        "auv-supervisor",
+        "iceoryx2",
+        "auv-plant",
+        "auv-sonar",
+        "auv-planner",
+        "auv-autopilot",
+    ];
     check_dependencies(&[
         ("auv-plant", STAGE),
         ("auv-sonar", STAGE),
@@ -208,7 +218,8 @@ fn pure_libraries_and_readers_depend_on_no_transport() {
         ),
         ("auv-analysis", STAGE),
         ("auv-os", READER),
-        ("auv-launch", READER),
+        // The launch file is read and checked through the stages' configuration alone.
+        ("auv-launch", COMPUTATION),
         ("auv-console", READER),
         ("auv-logger", READER),
         // A log holds what its numbers were computed with: the report needs no launch file,
@@ -226,8 +237,19 @@ fn pure_libraries_and_readers_depend_on_no_transport() {
                 "auv-autopilot",
             ],
         ),
-        // A replay drives one stage through the runtime; the run engine is no part of it.
-        ("auv-replay", &["auv-supervisor"]),
+        // A replay drives one stage's process through the runtime: neither the run engine nor
+        // the stage's computation (the 6-DOF model, the estimator, the fuzzy engine, the
+        // control loops) is part of it.
+        (
+            "auv-replay",
+            &[
+                "auv-supervisor",
+                "auv-plant",
+                "auv-sonar",
+                "auv-planner",
+                "auv-autopilot",
+            ],
+        ),
     ]);
     // The check itself can fail: the runtime does depend on iceoryx2.
     assert!(dependencies("auv-runtime").contains("iceoryx2"));
