@@ -24,6 +24,8 @@ use ipc_types::ProcessKind;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+mod campaign;
+
 #[path = "child/autopilot.rs"]
 mod autopilot;
 #[path = "child/logger.rs"]
@@ -47,6 +49,22 @@ const DEFAULT_LAUNCH: &str = "launch/default.toml";
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+}
+
+/// What `auv campaign` does besides flying a campaign.
+#[derive(Subcommand)]
+enum CampaignAction {
+    /// Join the folders of a campaign's shards into the campaign's report, as one folder of
+    /// every run would give it; refuses folders of other campaigns and names the runs missing.
+    Merge {
+        /// The shards' output folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// The folder of the merged report (its results, failed runs' launch files, the report
+        /// and its plots).
+        #[arg(long)]
+        out: PathBuf,
+    },
 }
 
 #[derive(Subcommand)]
@@ -112,10 +130,15 @@ enum Command {
     },
     /// Fly every run of a campaign file (generated encounters, variants and grids over launch
     /// keys of a base launch file) as real runs, several at once, and report their outcomes.
-    /// Resumes: runs with a result in the output folder are not flown again.
+    /// Resumes: runs with a result in the output folder are not flown again. `auv campaign
+    /// merge DIR... --out REPORT` joins the folders of a campaign's shards into its report.
+    #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
     Campaign {
+        #[command(subcommand)]
+        action: Option<CampaignAction>,
         /// The campaign file (TOML).
-        file: PathBuf,
+        #[arg(required = true)]
+        file: Option<PathBuf>,
         /// The output folder; default: logs/campaign-NAME.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -131,6 +154,11 @@ enum Command {
         /// launch files with faults or a real-time clock.
         #[arg(long, conflicts_with = "keep_logs")]
         in_process: bool,
+        /// Fly only shard I of N: the runs whose number k gives k mod N = I. Default: the
+        /// shard a Slurm job array (SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_COUNT) or a
+        /// Kubernetes Indexed Job (JOB_COMPLETION_INDEX, JOB_COMPLETIONS) names, else every run.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
     },
     /// Print a logged run's metrics and timing and draw its plots (PNG and SVG).
     Report {
@@ -206,114 +234,6 @@ fn replay(
             ExitCode::from(EXIT_USAGE)
         }
     }
-}
-
-/// How `auv campaign` flies its runs.
-struct CampaignRuns<'a> {
-    jobs: Option<usize>,
-    keep_logs: Option<&'a str>,
-    in_process: bool,
-}
-
-fn campaign(file: &Path, out: Option<PathBuf>, how: &CampaignRuns, exe: PathBuf) -> ExitCode {
-    let CampaignRuns {
-        jobs,
-        keep_logs,
-        in_process,
-    } = *how;
-    use auv_campaign::{runner, Assessor, Campaign, CampaignReport, KeepLogs};
-    let campaign = match Campaign::load(file) {
-        Ok(c) => c,
-        Err(e) => {
-            auv_console::errln!("auv: {e}");
-            return ExitCode::from(EXIT_USAGE);
-        }
-    };
-    let out = out.unwrap_or_else(|| {
-        PathBuf::from("logs").join(format!("campaign-{}", campaign.file.campaign.name))
-    });
-    let keep_logs = match keep_logs {
-        Some("all") => KeepLogs::All,
-        Some("none") => KeepLogs::None,
-        Some(_) => KeepLogs::Failures,
-        None => campaign.file.campaign.keep_logs,
-    };
-    let jobs = jobs
-        .unwrap_or_else(|| auv_runtime::allowed_cpus().len())
-        .max(1);
-    if let Err(e) = auv_runtime::install_stop_handlers() {
-        auv_console::errln!("auv: cannot handle SIGINT and SIGTERM: {e}");
-        return ExitCode::from(EXIT_FAILED);
-    }
-    let done = runner::existing_results(&out, &campaign.runs);
-    auv_console::outln!(
-        "auv: campaign {} ({}): {} runs, {} done already, {jobs} at a time{}, into {}",
-        campaign.file.campaign.name,
-        campaign.path.display(),
-        campaign.runs.len(),
-        done.len(),
-        if in_process { " in-process" } else { "" },
-        out.display()
-    );
-    let options = runner::RunnerOptions {
-        out: out.clone(),
-        auv: exe,
-        jobs,
-        keep_logs,
-        in_process,
-    };
-    let assessor = Assessor::new();
-    let mut bar = auv_console::progress::Progress::new(
-        campaign.runs.len() as u64,
-        &format!("campaign {}", campaign.file.campaign.name),
-        "runs",
-    );
-    let result = runner::run_all(
-        &campaign.runs,
-        done,
-        &options,
-        &|spec| assessor.assess(spec),
-        &auv_runtime::stop_requested,
-        &mut |p| {
-            bar.set_message(&format!(
-                "campaign {} ({} failed)",
-                campaign.file.campaign.name, p.failed
-            ));
-            bar.set(p.done as u64);
-        },
-    );
-    drop(bar);
-    let (results, ended) = match result {
-        Ok(r) => r,
-        Err(e) => {
-            auv_console::errln!("auv: campaign {}: {e}", campaign.file.campaign.name);
-            return ExitCode::from(EXIT_FAILED);
-        }
-    };
-    let report = CampaignReport::new(&campaign, results);
-    auv_console::out!("{report}");
-    let mut code = ExitCode::SUCCESS;
-    match auv_campaign::plots::write_report(&report, &out) {
-        Ok(files) => {
-            for f in files {
-                auv_console::outln!("  wrote {}", f.display());
-            }
-        }
-        Err(e) => {
-            auv_console::errln!("auv: campaign report: {e}");
-            code = ExitCode::from(EXIT_FAILED);
-        }
-    }
-    if ended == runner::Ended::Stopped {
-        auv_console::outln!(
-            "auv: campaign stopped with {} of {} runs done; the same command resumes it",
-            report.done,
-            report.runs
-        );
-        // Stopped by SIGINT or SIGTERM: the same command resumes it.
-        return ExitCode::from(auv_supervisor::stop_exit_code(auv_runtime::stop_signal()));
-    }
-    code
 }
 
 fn report(options: &auv_report::ReportOptions) -> ExitCode {
@@ -447,18 +367,29 @@ fn main() -> ExitCode {
             replace,
         }) => return recover(&file, output.as_deref(), replace),
         Some(Command::Campaign {
+            action: Some(CampaignAction::Merge { dirs, out }),
+            ..
+        }) => return campaign::merge(&dirs, &out),
+        Some(Command::Campaign {
+            action: None,
             file,
             out,
             jobs,
             keep_logs,
             in_process,
+            shard,
         }) => {
-            let how = CampaignRuns {
+            let how = campaign::CampaignRuns {
                 jobs,
                 keep_logs: keep_logs.as_deref(),
                 in_process,
+                shard: shard.as_deref(),
             };
-            return campaign(&file, out, &how, exe);
+            let Some(file) = file else {
+                auv_console::errln!("auv: campaign: give a campaign file, or `merge DIR...`");
+                return ExitCode::from(EXIT_USAGE);
+            };
+            return campaign::campaign(&file, out, &how, exe);
         }
         Some(Command::Report {
             files,

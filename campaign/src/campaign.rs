@@ -33,6 +33,9 @@ pub struct Campaign {
     /// The campaign's identity: a hash of the campaign file's and the base launch file's
     /// texts.
     pub id: String,
+    /// The campaign file's text and the base launch file's.
+    pub text: String,
+    pub base_text: String,
 }
 
 impl Campaign {
@@ -53,14 +56,28 @@ impl Campaign {
             file: base_path.clone(),
             reason: e.to_string(),
         })?;
-        let runs = plan(&file, path, &base_path, &base_text)?;
+        Campaign::from_texts(path, &text, &base_path, &base_text)
+    }
+
+    /// The campaign of the campaign file `path` whose text is `text`, with the base launch
+    /// file `base_path` whose text is `base_text` (as a campaign folder records them).
+    pub fn from_texts(
+        path: &Path,
+        text: &str,
+        base_path: &Path,
+        base_text: &str,
+    ) -> Result<Campaign, CampaignError> {
+        let file = CampaignFile::parse(path, text)?;
+        let runs = plan(&file, path, base_path, base_text)?;
         let id = fnv1a_hex(format!("{text}\0{base_text}").as_bytes());
         Ok(Campaign {
             path: path.to_path_buf(),
             file,
-            base_path,
+            base_path: base_path.to_path_buf(),
             runs,
             id,
+            text: text.to_string(),
+            base_text: base_text.to_string(),
         })
     }
 }

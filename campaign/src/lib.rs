@@ -7,7 +7,10 @@
 //! each run's [`RunResult`] comes from its own summary and exit code and the encounter's
 //! avoidability ([`avoidability`], a kinematic search with the vehicle's limits measured from
 //! the plant, [`limits`]); [`stats`] adds them up per variant and class with Wilson
-//! intervals into a [`CampaignReport`], and [`plots`] draws it.
+//! intervals into a [`CampaignReport`], and [`plots`] draws it. A campaign can be flown in
+//! shards ([`Shard`], `k mod N`, named by a batch scheduler's environment), each into its own
+//! folder; a [`folder`] names its campaign, and [`folder::merge`] joins the shards' results
+//! into the campaign's.
 //!
 //! Everything but [`runner`] and [`inprocess`] is pure: planning, assessing and counting are functions of the
 //! files' contents.
@@ -15,12 +18,14 @@
 pub mod avoidability;
 mod campaign;
 pub mod encounter;
+pub mod folder;
 pub mod inprocess;
 pub mod limits;
 mod plan;
 pub mod plots;
 mod result;
 pub mod runner;
+pub mod shard;
 mod spec;
 pub mod stats;
 
@@ -28,4 +33,5 @@ pub use campaign::{Assessor, Campaign, CampaignReport, FailedRun};
 pub use encounter::{Encounter, EncounterClass, EncounterSpec};
 pub use plan::{fnv1a_hex, plan, RunSpec, RUN_LOG_DIR};
 pub use result::{Avoidability, ObstacleResult, Outcome, RunMetrics, RunResult};
+pub use shard::{Shard, ShardError};
 pub use spec::{Axis, CampaignError, CampaignFile, CampaignSettings, KeepLogs, Variant};

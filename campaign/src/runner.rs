@@ -103,6 +103,11 @@ pub fn result_path(out: &Path, name: &str) -> PathBuf {
     out.join("results").join(format!("{name}.json"))
 }
 
+/// The launch file of failed run `name`, which flies it again.
+pub fn failure_path(out: &Path, name: &str) -> PathBuf {
+    out.join("failures").join(format!("{name}.toml"))
+}
+
 /// The results already in `out` for `runs` (same name and launch hash), by index.
 pub fn existing_results(out: &Path, runs: &[RunSpec]) -> BTreeMap<usize, RunResult> {
     runs.iter()
@@ -375,10 +380,7 @@ fn finish(spec: &RunSpec, result: &RunResult, options: &RunnerOptions) -> Result
         remove_logs(&dir);
     }
     if result.failed() {
-        let path = options
-            .out
-            .join("failures")
-            .join(format!("{}.toml", spec.name));
+        let path = failure_path(&options.out, &spec.name);
         let header: String = std::iter::once(format!(
             "# Run {} of a campaign ({}): it failed, and this launch file flies it again:\n#   auv run {}\n",
             spec.name,

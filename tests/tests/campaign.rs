@@ -321,3 +321,143 @@ fn a_campaign_stops_resumes_and_reports_what_its_runs_said() {
         .collect();
     assert!(stale.is_empty(), "left behind: {stale:?}");
 }
+
+/// `auv campaign ARGS` in the scratch folder (paths in `args` are relative to it) with the
+/// environment `env` and no scheduler variable of the test's own; its exit code and output.
+fn campaign_cli(scratch: &Scratch, args: &[&str], env: &[(&str, &str)]) -> (Option<i32>, String) {
+    let mut command = Command::new(AUV);
+    command
+        .arg("campaign")
+        .args(args)
+        .current_dir(&scratch.path);
+    for var in [
+        "SLURM_ARRAY_TASK_ID",
+        "SLURM_ARRAY_TASK_COUNT",
+        "SLURM_ARRAY_TASK_MIN",
+        "SLURM_ARRAY_TASK_STEP",
+        "JOB_COMPLETION_INDEX",
+        "JOB_COMPLETIONS",
+    ] {
+        command.env_remove(var);
+    }
+    command.envs(env.iter().copied());
+    let output = command.output().expect("auv campaign");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr)
+    );
+    (output.status.code(), text)
+}
+
+/// A campaign report without what the wall clock decided.
+fn without_wall(mut report: Value) -> Value {
+    let object = report.as_object_mut().expect("a report");
+    object.remove("run_wall_s");
+    for result in object["results"].as_array_mut().expect("results") {
+        result.as_object_mut().expect("a result").remove("wall_s");
+    }
+    report
+}
+
+#[test]
+fn shards_of_a_campaign_merge_into_the_report_of_the_whole() {
+    let scratch = Scratch::new("campaign-shards");
+    scratch.write("base.toml", BASE);
+    scratch.write("campaign.toml", CAMPAIGN);
+    let cli = |args: &[&str], env: &[(&str, &str)]| campaign_cli(&scratch, args, env);
+    let fly = |out: &str, extra: &[&str], env: &[(&str, &str)]| {
+        let mut args = vec!["campaign.toml", "--out", out, "--in-process"];
+        args.extend_from_slice(extra);
+        cli(&args, env)
+    };
+
+    // The whole campaign in one folder.
+    let (code, text) = fly("whole", &[], &[]);
+    assert_eq!(code, Some(0), "{text}");
+    let whole = json(&scratch.path.join("whole/report.json"));
+    let total = whole["runs"].as_u64().expect("runs") as usize;
+
+    // Three shards, named by the flag, by a Slurm array task (ids 1 to 3) and by a Kubernetes
+    // Indexed Job's pod: each flies the runs k with k mod 3 its index, and writes no report.
+    // Folder, flags, environment.
+    type Shard<'a> = (&'a str, &'a [&'a str], &'a [(&'a str, &'a str)]);
+    let shards: [Shard; 3] = [
+        ("s0", &["--shard", "0/3"], &[]),
+        (
+            "s1",
+            &[],
+            &[
+                ("SLURM_ARRAY_TASK_ID", "2"),
+                ("SLURM_ARRAY_TASK_COUNT", "3"),
+                ("SLURM_ARRAY_TASK_MIN", "1"),
+            ],
+        ),
+        (
+            "s2",
+            &[],
+            &[("JOB_COMPLETION_INDEX", "2"), ("JOB_COMPLETIONS", "3")],
+        ),
+    ];
+    for (index, (dir, extra, env)) in shards.iter().enumerate() {
+        let (code, text) = fly(dir, extra, env);
+        assert_eq!(code, Some(0), "{dir}: {text}");
+        assert!(text.contains(&format!("shard {index}/3")), "{dir}: {text}");
+        let folder = scratch.path.join(dir);
+        assert!(
+            !folder.join("report.json").exists(),
+            "{dir}: a shard's report"
+        );
+        let flown = results(&folder);
+        assert_eq!(flown.len(), (total + 2 - index) / 3, "{dir}");
+        for path in flown {
+            let k = json(&path)["index"].as_u64().expect("index") as usize;
+            assert_eq!(k % 3, index, "{}", path.display());
+        }
+    }
+    // A shard flown again finds its runs done.
+    let (code, text) = fly("s0", &["--shard", "0/3"], &[]);
+    assert_eq!(code, Some(0), "{text}");
+    let mine = total.div_ceil(3);
+    assert!(
+        text.contains(&format!("{mine} runs, {mine} done already")),
+        "{text}"
+    );
+
+    // Two shards of three: the runs missing are named, and no report is written.
+    let (code, text) = cli(&["merge", "s0", "s1", "--out", "part"], &[]);
+    assert_eq!(code, Some(1), "{text}");
+    assert!(
+        text.contains(&format!("{} of {total} runs have no result", total / 3)),
+        "{text}"
+    );
+    assert!(!scratch.path.join("part/report.json").exists());
+
+    // All three: the whole campaign's report, field for field but for wall times, with the
+    // launch files of its failed runs.
+    let (code, text) = cli(&["merge", "s0", "s1", "s2", "--out", "merged"], &[]);
+    assert_eq!(code, Some(0), "{text}");
+    let merged = json(&scratch.path.join("merged/report.json"));
+    assert_eq!(without_wall(merged), without_wall(whole.clone()));
+    for failed in whole["failed"].as_array().expect("failed") {
+        let file = failed["launch_file"].as_str().expect("launch file");
+        assert!(scratch.path.join("merged").join(file).exists(), "{file}");
+    }
+
+    // Another campaign (another seed) is refused, as a folder to fly into and in a merge.
+    scratch.write("other.toml", &CAMPAIGN.replace("seed = 3", "seed = 4"));
+    let other = |out: &str, shard: &str| {
+        cli(
+            &["other.toml", "--out", out, "--in-process", "--shard", shard],
+            &[],
+        )
+    };
+    let (code, text) = other("s0", "0/3");
+    assert_eq!(code, Some(2), "{text}");
+    assert!(text.contains("holds the results of campaign"), "{text}");
+    let (code, text) = other("o1", "1/3");
+    assert_eq!(code, Some(0), "{text}");
+    let (code, text) = cli(&["merge", "s0", "o1", "--out", "mixed"], &[]);
+    assert_eq!(code, Some(2), "{text}");
+    assert!(text.contains("holds the results of campaign"), "{text}");
+}
