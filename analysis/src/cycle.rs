@@ -15,10 +15,16 @@ pub struct Cycle {
 }
 
 impl Cycle {
-    /// Whether the four samples the loop produces every cycle are there (the tracks may
-    /// legitimately be absent of a log written before they were logged).
+    /// Whether the five samples the loop produces every cycle are there. The tracks count: a
+    /// reader that takes the topics one after the other (the supervisor, live) can find a
+    /// cycle's guidance and fin command, published after its tracks, before it reads the
+    /// tracks, and a cycle closed then would lose its estimation sample.
     pub fn complete(&self) -> bool {
-        self.nav.is_some() && self.truth.is_some() && self.guidance.is_some() && self.fin.is_some()
+        self.nav.is_some()
+            && self.truth.is_some()
+            && self.tracks.is_some()
+            && self.guidance.is_some()
+            && self.fin.is_some()
     }
 
     /// Whether samples of topic `T` belong to a cycle (see [`Cycle::feed`]).

@@ -287,7 +287,7 @@ fn a_cycle_counts_when_it_has_its_navigation_state_and_truth() {
                 ..full(1)
             },
             true,
-            true,
+            false,
         ),
         (
             Cycle {

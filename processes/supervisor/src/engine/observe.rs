@@ -65,7 +65,7 @@ impl Engine {
             .unwrap_or(0);
         self.nav_arrival = self.nav_arrival.split_off(&oldest);
         let mut progressed = false;
-        // A cycle goes to the metrics when its four samples are there, or, short of them (a
+        // A cycle goes to the metrics when its five samples are there, or, short of them (a
         // stage skipped it or was down), once the navigation state two cycles later is.
         let newest_nav = self.current_cycle();
         while let Some((&cycle, samples)) = self.pending.first_key_value() {
