@@ -10,7 +10,8 @@
 # CPUS, the CPUs of each task and so its `--jobs` (default 1); SBATCH_ARGS, more sbatch options
 # for both jobs (partition, time limit...). A task that failed flies again alone with
 # `SHARDS=N sbatch --array=I scripts/slurm/campaign.sbatch CAMPAIGN.toml OUT/shards [args]`,
-# and then `sbatch scripts/slurm/merge.sbatch OUT/report OUT/shards`.
+# and the merge, pending for good on the failed task, waits for that job instead:
+# `scontrol update JobId=MERGE Dependency=afterok:NEW_JOB`.
 set -euo pipefail
 if [ $# -lt 3 ]; then
     echo "usage: $0 CAMPAIGN.toml OUT SHARDS [auv campaign args]" >&2

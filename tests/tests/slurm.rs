@@ -375,7 +375,7 @@ impl Cluster {
         }
     }
 
-    /// Waits until `job` is pending on a dependency that can no longer be met.
+    /// Waits until the scheduler gives `reason` for job `job`.
     fn wait_reason(&self, job: &str, reason: &str) -> Task {
         let deadline = Instant::now() + DEADLINE;
         loop {
