@@ -124,7 +124,7 @@ fn readable_by(uid: u32, gid: u32, paths: &[PathBuf]) -> Vec<PathBuf> {
 }
 
 /// Two users' runs at once: each user's runs live in a root folder of their own
-/// (`/tmp/auv-iceoryx2-<uid>`, owner-only), a mission of each completes while both users have a
+/// (`/dev/shm/auv-iceoryx2-<uid>`, owner-only), a mission of each completes while both users have a
 /// run going, and neither user can read the other's shared memory or list the other's folder.
 /// Needs root to switch users (as the test machines run); as another user it checks its own
 /// folder only.

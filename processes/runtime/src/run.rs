@@ -2,10 +2,13 @@
 
 use std::path::{Path, PathBuf};
 
-/// The folders holding every user's runs: `/tmp/auv-iceoryx2-<uid>`, one per user, created
-/// owner-only. Shared memory goes to `/dev/shm` (the platform's place for it) with the run's
-/// prefix.
-pub const ICEORYX_ROOT_PREFIX: &str = "/tmp/auv-iceoryx2-";
+/// The folders holding every user's runs: `/dev/shm/auv-iceoryx2-<uid>`, one per user, created
+/// owner-only. Shared memory goes to `/dev/shm` too (the platform's place for it) with the
+/// run's prefix. The folder is in memory because iceoryx2 fsyncs every file it writes there (a
+/// node's, a service's static storage): on a disk that other work kept busy, a logger starting
+/// its node was seen blocked in that fsync (`ext4_sync_file`) for over a second; on tmpfs an
+/// fsync does not wait for a disk.
+pub const ICEORYX_ROOT_PREFIX: &str = "/dev/shm/auv-iceoryx2-";
 const SHM_DIR: &str = "/dev/shm";
 const MAX_RUN_ID_LEN: usize = 48;
 
@@ -61,7 +64,7 @@ impl RunId {
     }
 }
 
-/// The folder holding this user's runs, one folder per run below it: `/tmp/auv-iceoryx2-<uid>`
+/// The folder holding this user's runs, one folder per run below it: `/dev/shm/auv-iceoryx2-<uid>`
 /// for the effective user, so that users never share (or fight over) a folder.
 pub fn iceoryx_root() -> PathBuf {
     iceoryx_root_of(rustix::process::geteuid().as_raw())
