@@ -7,14 +7,15 @@
 //! ([`ReplayResult`]), [`start_run`] to start a run in the background and wait until it has
 //! started ([`StartedRun`], on a [`long_realtime_launch`]: [`start_long_run`]), [`wait_gone`] to wait for a process
 //! to end, [`wait_in_dir`] to wait for files to appear in a folder, [`SHORT_MISSION`], the
-//! quick mission most tests fly, and [`soak`], the long real-time run that `scripts/soak` and
-//! the `soak` test share.
+//! quick mission most tests fly, [`soak`], the long real-time run that `scripts/soak` and
+//! the `soak` test share, and [`campaign`], the small campaign the campaign and Slurm tests fly.
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::{AtomicU32, Ordering};
 
+pub mod campaign;
 mod machine;
 pub mod soak;
 

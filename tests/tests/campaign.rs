@@ -4,6 +4,7 @@
 //! which leaves no process or shared-memory file behind; flown in-process, the same campaign
 //! gives every run's result.
 
+use auv_tests::campaign::{BASE, CAMPAIGN};
 use auv_tests::{all_run_files, dir_events, interrupt, run_auv, wait_in_dir, Scratch};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -11,51 +12,6 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, SystemTime};
 
 const AUV: &str = env!("CARGO_BIN_EXE_auv");
-
-/// A short level track at 10 Hz: a debug build flies a run in a few seconds.
-const BASE: &str = r#"
-[mission]
-name = "base"
-control_rate_hz = 10.0
-time_limit_s = 300.0
-
-[vehicle]
-position_m = [0.0, 0.0, 100.0]
-heading_deg = 0.0
-
-[planner]
-waypoints_m = [[0.0, 0.0, 100.0], [300.0, 0.0, 100.0]]
-acceptance_radius_m = 10.0
-vehicle_radius_m = 20.0
-avoidance_radius_m = 150.0
-max_pitch_cmd_deg = 45.0
-algorithm = { kind = "mvff" }
-
-[sonar]
-model = "ideal"
-range_m = 300.0
-"#;
-
-/// 22 encounters (two of each class) flown by the default planner and by the paper's MVFF.
-const CAMPAIGN: &str = r#"
-[campaign]
-name = "t"
-base = "base.toml"
-seed = 3
-
-[[variants]]
-name = "default"
-
-[[variants]]
-name = "paper"
-set = { "planner.extensions.profile" = "paper" }
-
-[encounters]
-count = 22
-tracks = [{ name = "short", waypoints_m = [[0.0, 0.0, 100.0], [300.0, 0.0, 100.0]] }]
-meeting_time_s = [30.0, 50.0]
-min_start_separation_m = 120.0
-"#;
 
 /// Runs `auv campaign` on `campaign` into `out`; returns the child.
 fn start(scratch: &Scratch, campaign: &Path, out: &Path) -> std::process::Child {

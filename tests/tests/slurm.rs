@@ -17,6 +17,7 @@
 //!
 //! Slurm and munge are Debian's packages `slurm-wlm` and `munge` (`.ci/run` installs them).
 
+use auv_tests::campaign::{BASE, CAMPAIGN};
 use auv_tests::{dir_events, terminate, wait_gone, wait_in_dir, Scratch};
 use serde_json::Value;
 use std::collections::BTreeSet;
@@ -27,51 +28,7 @@ use std::time::{Duration, Instant};
 const AUV: &str = env!("CARGO_BIN_EXE_auv");
 const SCRIPTS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/slurm");
 
-/// The campaign test's short level track at 10 Hz.
-const BASE: &str = r#"
-[mission]
-name = "base"
-control_rate_hz = 10.0
-time_limit_s = 300.0
-
-[vehicle]
-position_m = [0.0, 0.0, 100.0]
-heading_deg = 0.0
-
-[planner]
-waypoints_m = [[0.0, 0.0, 100.0], [300.0, 0.0, 100.0]]
-acceptance_radius_m = 10.0
-vehicle_radius_m = 20.0
-avoidance_radius_m = 150.0
-max_pitch_cmd_deg = 45.0
-algorithm = { kind = "mvff" }
-
-[sonar]
-model = "ideal"
-range_m = 300.0
-"#;
-
-/// The campaign test's campaign: 22 encounters by two variants, 44 runs.
-const CAMPAIGN: &str = r#"
-[campaign]
-name = "t"
-base = "base.toml"
-seed = 3
-
-[[variants]]
-name = "default"
-
-[[variants]]
-name = "paper"
-set = { "planner.extensions.profile" = "paper" }
-
-[encounters]
-count = 22
-tracks = [{ name = "short", waypoints_m = [[0.0, 0.0, 100.0], [300.0, 0.0, 100.0]] }]
-meeting_time_s = [30.0, 50.0]
-min_start_separation_m = 120.0
-"#;
-
+/// The runs of [`CAMPAIGN`]: 22 encounters by two variants.
 const RUNS: usize = 44;
 const SHARDS: usize = 4;
 /// How long the whole of one submission may take, on a busy machine.
